@@ -1,0 +1,73 @@
+"""Named tolerances and physical constants, in one place (the trimesh ``tol`` style).
+
+Every threshold the simulation core and the judge compare against lives here, so that a change of a
+success definition is one visible edit. Units are SI: metres, radians, seconds, kilograms, newtons.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class SettleTolerance:
+    """The "settled" rule of benchmark version 1 (../shared/design.md).
+
+    Attributes:
+        window: Length of the pose window, in seconds of simulated time.
+        max_translation: Largest allowed displacement of a body over the window, in metres.
+        max_rotation: Largest allowed rotation of a body over the window, in radians.
+        timeout: Time after release within which the object must settle, in seconds.
+    """
+
+    window: float = 0.2
+    max_translation: float = 1e-3
+    max_rotation: float = math.radians(0.5)
+    timeout: float = 3.0
+
+
+@dataclass(frozen=True)
+class StabilityTolerance:
+    """Thresholds that declare a simulation diverged.
+
+    Attributes:
+        max_kinetic_energy: Kinetic energy of the whole system above which it has blown up, in J.
+        max_speed: Largest allowed generalized velocity magnitude of any dof (m/s or rad/s).
+    """
+
+    max_kinetic_energy: float = 2.0e4
+    max_speed: float = 200.0
+
+
+@dataclass(frozen=True)
+class DriverTolerance:
+    """Convergence tolerances of the robot driver's blocking commands.
+
+    Attributes:
+        base_position: Distance to a base goal that counts as reached, in metres.
+        base_yaw: Heading error to a base goal that counts as reached, in radians.
+        joint_position: Joint error that counts as reached, in rad (or m for prismatic joints).
+        head_angle: Pan/tilt error that counts as reached by the head, in radians.
+        torso_position: Torso height error that counts as reached, in metres.
+        gripper_gap: Finger gap error that counts as reached when opening, in metres.
+        contact_force: Pad normal force above which a pad is in contact, in newtons.
+    """
+
+    base_position: float = 0.01
+    base_yaw: float = math.radians(1.0)
+    joint_position: float = math.radians(0.5)
+    head_angle: float = math.radians(0.1)
+    torso_position: float = 0.002
+    gripper_gap: float = 0.002
+    contact_force: float = 0.5
+
+
+SETTLE = SettleTolerance()
+STABILITY = StabilityTolerance()
+DRIVER = DriverTolerance()
+
+#: Physics timestep of placebench scenes, in seconds.
+PHYSICS_TIMESTEP = 0.002
+#: Control period of the robot controllers (a multiple of the physics timestep), in seconds.
+CONTROL_PERIOD = 0.01

@@ -1,0 +1,152 @@
+"""A 7-DOF PR2 arm: follow joint trajectories, report the tool pose."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from placebench.constants import DRIVER, DriverTolerance
+from placebench.exceptions import InvalidTrajectoryError
+from placebench.geometry.pose import Pose
+from placebench.robot.joint_group import JointGroup
+from placebench.robot.model import element_id
+from placebench.robot.names import ArmNames, Side
+from placebench.robot.trajectory import JointTrajectory
+from placebench.sim.controller import Controller
+from placebench.sim.simulation import Simulation
+
+
+@dataclass(frozen=True)
+class TrackingResult:
+    """Outcome of following a trajectory.
+
+    Attributes:
+        reached: Whether the arm ended within tolerance of the last waypoint.
+        max_tracking_error: Largest joint error against the reference during the motion, rad.
+        final_error: Largest joint error against the last waypoint at the end, rad.
+        duration: Simulated seconds the motion took.
+    """
+
+    reached: bool
+    max_tracking_error: float
+    final_error: float
+    duration: float
+
+
+class ArmTrajectoryController(Controller):
+    """Feeds a trajectory's interpolated positions to the arm's position servos."""
+
+    def __init__(self, joints: JointGroup) -> None:
+        self._joints = joints
+        self._trajectory: JointTrajectory | None = None
+        self._t0 = 0.0
+        self.max_error = 0.0
+
+    def start(self, trajectory: JointTrajectory, t0: float) -> None:
+        """Begins following ``trajectory`` at simulated time ``t0``."""
+        self._trajectory = trajectory
+        self._t0 = t0
+        self.max_error = 0.0
+
+    @property
+    def active(self) -> bool:
+        """Whether a trajectory is being followed."""
+        return self._trajectory is not None
+
+    def reference(self, t: float) -> NDArray[np.float64] | None:
+        """The reference positions at simulated time ``t``, or None if idle."""
+        if self._trajectory is None:
+            return None
+        return self._trajectory.sample(t - self._t0)
+
+    def update(self, sim: Simulation) -> None:
+        """Commands the reference at the end of this control period."""
+        if self._trajectory is None:
+            return
+        now = sim.time
+        ref_now = self._trajectory.sample(now - self._t0)
+        err = float(np.max(np.abs(self._joints.positions(sim.data) - ref_now)))
+        self.max_error = max(self.max_error, err)
+        self._joints.command(sim.data, self._trajectory.sample(now + sim.control_period - self._t0))
+
+
+class Arm:
+    """One arm part of the driver.
+
+    Args:
+        sim: The simulation.
+        side: Which arm.
+        tolerance: When a waypoint counts as reached.
+    """
+
+    def __init__(self, sim: Simulation, side: Side, tolerance: DriverTolerance = DRIVER) -> None:
+        self._sim = sim
+        self._tol = tolerance
+        self.side = side
+        self.names = ArmNames.of(side)
+        self.joints = JointGroup(sim.model, self.names.joints)
+        self._tool_site = element_id(sim.model, mujoco.mjtObj.mjOBJ_SITE, self.names.tool_frame)
+        self.controller = ArmTrajectoryController(self.joints)
+        sim.add_controller(self.controller)
+
+    def joint_positions(self) -> NDArray[np.float64]:
+        """Current arm joint positions, shape (7,), in radians."""
+        return self.joints.positions(self._sim.data)
+
+    def tool_pose(self) -> Pose:
+        """World pose of the gripper tool frame (kinematics of the last step)."""
+        d = self._sim.data
+        return Pose.from_matrix(d.site_xpos[self._tool_site], d.site_xmat[self._tool_site])
+
+    def follow(
+        self, trajectory: JointTrajectory, timeout: float | None = None, wait: bool = True
+    ) -> TrackingResult:
+        """Follows a joint trajectory that starts at the arm's current position.
+
+        Args:
+            trajectory: Trajectory over the 7 arm joints, shape (N, 7).
+            timeout: Simulated seconds allowed; by default the duration plus 2 s.
+            wait: If False, starts the motion and returns at once.
+
+        Raises:
+            InvalidTrajectoryError: If the trajectory has the wrong width or leaves joint limits.
+        """
+        if trajectory.num_joints != len(self.joints):
+            raise InvalidTrajectoryError(
+                f"{self.side.value} arm trajectory must have {len(self.joints)} joints, "
+                f"got {trajectory.num_joints}"
+            )
+        bad = [i for i, q in enumerate(trajectory.positions) if not self.joints.within_limits(q)]
+        if bad:
+            raise InvalidTrajectoryError(
+                f"waypoints {bad[:5]} leave the joint limits "
+                f"lower={self.joints.lower.round(4).tolist()} upper={self.joints.upper.round(4).tolist()}"
+            )
+        t0 = self._sim.time
+        self.controller.start(trajectory, t0)
+        goal = trajectory.positions[-1]
+        limit = trajectory.duration + 2.0 if timeout is None else timeout
+
+        def reached() -> bool:
+            if self._sim.time - t0 < trajectory.duration:
+                return False
+            err = np.abs(self.joint_positions() - goal)
+            return bool(np.all(err < self._tol.joint_position))
+
+        if wait:
+            self._sim.run_until(reached, limit)
+        final = float(np.max(np.abs(self.joint_positions() - goal)))
+        return TrackingResult(reached(), self.controller.max_error, final, self._sim.time - t0)
+
+    def move_to(
+        self, q: ArrayLike, speed_scale: float = 0.5, wait: bool = True
+    ) -> TrackingResult:
+        """Moves in a straight joint-space line to ``q`` at a fraction of the velocity limits."""
+        target = np.asarray(q, dtype=float).reshape(-1)
+        traj = JointTrajectory.through(
+            np.stack([self.joint_positions(), target]), self.joints.velocity_limits, speed_scale
+        )
+        return self.follow(traj, wait=wait)

@@ -1,0 +1,91 @@
+"""Joint-space trajectories the arm driver follows."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from placebench.exceptions import InvalidTrajectoryError
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """Time-stamped joint waypoints, linearly interpolated between samples.
+
+    Attributes:
+        times: Waypoint times relative to the trajectory's start, in seconds, shape (N,),
+            strictly increasing, starting at 0.
+        positions: Joint positions at each time, shape (N, J), in rad (or m).
+    """
+
+    times: NDArray[np.float64]
+    positions: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=float)
+        q = np.asarray(self.positions, dtype=float)
+        if t.ndim != 1 or t.size < 1:
+            raise InvalidTrajectoryError(f"times must have shape (N,) with N >= 1, got {t.shape}")
+        if q.ndim != 2 or q.shape[0] != t.size:
+            raise InvalidTrajectoryError(
+                f"positions must have shape (N={t.size}, J), got {q.shape}"
+            )
+        if not (np.isfinite(t).all() and np.isfinite(q).all()):
+            raise InvalidTrajectoryError("times and positions must be finite (no NaN or Inf)")
+        if abs(t[0]) > 1e-12:
+            raise InvalidTrajectoryError(f"times must start at 0, got {t[0]}")
+        if np.any(np.diff(t) <= 0):
+            raise InvalidTrajectoryError("times must be strictly increasing")
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "positions", q)
+
+    @property
+    def duration(self) -> float:
+        """Total duration, in seconds."""
+        return float(self.times[-1])
+
+    @property
+    def num_joints(self) -> int:
+        """Number of joints J."""
+        return int(self.positions.shape[1])
+
+    def sample(self, t: float) -> NDArray[np.float64]:
+        """Interpolated positions at time ``t`` (clamped to the ends), shape (J,)."""
+        if t <= 0.0:
+            return self.positions[0].copy()
+        if t >= self.duration:
+            return self.positions[-1].copy()
+        i = int(np.searchsorted(self.times, t, side="right")) - 1
+        s = (t - self.times[i]) / (self.times[i + 1] - self.times[i])
+        return (1.0 - s) * self.positions[i] + s * self.positions[i + 1]
+
+    @staticmethod
+    def through(
+        waypoints: ArrayLike, velocity_limits: ArrayLike, speed_scale: float = 0.5
+    ) -> JointTrajectory:
+        """Times a path through waypoints so no joint exceeds its velocity limit.
+
+        Each segment takes the time its slowest joint needs at ``speed_scale`` times its limit.
+
+        Args:
+            waypoints: Joint positions, shape (N, J), N >= 1.
+            velocity_limits: Per-joint speed limits, shape (J,), in rad/s (or m/s).
+            speed_scale: Fraction of the limits to use, in (0, 1].
+
+        Returns:
+            The timed trajectory.
+        """
+        q = np.atleast_2d(np.asarray(waypoints, dtype=float))
+        vmax = np.asarray(velocity_limits, dtype=float).reshape(-1)
+        if not 0.0 < speed_scale <= 1.0:
+            raise InvalidTrajectoryError(f"speed_scale must be in (0, 1], got {speed_scale}")
+        if vmax.shape != (q.shape[1],) or np.any(vmax <= 0):
+            raise InvalidTrajectoryError(
+                f"velocity_limits must be {q.shape[1]} positive values, got {vmax.tolist()}"
+            )
+        seg = np.max(np.abs(np.diff(q, axis=0)) / (vmax * speed_scale), axis=1, initial=0.0)
+        seg = np.maximum(seg, 1e-3)
+        times = np.concatenate([[0.0], np.cumsum(seg)])
+        return JointTrajectory(times, q)
