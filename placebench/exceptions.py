@@ -21,9 +21,7 @@ class InvalidChoiceError(PlacebenchError, ValueError):
         self.kind = kind
         self.value = value
         self.valid = tuple(str(v) for v in valid)
-        super().__init__(
-            f"Unknown {kind} {value!r}. Valid choices: {', '.join(self.valid) or '(none)'}."
-        )
+        super().__init__(f"Unknown {kind} {value!r}. Valid choices: {', '.join(self.valid) or '(none)'}.")
 
 
 class ModelError(PlacebenchError):
@@ -36,8 +34,8 @@ class MissingElementError(ModelError, KeyError):
     def __init__(self, kind: str, name: str, valid: Iterable[str]) -> None:
         self.kind = kind
         self.name = name
-        valid = sorted(valid)
-        shown = ", ".join(valid[:30]) + (", ..." if len(valid) > 30 else "")
+        names = sorted(set(valid))
+        shown = ", ".join(names[:100]) + (f", ... ({len(names)} in all)" if len(names) > 100 else "")
         super().__init__(f"The model has no {kind} named {name!r}. Valid {kind} names: {shown}.")
 
     def __str__(self) -> str:  # KeyError would otherwise quote the message.

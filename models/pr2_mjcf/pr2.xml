@@ -58,6 +58,7 @@
       <joint name="base_x_joint" class="base_planar" type="slide" axis="1 0 0" limited="false"/>
       <joint name="base_y_joint" class="base_planar" type="slide" axis="0 1 0" limited="false"/>
       <joint name="base_yaw_joint" class="base_planar" type="hinge" axis="0 0 1" limited="false"/>
+      <inertial pos="0 0 0" mass="0.01" diaginertia="1e-4 1e-4 1e-4"/>
       <site name="base_footprint" pos="0 0 0"/>
       <body name="base_link" pos="0 0 0.051">
         <inertial pos="-0.061 0 0.1465" mass="116.0" diaginertia="5.0 5.0 8.2"/>

@@ -5,7 +5,7 @@
        cones with a high impratio so finger pads hold objects without creeping, several contacts per
        convex pair so boxes rest flat. -->
   <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10">
-    <flag multiccd="enable"/>
+    <flag multiccd="enable" sleep="enable"/>
   </option>
 
   <statistic center="0.3 0 0.8" extent="2.5" meansize="0.05"/>

@@ -38,7 +38,7 @@ def quat_angle(q1: ArrayLike, q2: ArrayLike) -> float:
     a = np.asarray(q1, dtype=float)
     b = np.asarray(q2, dtype=float)
     dot = abs(float(np.dot(a, b)) / (np.linalg.norm(a) * np.linalg.norm(b)))
-    return 2.0 * math.acos(min(1.0, dot))
+    return 2.0 * math.acos(min(1.0, float(dot)))
 
 
 @dataclass(frozen=True)

@@ -44,12 +44,14 @@ class ArmTrajectoryController(Controller):
         self._trajectory: JointTrajectory | None = None
         self._t0 = 0.0
         self.max_error = 0.0
+        self._last_command: NDArray[np.float64] | None = None
 
     def start(self, trajectory: JointTrajectory, t0: float) -> None:
         """Begins following ``trajectory`` at simulated time ``t0``."""
         self._trajectory = trajectory
         self._t0 = t0
         self.max_error = 0.0
+        self._last_command = None
 
     @property
     def active(self) -> bool:
@@ -63,14 +65,21 @@ class ArmTrajectoryController(Controller):
         return self._trajectory.sample(t - self._t0)
 
     def update(self, sim: Simulation) -> None:
-        """Commands the reference at the end of this control period."""
+        """Commands the reference at the end of this control period.
+
+        The tracking error is measured against the previous command, which is the reference at
+        the current time.
+        """
         if self._trajectory is None:
             return
-        now = sim.time
-        ref_now = self._trajectory.sample(now - self._t0)
-        err = float(np.max(np.abs(self._joints.positions(sim.data) - ref_now)))
-        self.max_error = max(self.max_error, err)
-        self._joints.command(sim.data, self._trajectory.sample(now + sim.control_period - self._t0))
+        d = sim.data
+        if self._last_command is not None:
+            err = float(np.abs(d.qpos[self._joints.qpos_index] - self._last_command).max())
+            if err > self.max_error:
+                self.max_error = err
+        command = self._trajectory.sample(sim.time + sim.control_period - self._t0)
+        d.ctrl[self._joints.ctrl_index] = command
+        self._last_command = command
 
 
 class Arm:
@@ -141,9 +150,7 @@ class Arm:
         final = float(np.max(np.abs(self.joint_positions() - goal)))
         return TrackingResult(reached(), self.controller.max_error, final, self._sim.time - t0)
 
-    def move_to(
-        self, q: ArrayLike, speed_scale: float = 0.5, wait: bool = True
-    ) -> TrackingResult:
+    def move_to(self, q: ArrayLike, speed_scale: float = 0.5, wait: bool = True) -> TrackingResult:
         """Moves in a straight joint-space line to ``q`` at a fraction of the velocity limits."""
         target = np.asarray(q, dtype=float).reshape(-1)
         traj = JointTrajectory.through(

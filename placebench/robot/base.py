@@ -52,10 +52,8 @@ class BaseController(Controller):
         max_angular_speed: float = BASE_MAX_ANGULAR_SPEED,
     ) -> None:
         m = sim.model
-        self._qadr = [int(m.jnt_qposadr[element_id(m, mujoco.mjtObj.mjOBJ_JOINT, j)])
-                      for j in BASE_JOINTS]
-        self._vadr = [int(m.jnt_dofadr[element_id(m, mujoco.mjtObj.mjOBJ_JOINT, j)])
-                      for j in BASE_JOINTS]
+        self._qadr = [int(m.jnt_qposadr[element_id(m, mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in BASE_JOINTS]
+        self._vadr = [int(m.jnt_dofadr[element_id(m, mujoco.mjtObj.mjOBJ_JOINT, j)]) for j in BASE_JOINTS]
         self._act = [element_id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in BASE_JOINTS]
         self.gain = gain
         self.max_linear_speed = max_linear_speed
@@ -112,9 +110,7 @@ class Base:
         """Holds the current pose."""
         self.controller.goal = self.pose()
 
-    def go_to(
-        self, goal: PlanarPose, timeout: float | None = None, wait: bool = True
-    ) -> BaseMotionResult:
+    def go_to(self, goal: PlanarPose, timeout: float | None = None, wait: bool = True) -> BaseMotionResult:
         """Drives the base in a straight line to ``goal``.
 
         Args:

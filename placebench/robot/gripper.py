@@ -110,8 +110,9 @@ class Gripper:
         contact = min(forces) > self._tol.contact_force
         return GripperState(self.gap(), forces, contact, self._weld is not None)
 
-    def open(self, gap: float = GRIPPER_GAP_RANGE[1], timeout: float = 2.0,
-             wait: bool = True) -> GripperState:
+    def open(
+        self, gap: float = GRIPPER_GAP_RANGE[1], timeout: float = 2.0, wait: bool = True
+    ) -> GripperState:
         """Opens the fingers to ``gap`` (releasing any assisted-grasp weld first).
 
         Raises:
@@ -127,8 +128,9 @@ class Gripper:
             self._sim.run_until(lambda: abs(self.gap() - gap) < self._tol.gripper_gap, timeout)
         return self.state()
 
-    def close(self, force: float = DEFAULT_GRIP_FORCE, timeout: float = 2.0,
-              wait: bool = True) -> GripperState:
+    def close(
+        self, force: float = DEFAULT_GRIP_FORCE, timeout: float = 2.0, wait: bool = True
+    ) -> GripperState:
         """Closes the fingers until they stop, squeezing with ``force``.
 
         In assisted mode, when both pads end up touching the same body for which the scene has an

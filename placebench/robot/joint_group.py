@@ -32,6 +32,10 @@ class JointGroup:
         self.actuators: NDArray[np.int_] = np.array(
             [element_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in self.names], dtype=int
         )
+        # Contiguous addresses are indexed by slices: views, several times cheaper per tick.
+        self.qpos_index: slice | NDArray[np.int_] = _as_slice(self.qadr)
+        self.qvel_index: slice | NDArray[np.int_] = _as_slice(self.vadr)
+        self.ctrl_index: slice | NDArray[np.int_] = _as_slice(self.actuators)
         limited = np.array([bool(model.jnt_limited[j]) for j in jid])
         rng = np.array([model.jnt_range[j] for j in jid], dtype=float)
         self.lower: NDArray[np.float64] = np.where(limited, rng[:, 0], -np.inf)
@@ -39,24 +43,22 @@ class JointGroup:
         missing = [n for n in self.names if n not in VELOCITY_LIMITS]
         if missing:
             raise ModelError(f"no velocity limit known for joints {missing}")
-        self.velocity_limits: NDArray[np.float64] = np.array(
-            [VELOCITY_LIMITS[n] for n in self.names]
-        )
+        self.velocity_limits: NDArray[np.float64] = np.array([VELOCITY_LIMITS[n] for n in self.names])
 
     def __len__(self) -> int:
         return len(self.names)
 
     def positions(self, data: mujoco.MjData) -> NDArray[np.float64]:
         """Current joint positions, shape (J,)."""
-        return data.qpos[self.qadr].copy()
+        return data.qpos[self.qpos_index].copy()
 
     def velocities(self, data: mujoco.MjData) -> NDArray[np.float64]:
         """Current joint velocities, shape (J,)."""
-        return data.qvel[self.vadr].copy()
+        return data.qvel[self.qvel_index].copy()
 
     def command(self, data: mujoco.MjData, q: NDArray[np.float64]) -> None:
         """Writes position targets ``q`` (shape (J,)) to the joints' actuators."""
-        data.ctrl[self.actuators] = q
+        data.ctrl[self.ctrl_index] = q
 
     def clip(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """Clips positions into the joint limits (continuous joints are left as they are)."""
@@ -65,3 +67,10 @@ class JointGroup:
     def within_limits(self, q: NDArray[np.float64], margin: float = 1e-9) -> bool:
         """Whether ``q`` respects every joint limit."""
         return bool(np.all(q >= self.lower - margin) and np.all(q <= self.upper + margin))
+
+
+def _as_slice(index: NDArray[np.int_]) -> slice | NDArray[np.int_]:
+    """A slice equal to ``index`` if it is a run of consecutive integers, else ``index``."""
+    if index.size and np.all(np.diff(index) == 1):
+        return slice(int(index[0]), int(index[-1]) + 1)
+    return index

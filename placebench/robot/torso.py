@@ -61,9 +61,7 @@ class Torso:
         """Current torso lift, in metres."""
         return float(self.joints.positions(self._sim.data)[0])
 
-    def move_to(
-        self, height: float, timeout: float | None = None, wait: bool = True
-    ) -> TorsoMotionResult:
+    def move_to(self, height: float, timeout: float | None = None, wait: bool = True) -> TorsoMotionResult:
         """Moves the torso to ``height`` at its velocity limit (0.013 m/s on the PR2).
 
         Args:
@@ -84,7 +82,12 @@ class Torso:
         t0 = self._sim.time
 
         def reached() -> bool:
-            return abs(self.height() - height) < self._tol.torso_position
+            target = self.controller._target
+            return (
+                target is not None
+                and abs(target - height) < 1e-9
+                and abs(self.height() - height) < self._tol.torso_position
+            )
 
         if wait:
             self._sim.run_until(reached, timeout)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,9 +30,7 @@ class JointTrajectory:
         if t.ndim != 1 or t.size < 1:
             raise InvalidTrajectoryError(f"times must have shape (N,) with N >= 1, got {t.shape}")
         if q.ndim != 2 or q.shape[0] != t.size:
-            raise InvalidTrajectoryError(
-                f"positions must have shape (N={t.size}, J), got {q.shape}"
-            )
+            raise InvalidTrajectoryError(f"positions must have shape (N={t.size}, J), got {q.shape}")
         if not (np.isfinite(t).all() and np.isfinite(q).all()):
             raise InvalidTrajectoryError("times and positions must be finite (no NaN or Inf)")
         if abs(t[0]) > 1e-12:
@@ -40,6 +39,9 @@ class JointTrajectory:
             raise InvalidTrajectoryError("times must be strictly increasing")
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "positions", q)
+        # Caches for the fast per-tick sample(): Python floats for bisect, segment slopes.
+        object.__setattr__(self, "_t_list", t.tolist())
+        object.__setattr__(self, "_slopes", np.diff(q, axis=0) / np.diff(t)[:, None])
 
     @property
     def duration(self) -> float:
@@ -53,13 +55,13 @@ class JointTrajectory:
 
     def sample(self, t: float) -> NDArray[np.float64]:
         """Interpolated positions at time ``t`` (clamped to the ends), shape (J,)."""
+        times: list[float] = self._t_list  # type: ignore[attr-defined]
         if t <= 0.0:
             return self.positions[0].copy()
-        if t >= self.duration:
+        if t >= times[-1]:
             return self.positions[-1].copy()
-        i = int(np.searchsorted(self.times, t, side="right")) - 1
-        s = (t - self.times[i]) / (self.times[i + 1] - self.times[i])
-        return (1.0 - s) * self.positions[i] + s * self.positions[i + 1]
+        i = bisect.bisect_right(times, t) - 1
+        return self.positions[i] + (t - times[i]) * self._slopes[i]  # type: ignore[attr-defined]
 
     @staticmethod
     def through(

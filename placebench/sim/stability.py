@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -36,39 +38,59 @@ class StabilityMonitor:
         tolerance: Thresholds on energy and speed.
     """
 
+    #: Kinetic energy and qpos finiteness are checked on every this many calls of :meth:`check`
+    #: (the rest runs on every call); a blow-up that spares the speed check is caught in 0.1 s.
+    ENERGY_CHECK_EVERY = 10
+
     def __init__(self, model: mujoco.MjModel, tolerance: StabilityTolerance = STABILITY) -> None:
         self._model = model
         self._tol = tolerance
+        self._warning_ids = np.array([int(w) for w in FATAL_WARNINGS], dtype=int)
         self._warning_counts = np.zeros(len(FATAL_WARNINGS), dtype=int)
+        self._mv = np.empty(model.nv)
+        self._calls = 0
 
     def reset(self, data: mujoco.MjData) -> None:
         """Takes the current warning counters as the baseline."""
-        self._warning_counts = np.array([data.warning[w].number for w in FATAL_WARNINGS])
+        self._warning_counts = data.warning.number[self._warning_ids].copy()
+        self._calls = 0
 
     def check(self, data: mujoco.MjData) -> None:
-        """Checks the state after a block of steps.
+        """Checks the state after a block of steps (a few microseconds: it runs every tick).
 
         Raises:
             SimulationUnstableError: With the first reason found.
         """
-        counts = np.array([data.warning[w].number for w in FATAL_WARNINGS])
-        new = counts > self._warning_counts
-        if new.any():
-            self._warning_counts = counts
-            names = [FATAL_WARNINGS[i].name for i in np.flatnonzero(new)]
+        counts = data.warning.number[self._warning_ids]
+        if np.any(counts > self._warning_counts):
+            new = np.flatnonzero(counts > self._warning_counts)
+            self._warning_counts = counts.copy()
+            names = [FATAL_WARNINGS[i].name for i in new]
             raise SimulationUnstableError(f"MuJoCo warning {', '.join(names)}", data.time)
-        if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
-            raise SimulationUnstableError("non-finite qpos or qvel", data.time)
-        speed = float(np.max(np.abs(data.qvel))) if self._model.nv else 0.0
-        if speed > self._tol.max_speed:
-            dof = int(np.argmax(np.abs(data.qvel)))
-            joint = mujoco.mj_id2name(self._model, mujoco.mjtObj.mjOBJ_JOINT,
-                                      int(self._model.dof_jntid[dof]))
-            raise SimulationUnstableError(
-                f"speed {speed:.1f} of dof {dof} (joint {joint!r}) exceeds {self._tol.max_speed}",
-                data.time,
-            )
-        energy = kinetic_energy(self._model, data)
+        qvel = data.qvel
+        # One dot product: NaN and Inf propagate, and |v|_inf <= |v|_2. (MuJoCo itself warns
+        # with mjWARN_BADQPOS/BADQVEL on non-finite state, which the check above catches.)
+        speed_sq = float(np.dot(qvel, qvel))
+        if not math.isfinite(speed_sq):
+            raise SimulationUnstableError("non-finite qvel", data.time)
+        if speed_sq > self._tol.max_speed**2:
+            dof = int(np.argmax(np.abs(qvel)))
+            speed = abs(float(qvel[dof]))
+            if speed > self._tol.max_speed:
+                joint = mujoco.mj_id2name(
+                    self._model, mujoco.mjtObj.mjOBJ_JOINT, int(self._model.dof_jntid[dof])
+                )
+                raise SimulationUnstableError(
+                    f"speed {speed:.1f} of dof {dof} (joint {joint!r}) exceeds {self._tol.max_speed}",
+                    data.time,
+                )
+        self._calls += 1
+        if self._calls % self.ENERGY_CHECK_EVERY:
+            return
+        if not math.isfinite(float(np.dot(data.qpos, data.qpos))):
+            raise SimulationUnstableError("non-finite qpos", data.time)
+        mujoco.mj_mulM(self._model, data, self._mv, qvel)
+        energy = 0.5 * float(np.dot(qvel, self._mv))
         if energy > self._tol.max_kinetic_energy:
             raise SimulationUnstableError(
                 f"kinetic energy {energy:.1f} J exceeds {self._tol.max_kinetic_energy} J", data.time

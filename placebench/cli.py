@@ -1,0 +1,123 @@
+"""The ``placebench`` command line.
+
+Subcommands:
+    demo: load the PR2 scene, drive the base, raise the torso, look, move an arm and work a
+        gripper, printing what each step did (the main job until the suite runner lands).
+    version: print the package, MuJoCo and Python versions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import platform
+import sys
+import time
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from placebench import __version__
+from placebench.exceptions import PlacebenchError
+
+logger = logging.getLogger("placebench")
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from placebench.geometry.pose import PlanarPose
+    from placebench.robot.driver import RobotDriver
+    from placebench.robot.model import load_scene_model, scene_xml
+    from placebench.sim.simulation import Simulation
+
+    wall0 = time.perf_counter()
+    model = load_scene_model()
+    sim = Simulation(model)
+    sim.reset("home")
+    driver = RobotDriver(sim, grasp_mode=args.grasp_mode)
+    print(f"Loaded {scene_xml()} : {model.nbody} bodies, {model.njnt} joints, {model.nu} actuators")
+
+    goal = PlanarPose(args.x, args.y, args.yaw)
+    r = driver.base.go_to(goal)
+    print(
+        f"base   : go to ({goal.x:.2f}, {goal.y:.2f}, {math.degrees(goal.yaw):.0f} deg) -> "
+        f"reached={r.reached}, error {r.position_error * 1000:.1f} mm / "
+        f"{math.degrees(r.yaw_error):.2f} deg in {r.duration:.1f} s"
+    )
+    t = driver.torso.move_to(args.torso)
+    print(f"torso  : move to {args.torso:.3f} m -> {t.height:.3f} m in {t.duration:.1f} s")
+    pose = driver.base.pose()
+    ahead = np.array([pose.x + 1.5 * math.cos(pose.yaw), pose.y + 1.5 * math.sin(pose.yaw), 0.7])
+    look = driver.head.look_at(ahead)
+    print(
+        f"head   : look at {np.round(ahead, 2).tolist()} -> pan {look.pan:.3f}, tilt "
+        f"{look.tilt:.3f} rad, optical-axis error {math.degrees(look.axis_error):.2f} deg"
+    )
+    arm = driver.arm(args.side)
+    before = arm.tool_pose().position
+    q_goal = arm.joints.clip(arm.joint_positions() + np.array([0.3, 0.3, 0.0, 0.4, 0.0, 0.3, 0.0]))
+    m = arm.move_to(q_goal, speed_scale=0.3)
+    after = arm.tool_pose().position
+    print(
+        f"arm    : {args.side} arm moved {np.linalg.norm(after - before) * 100:.1f} cm "
+        f"(tool frame {np.round(before, 3).tolist()} -> {np.round(after, 3).tolist()}), "
+        f"max tracking error {math.degrees(m.max_tracking_error):.2f} deg in {m.duration:.1f} s"
+    )
+    g = driver.gripper(args.side)
+    closed = g.close(force=40.0)
+    opened = g.open()
+    print(f"gripper: closed to {closed.gap * 1000:.1f} mm, opened to {opened.gap * 1000:.1f} mm")
+    wall = time.perf_counter() - wall0
+    print(f"done   : {sim.time:.1f} s simulated in {wall:.1f} s wall ({sim.time / wall:.0f}x real time)")
+    return 0
+
+
+def _version(_: argparse.Namespace) -> int:
+    print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``placebench`` command."""
+    parser = argparse.ArgumentParser(
+        prog="placebench",
+        description="MuJoCo benchmark suite for robotic placing of unknown objects (PR2).",
+    )
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    demo = sub.add_parser("demo", help="drive the simulated PR2 through a short demonstration")
+    demo.add_argument("--x", type=float, default=1.0, help="base goal x, m (default 1.0)")
+    demo.add_argument("--y", type=float, default=0.5, help="base goal y, m (default 0.5)")
+    demo.add_argument("--yaw", type=float, default=0.5, help="base goal heading, rad (default 0.5)")
+    demo.add_argument("--torso", type=float, default=0.25, help="torso lift, m (default 0.25)")
+    demo.add_argument("--side", choices=["left", "right"], default="right", help="arm to move")
+    demo.add_argument(
+        "--grasp-mode",
+        choices=["physical", "assisted"],
+        default="physical",
+        help="how closed grippers hold objects",
+    )
+    demo.set_defaults(func=_demo)
+    version = sub.add_parser("version", help="print versions")
+    version.set_defaults(func=_version)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command line; returns the exit code (2 for bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.WARNING - 10 * min(args.verbose, 2),
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    try:
+        return int(args.func(args))
+    except PlacebenchError as exc:
+        print(f"placebench: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,56 @@
+"""JointTrajectory validation, sampling and timing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from placebench.exceptions import InvalidTrajectoryError
+from placebench.robot.trajectory import JointTrajectory
+
+
+@pytest.mark.parametrize(
+    ("times", "positions", "message"),
+    [
+        ([0.0, 1.0], np.zeros((3, 2)), "shape"),
+        ([0.5, 1.0], np.zeros((2, 2)), "start at 0"),
+        ([0.0, 0.0], np.zeros((2, 2)), "strictly increasing"),
+        ([0.0, 1.0], [[0.0, np.nan], [0.0, 0.0]], "finite"),
+        ([], np.zeros((0, 2)), "N >= 1"),
+    ],
+)
+def test_malformed_trajectories_are_refused(times, positions, message) -> None:
+    with pytest.raises(InvalidTrajectoryError, match=message):
+        JointTrajectory(np.asarray(times, float), np.asarray(positions, float))
+
+
+def test_sample_interpolates_and_clamps() -> None:
+    traj = JointTrajectory(np.array([0.0, 1.0, 3.0]), np.array([[0.0], [1.0], [-1.0]]))
+    assert traj.sample(-1.0)[0] == 0.0
+    assert traj.sample(0.5)[0] == pytest.approx(0.5)
+    assert traj.sample(2.0)[0] == pytest.approx(0.0)
+    assert traj.sample(10.0)[0] == -1.0
+    assert traj.duration == 3.0
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    waypoints=arrays(float, (4, 3), elements=st.floats(-3.0, 3.0)),
+    scale=st.floats(0.1, 1.0),
+)
+def test_through_respects_velocity_limits(waypoints: np.ndarray, scale: float) -> None:
+    vmax = np.array([1.0, 2.0, 0.5])
+    traj = JointTrajectory.through(waypoints, vmax, scale)
+    speeds = np.abs(np.diff(traj.positions, axis=0)) / np.diff(traj.times)[:, None]
+    assert np.all(speeds <= vmax * scale + 1e-9)
+    np.testing.assert_array_equal(traj.positions, waypoints)
+
+
+def test_through_checks_its_arguments() -> None:
+    with pytest.raises(InvalidTrajectoryError, match="speed_scale"):
+        JointTrajectory.through(np.zeros((2, 2)), [1.0, 1.0], 0.0)
+    with pytest.raises(InvalidTrajectoryError, match="velocity_limits"):
+        JointTrajectory.through(np.zeros((2, 2)), [1.0], 0.5)
