@@ -3,6 +3,8 @@
 Subcommands:
     demo: load the PR2 scene, drive the base, raise the torso, look, move an arm and work a
         gripper, printing what each step did (the main job until the suite runner lands).
+    list: list the suites or the named objects.
+    scene: generate one trial's scene, write its MJCF (and optionally an overview image).
     version: print the package, MuJoCo and Python versions.
 """
 
@@ -73,6 +75,61 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _list(args: argparse.Namespace) -> int:
+    if args.what == "suites":
+        from placebench.config import load_suite, suite_names
+
+        for name in suite_names():
+            cfg = load_suite(name)
+            print(f"{name:12s} {cfg.trials:4d} trials  {cfg.description}")
+        return 0
+    from placebench.scene.generators import generator
+    from placebench.scene.object_definition import named_objects
+
+    print(f"{'name':18s} {'class':8s} {'generator':15s} {'size (mm)':18s} {'mass (g)':>8s}")
+    for name, d in named_objects().items():
+        assert d.generator is not None
+        mesh = generator(d.generator)(d.params)
+        mass = d.mass if d.mass is not None else d.density * mesh.volume
+        size = " x ".join(f"{e * 1000:.0f}" for e in mesh.extents)
+        print(f"{name:18s} {d.object_class.value:8s} {d.generator:15s} {size:18s} {mass * 1000:8.0f}")
+    return 0
+
+
+def _scene(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.config import load_suite
+    from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+
+    cfg = load_suite(args.suite, args.set)
+    if args.trial < 0:
+        print("placebench: error: --trial must be >= 0", file=sys.stderr)
+        return 2
+    scene = generate_scene(cfg, args.trial, args.seed, args.objects)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(scene.xml)
+    t = scene.truth
+    print(f"suite {t.suite} trial {t.trial} (seed {t.master_seed} -> trial seed {t.seed})")
+    print(f"held   : {t.held_object} ({t.object_class.value if t.object_class else '-'}), "
+          f"scale {t.scale:.3f}, in the {t.side.value if t.side else '-'} gripper")
+    for f in t.furniture:
+        print(f"{'surface' if f.is_surface else 'non-surf'}: {f.name} at ({f.x:.2f}, {f.y:.2f}) m, "
+              f"{math.hypot(f.x, f.y):.2f} m away")
+    print(f"clutter: {len(t.clutter)} objects (level {t.clutter_level})")
+    print(f"wrote  : {out}")
+    if args.image:
+        from placebench.scene.render import render_overview, save_png
+
+        data = mujoco.MjData(scene.model)
+        mujoco.mj_resetDataKeyframe(scene.model, data, scene.model.key(START_KEYFRAME).id)
+        mujoco.mj_forward(scene.model, data)
+        save_png(render_overview(scene.model, data), args.image)
+        print(f"wrote  : {args.image}")
+    return 0
+
+
 def _version(_: argparse.Namespace) -> int:
     print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
     return 0
@@ -99,6 +156,19 @@ def build_parser() -> argparse.ArgumentParser:
         help="how closed grippers hold objects",
     )
     demo.set_defaults(func=_demo)
+    lister = sub.add_parser("list", help="list suites or objects")
+    lister.add_argument("what", choices=["suites", "objects"])
+    lister.set_defaults(func=_list)
+    scene = sub.add_parser("scene", help="generate one trial's scene and write its MJCF")
+    scene.add_argument("--suite", required=True, help="suite name (see 'placebench list suites')")
+    scene.add_argument("--trial", type=int, required=True, help="trial index, >= 0")
+    scene.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
+    scene.add_argument("--out", required=True, help="output MJCF file")
+    scene.add_argument("--image", default=None, help="also render an overview PNG (needs OpenGL)")
+    scene.add_argument("--objects", default=None, help="directory of user meshes to hold instead")
+    scene.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a suite setting, e.g. --set clutter.levels=[4]")
+    scene.set_defaults(func=_scene)
     version = sub.add_parser("version", help="print versions")
     version.set_defaults(func=_version)
     return parser

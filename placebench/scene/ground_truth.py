@@ -1,0 +1,277 @@
+"""Ground-truth stable poses of an object, computed by physics and cached.
+
+Drop the object onto a plane from many random orientations, let it settle (the benchmark's settle
+rule), cluster the resting orientations by their support normal, and keep the clusters whose pose
+survives a small perturbation (a tilt and an angular-velocity kick). Only the judge and the
+``oracle`` stages may read these: they come from the object's true mesh.
+
+Cached as JSON by the physical object's fingerprint: shipped for the named set in
+``objects/generated/ground_truth``, written for others to ``$PLACEBENCH_CACHE_DIR/ground_truth``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.constants import SETTLE
+from placebench.scene.decomposition import user_cache_dir
+from placebench.scene.physical_object import PhysicalObject
+from placebench.sim.settle import SettleMonitor
+
+#: Version of the ground-truth procedure; part of the cache key.
+GROUND_TRUTH_VERSION = 2
+#: Support normals closer than this belong to one stable pose, radians.
+CLUSTER_ANGLE = math.radians(8.0)
+#: Number of largest convex-hull facets the object is also dropped from.
+HULL_FACET_DROPS = 24
+#: Angular speed of the perturbation kick, rad/s: enough to roll a polygonal cylinder off a
+#: facet, far too little to tip a box or a standing can.
+KICK_SPEED = 1.5
+#: A perturbed pose that turns more than this has not survived, radians.
+SURVIVAL_ANGLE = math.radians(10.0)
+
+
+@dataclass(frozen=True)
+class StablePoseTruth:
+    """One ground-truth stable resting pose.
+
+    Attributes:
+        support_normal: Outward normal of the supporting face in the object frame, unit (3,):
+            it points straight down (world -z) when the object rests in this pose.
+        quaternion: A resting orientation ``(w, x, y, z)`` of the object in the world (any yaw).
+        height: Height of the object frame's origin above the plane when resting, metres.
+        probability: Fraction of random drops that ended in this pose.
+    """
+
+    support_normal: NDArray[np.float64]
+    quaternion: NDArray[np.float64]
+    height: float
+    probability: float
+
+
+def _world_model(obj: PhysicalObject) -> mujoco.MjModel:
+    spec = mujoco.MjSpec()
+    spec.option.timestep = 0.002
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.worldbody.add_geom(name="plane", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1],
+                            friction=[1.0, 0.005, 0.0001])
+    obj.add_to_spec(spec, "object", (0.0, 0.0, 1.0))
+    return spec.compile()
+
+
+def _lowest_point_height(obj: PhysicalObject, quat: NDArray[np.float64]) -> float:
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    z = np.asarray(obj.mesh.vertices) @ rot.reshape(3, 3).T
+    return float(-z[:, 2].min())
+
+
+def random_quaternion(rng: np.random.Generator) -> NDArray[np.float64]:
+    """A uniformly random unit quaternion ``(w, x, y, z)``."""
+    q = rng.normal(size=4)
+    return q / np.linalg.norm(q)
+
+
+def quaternion_for_normal(normal: NDArray[np.float64], yaw: float = 0.0) -> NDArray[np.float64]:
+    """An orientation that turns the object-frame ``normal`` to world -z, then yaws by ``yaw``."""
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    q = np.zeros(4)
+    mujoco.mju_quatZ2Vec(q, -n)  # rotation taking +z to -n
+    q_inv = np.zeros(4)
+    mujoco.mju_negQuat(q_inv, q)  # takes -n to +z, so n to -z
+    q_yaw = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, q_yaw, q_inv)
+    return out
+
+
+def _support_normal(quat: NDArray[np.float64]) -> NDArray[np.float64]:
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    return rot.reshape(3, 3).T @ np.array([0.0, 0.0, -1.0])
+
+
+def _settle(model: mujoco.MjModel, data: mujoco.MjData, timeout: float) -> bool:
+    monitor = SettleMonitor([1], SETTLE)
+    steps = int(round(0.01 / model.opt.timestep))
+    t_end = data.time + timeout
+    while data.time < t_end:
+        mujoco.mj_step(model, data, nstep=steps)
+        monitor.record(data)
+        if monitor.settled():
+            return True
+    return False
+
+
+def _place(model: mujoco.MjModel, data: mujoco.MjData, obj: PhysicalObject,
+           quat: NDArray[np.float64], gap: float) -> None:
+    mujoco.mj_resetData(model, data)
+    data.qpos[0:3] = (0.0, 0.0, _lowest_point_height(obj, quat) + gap)
+    data.qpos[3:7] = quat
+    mujoco.mj_forward(model, data)
+
+
+def compute_stable_poses(
+    obj: PhysicalObject, rng: np.random.Generator, drops: int = 32
+) -> tuple[StablePoseTruth, ...]:
+    """Computes the ground-truth stable poses of an object by simulated drops.
+
+    Args:
+        obj: The object.
+        rng: Random generator for the drop orientations and perturbations.
+        drops: Number of random drops.
+
+    Returns:
+        The stable poses, most probable first.
+    """
+    model = _world_model(obj)
+    data = mujoco.MjData(model)
+    finals: list[NDArray[np.float64]] = []
+    starts = [random_quaternion(rng) for _ in range(drops)]
+    # Also drop once from resting on each large flat facet of the convex hull (slightly tilted),
+    # so that rarely-reached faces are tried too; physics still decides where it ends up.
+    hull = obj.mesh.convex_hull
+    areas = np.array([hull.area_faces[f].sum() for f in hull.facets]) if len(hull.facets) else []
+    for i in np.argsort(areas)[::-1][:HULL_FACET_DROPS]:
+        normal = hull.facets_normal[i]
+        tilt_axis = np.cross(normal, rng.normal(size=3))
+        q = quaternion_for_normal(normal, float(rng.uniform(-math.pi, math.pi)))
+        small = np.concatenate([[math.cos(0.02)], math.sin(0.02) * tilt_axis / np.linalg.norm(tilt_axis)])
+        out = np.zeros(4)
+        mujoco.mju_mulQuat(out, q, small)
+        starts.append(out)
+    for start in starts:
+        _place(model, data, obj, start, gap=0.005)
+        if _settle(model, data, timeout=6.0):
+            finals.append(data.qpos[3:7].copy())
+    clusters: list[list[NDArray[np.float64]]] = []
+    normals: list[NDArray[np.float64]] = []
+    for q in finals:
+        n = _support_normal(q)
+        for i, c in enumerate(normals):
+            if math.acos(float(np.clip(np.dot(c, n), -1.0, 1.0))) < CLUSTER_ANGLE:
+                clusters[i].append(q)
+                break
+        else:
+            normals.append(n)
+            clusters.append([q])
+    # Merge clusters whose mean normals ended up within the clustering angle of each other.
+    merged: list[tuple[NDArray[np.float64], int]] = []
+    for members in sorted(clusters, key=len, reverse=True):
+        mean = np.mean([_support_normal(q) for q in members], axis=0)
+        mean /= np.linalg.norm(mean)
+        for i, (other, count) in enumerate(merged):
+            if math.acos(float(np.clip(np.dot(other, mean), -1.0, 1.0))) < CLUSTER_ANGLE:
+                merged[i] = (other, count + len(members))
+                break
+        else:
+            merged.append((mean, len(members)))
+    poses: list[StablePoseTruth] = []
+    for mean, count in merged:
+        if not _survives(model, data, obj, mean, rng):
+            continue
+        quat = quaternion_for_normal(mean)
+        _place(model, data, obj, quat, gap=0.0)
+        _settle(model, data, timeout=2.0)
+        rest_quat = data.qpos[3:7].copy()
+        rest_normal = _support_normal(rest_quat)
+        probability = count / max(1, len(starts))
+        for i, p in enumerate(poses):  # settling can bring two clusters to the same face
+            if math.acos(float(np.clip(np.dot(p.support_normal, rest_normal), -1.0, 1.0))) < CLUSTER_ANGLE:
+                poses[i] = StablePoseTruth(p.support_normal, p.quaternion, p.height,
+                                           p.probability + probability)
+                break
+        else:
+            poses.append(StablePoseTruth(rest_normal, rest_quat, float(data.qpos[2]), probability))
+    poses.sort(key=lambda p: -p.probability)
+    return tuple(poses)
+
+
+def _survives(model: mujoco.MjModel, data: mujoco.MjData, obj: PhysicalObject,
+              normal: NDArray[np.float64], rng: np.random.Generator) -> bool:
+    """Whether the pose resting on ``normal`` returns to itself after a tilt and a kick.
+
+    Four trials, with horizontal perturbation axes 45 deg apart, so a pose that rolls about some
+    horizontal axis (a can on its side) is always caught.
+    """
+    offset = float(rng.uniform(0.0, math.pi))
+    for k in range(4):
+        angle = offset + k * math.pi / 4
+        axis = np.array([math.cos(angle), math.sin(angle), 0.0])
+        tilt = np.concatenate([[math.cos(math.radians(3.0) / 2)],
+                               math.sin(math.radians(3.0) / 2) * axis])
+        quat = np.zeros(4)
+        mujoco.mju_mulQuat(quat, tilt, quaternion_for_normal(normal, float(rng.uniform(-math.pi, math.pi))))
+        _place(model, data, obj, quat, gap=0.0)
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, quat)
+        # A kick about the (world) tilt axis; free-joint angular velocity is local.
+        data.qvel[3:6] = rot.reshape(3, 3).T @ (KICK_SPEED * axis)
+        # A pose that wobbles but keeps its face (a can on its rim) survives; one that topples or
+        # rolls away does not.
+        _settle(model, data, timeout=6.0)
+        n = _support_normal(data.qpos[3:7])
+        if math.acos(float(np.clip(np.dot(n, normal), -1.0, 1.0))) > SURVIVAL_ANGLE:
+            return False
+    return True
+
+
+def shipped_dir() -> Path:
+    """Ground truth shipped with the named object set."""
+    return Path(__file__).resolve().parents[2] / "objects" / "generated" / "ground_truth"
+
+
+def cache_dir() -> Path:
+    """The writable ground-truth cache."""
+    return user_cache_dir().parent / "ground_truth"
+
+
+def _to_json(poses: tuple[StablePoseTruth, ...]) -> str:
+    return json.dumps({
+        "version": GROUND_TRUTH_VERSION,
+        "poses": [{"support_normal": p.support_normal.tolist(), "quaternion": p.quaternion.tolist(),
+                   "height": p.height, "probability": p.probability} for p in poses],
+    }, indent=1)
+
+
+def _from_json(text: str) -> tuple[StablePoseTruth, ...] | None:
+    data = json.loads(text)
+    if data.get("version") != GROUND_TRUTH_VERSION:
+        return None
+    return tuple(StablePoseTruth(np.array(p["support_normal"]), np.array(p["quaternion"]),
+                                 float(p["height"]), float(p["probability"])) for p in data["poses"])
+
+
+def stable_poses(obj: PhysicalObject, seed: int = 0) -> tuple[StablePoseTruth, ...]:
+    """The object's ground-truth stable poses, from a cache or computed (and cached).
+
+    Args:
+        obj: The object.
+        seed: Seed of the drop experiment (part of the cache key).
+    """
+    key = f"{obj.fingerprint()}-v{GROUND_TRUTH_VERSION}-s{seed}.json"
+    for directory in (shipped_dir(), cache_dir()):
+        path = directory / key
+        if path.is_file():
+            found = _from_json(path.read_text())
+            if found is not None:
+                return found
+    poses = compute_stable_poses(obj, np.random.default_rng(seed))
+    directory = cache_dir()
+    directory.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".json.tmp")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(_to_json(poses))
+    os.replace(tmp, directory / key)
+    return poses

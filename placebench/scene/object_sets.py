@@ -1,0 +1,31 @@
+"""Which objects a suite draws from: the named set by class, a list of names, or a user directory."""
+
+from __future__ import annotations
+
+from placebench.config import ObjectSetKind
+from placebench.exceptions import InvalidChoiceError
+from placebench.scene.object_definition import ObjectClass, ObjectDefinition, named_objects
+
+
+def object_pool(kind: ObjectSetKind, names: tuple[str, ...] = (), directory: str = ""
+                ) -> list[ObjectDefinition]:
+    """The object definitions of a set, in a fixed (sorted) order.
+
+    Raises:
+        InvalidChoiceError: If a named object does not exist.
+        UserObjectError: If a user directory holds a broken mesh.
+    """
+    if kind is ObjectSetKind.DIRECTORY:
+        from placebench.scene.user_objects import load_directory
+
+        return load_directory(directory)
+    library = named_objects()
+    if kind is ObjectSetKind.NAMED:
+        missing = [n for n in names if n not in library]
+        if missing:
+            raise InvalidChoiceError("object", missing[0], sorted(library))
+        return [library[n] for n in names]
+    if kind is ObjectSetKind.ALL:
+        return list(library.values())
+    wanted = ObjectClass.SIMPLE if kind is ObjectSetKind.SIMPLE else ObjectClass.COMPLEX
+    return [d for d in library.values() if d.object_class is wanted]

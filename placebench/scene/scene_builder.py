@@ -1,0 +1,365 @@
+"""Composing one trial's scene with MjSpec: the PR2 at ``home``, furniture, clutter, held object.
+
+Deterministic: every random choice comes from the trial's generator, derived from (master seed,
+suite, trial index), so the same trial gives the same MJCF, byte for byte. The scene is settled
+during generation (clutter at rest, fingers closed on the held object) and the settled state is
+stored as the keyframe ``start``, which every trial begins from.
+
+The :class:`SceneTruth` returned beside the spec is ground truth for the judge and ``oracle``
+stages only.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field, replace
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.config import SceneMode, SuiteConfig
+from placebench.exceptions import PlacebenchError
+from placebench.geometry.pose import Pose
+from placebench.robot.driver import RobotDriver
+from placebench.robot.gripper import preload_fingers
+from placebench.robot.model import compile_spec, load_scene_spec
+from placebench.robot.names import Side
+from placebench.scene.furniture import Furniture, PlacementSurface, add_furniture, sample_params
+from placebench.scene.grasp_sampler import Grasp, GraspSamplingError, sample_grasp
+from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
+from placebench.scene.object_definition import ObjectClass, ObjectDefinition
+from placebench.scene.object_sets import object_pool
+from placebench.scene.physical_object import PhysicalObject, build_physical
+from placebench.seeding import trial_rng, trial_seed
+from placebench.sim.grasp import add_grasp_welds
+from placebench.sim.settle import wait_until_settled
+from placebench.sim.simulation import Simulation
+
+logger = logging.getLogger(__name__)
+
+#: Body name of the held object.
+HELD_BODY = "held_object"
+#: Name of the keyframe every trial starts from.
+START_KEYFRAME = "start"
+#: Robot floor-plan radius kept free of furniture, metres.
+ROBOT_CLEARANCE = 0.75
+#: Gap kept between clutter footprints and from the surface edge, metres.
+CLUTTER_GAP = 0.02
+#: Seconds of settling allowed during generation.
+SETTLE_TIMEOUT = 3.0
+#: Grasps tried before a trial's scene is given up.
+GRASP_ATTEMPTS = 8
+#: Seconds a settled grasp must hold still (< 1 mm) to be accepted.
+HOLD_CHECK = 1.0
+
+
+class SceneGenerationError(PlacebenchError):
+    """A trial scene could not be generated (e.g. no grasp or no layout found)."""
+
+
+@dataclass(frozen=True)
+class ClutterItem:
+    """One clutter object (ground truth).
+
+    Attributes:
+        body: Body name.
+        object_name: Library object name.
+        surface: Body name of the surface it rests on.
+        position: Initial (settled) world position, shape (3,).
+        quaternion: Initial (settled) world orientation, shape (4,).
+    """
+
+    body: str
+    object_name: str
+    surface: str
+    position: NDArray[np.float64]
+    quaternion: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SceneTruth:
+    """Everything about a trial scene that only the judge and ``oracle`` stages may know.
+
+    Attributes:
+        suite: Suite name.
+        trial: Trial index.
+        master_seed: Master seed of the run.
+        seed: The trial's derived seed.
+        held_object: Library name of the held object ("" for none).
+        object_class: Its class.
+        side: Gripper holding it.
+        grasp: The object's pose in the tool frame at generation.
+        scale: Uniform scale applied to the held object.
+        surfaces: Placement surfaces.
+        non_surfaces: Names of the non-surface furniture bodies.
+        furniture: Every piece of furniture.
+        clutter: Clutter objects.
+        clutter_level: Requested clutter objects per surface.
+    """
+
+    suite: str
+    trial: int
+    master_seed: int
+    seed: int
+    held_object: str
+    object_class: ObjectClass | None
+    side: Side | None
+    grasp: Pose | None
+    scale: float
+    surfaces: tuple[PlacementSurface, ...]
+    non_surfaces: tuple[str, ...]
+    furniture: tuple[Furniture, ...]
+    clutter: tuple[ClutterItem, ...] = field(default=())
+    clutter_level: int = 0
+
+
+@dataclass(frozen=True)
+class TrialScene:
+    """A generated trial scene.
+
+    Attributes:
+        xml: The scene's MJCF, with the ``start`` keyframe (deterministic text).
+        model: The compiled model.
+        truth: Ground truth for the judge.
+        held: The held object's physical model (None in robot-free suites without one).
+    """
+
+    xml: str
+    model: mujoco.MjModel
+    truth: SceneTruth
+    held: PhysicalObject | None
+
+
+def _scaled(definition: ObjectDefinition, scale: float) -> PhysicalObject:
+    obj = build_physical(definition)
+    if abs(scale - 1.0) < 1e-12:
+        return obj
+    mesh = obj.mesh.copy()
+    mesh.apply_scale(scale)
+    return replace(
+        obj,
+        mesh=mesh,
+        primitive_size=tuple(s * scale for s in obj.primitive_size),
+        parts=tuple(p * scale for p in obj.parts),
+        mass=obj.mass * scale**3,
+        com=obj.com * scale,
+        inertia=obj.inertia * scale**5,
+    )
+
+
+def _layout(cfg: SuiteConfig, rng: np.random.Generator) -> list[Furniture]:
+    s = cfg.surfaces
+    if s.count[1] == 0 or rng.random() < s.none_probability:
+        n_surfaces = 0
+    else:
+        n_surfaces = int(rng.integers(s.count[0], s.count[1] + 1))
+    n_non = int(rng.integers(s.non_surface_count[0], s.non_surface_count[1] + 1)) if s.non_surfaces else 0
+    kinds = [s.kinds[int(rng.integers(len(s.kinds)))] for _ in range(n_surfaces)]
+    kinds += [s.non_surfaces[int(rng.integers(len(s.non_surfaces)))] for _ in range(n_non)]
+    placed: list[Furniture] = []
+    for i, kind in enumerate(kinds):
+        params, radius = sample_params(kind, s, rng)
+        for _ in range(200):
+            dist = float(rng.uniform(*s.distance))
+            bearing = float(rng.uniform(*s.bearing))
+            x, y = dist * math.cos(bearing), dist * math.sin(bearing)
+            if math.hypot(x, y) < ROBOT_CLEARANCE + radius * 0.7:
+                continue
+            if all(math.hypot(x - f.x, y - f.y) > radius + f.radius + 0.1 for f in placed):
+                # Tables face the robot within +-45 deg, the rest at any heading.
+                yaw = bearing + float(rng.uniform(-math.pi / 4, math.pi / 4))
+                if kind.value == "shelf":
+                    yaw = bearing + math.pi / 2  # the open front faces the robot
+                placed.append(Furniture(f"{kind.value}{i}", kind, x, y, yaw, params, radius))
+                break
+        else:
+            logger.debug("could not place %s without overlap; left out", kind.value)
+    return placed
+
+
+def _footprint_radius(obj: PhysicalObject, quat: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+    pts = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(obj.mesh.vertices))
+    center = 0.5 * (pts[:, :2].max(axis=0) + pts[:, :2].min(axis=0))
+    return float(np.max(np.linalg.norm(pts[:, :2] - center, axis=1))), center
+
+
+def _point_in_polygon(p: NDArray[np.float64], poly: NDArray[np.float64], margin: float) -> bool:
+    """Whether ``p`` is inside the convex CCW polygon by at least ``margin``."""
+    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+        edge = b - a
+        normal = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)  # outward for CCW
+        if float(np.dot(p - a, normal)) > -margin:
+            return False
+    return True
+
+
+def _add_clutter(spec: mujoco.MjSpec, surfaces: list[PlacementSurface], level: int,
+                 pool: list[ObjectDefinition], rng: np.random.Generator) -> list[tuple[str, str, str]]:
+    """Adds up to ``level`` clutter objects per surface; returns (body, object, surface) triples."""
+    added: list[tuple[str, str, str]] = []
+    for surface in surfaces:
+        taken: list[tuple[NDArray[np.float64], float]] = []
+        for k in range(level):
+            for _ in range(60):
+                definition = pool[int(rng.integers(len(pool)))]
+                obj = build_physical(definition)
+                poses = stable_poses(obj)
+                if not poses:
+                    continue
+                pose = poses[int(rng.integers(len(poses)))]
+                quat = quaternion_for_normal(pose.support_normal, float(rng.uniform(-math.pi, math.pi)))
+                radius, offset = _footprint_radius(obj, quat)
+                lo = surface.polygon.min(axis=0)
+                hi = surface.polygon.max(axis=0)
+                xy = rng.uniform(lo, hi)
+                if not _point_in_polygon(xy, surface.polygon, radius + CLUTTER_GAP):
+                    continue
+                if any(np.linalg.norm(xy - c) < radius + r + CLUTTER_GAP for c, r in taken):
+                    continue
+                rest = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(obj.mesh.vertices))
+                z = surface.height - float(rest[:, 2].min()) + 0.001
+                body = f"clutter_{surface.body}_{k}"
+                obj.add_to_spec(spec, body, (xy[0] - offset[0], xy[1] - offset[1], z), quat,
+                                rgba=(0.3, 0.6, 0.3, 1.0))
+                taken.append((xy, radius))
+                added.append((body, definition.name, surface.body))
+                break
+    return added
+
+
+def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodies: list[str]) -> bool:
+    """Puts the object in the hand with ``grasp``, closes, settles; whether it then holds still."""
+    model = sim.model
+    for controller in sim.controllers:
+        sim.remove_controller(controller)
+    sim.reset("home")
+    driver = RobotDriver(sim, grasp_mode=cfg.robot.grasp_mode)
+    tool = driver.arm(side).tool_pose()
+    obj_pose = tool @ grasp.object_in_tool
+    bid = model.body(HELD_BODY).id
+    qadr = int(model.jnt_qposadr[model.body_jntadr[bid]])
+    sim.data.qpos[qadr:qadr + 3] = obj_pose.position
+    sim.data.qpos[qadr + 3:qadr + 7] = obj_pose.quaternion
+    preload_fingers(sim, side, min(grasp.width + 0.004, 0.09))
+    mujoco.mj_forward(model, sim.data)
+    if min((c.dist for c in sim.data.contact[: sim.data.ncon]
+            if HELD_BODY in (model.body(model.geom_bodyid[c.geom1]).name,
+                             model.body(model.geom_bodyid[c.geom2]).name)), default=0.0) < -0.003:
+        return False  # the object would start inside the robot
+    if not driver.gripper(side).close(force=60.0).in_contact:
+        return False
+    if not wait_until_settled(sim, bodies, timeout=SETTLE_TIMEOUT).settled:
+        return False
+    arm = driver.arm(side)
+    before = arm.tool_pose().inverse().transform_points(sim.data.xpos[bid][None])[0]
+    sim.run_for(HOLD_CHECK)
+    after = arm.tool_pose().inverse().transform_points(sim.data.xpos[bid][None])[0]
+    return bool(np.linalg.norm(after - before) < 0.001)
+
+
+def _held_pool(cfg: SuiteConfig, objects_dir: str | None) -> list[ObjectDefinition]:
+    o = cfg.objects
+    if objects_dir:
+        from placebench.config import ObjectSetKind
+
+        return object_pool(ObjectSetKind.DIRECTORY, directory=objects_dir)
+    return object_pool(o.set, o.names, o.directory)
+
+
+def generate_scene(cfg: SuiteConfig, trial: int, master_seed: int | None = None,
+                   objects_dir: str | None = None) -> TrialScene:
+    """Generates the scene of one trial.
+
+    Args:
+        cfg: The suite.
+        trial: Trial index (>= 0).
+        master_seed: Master seed; the suite's default if None.
+        objects_dir: A user mesh directory replacing the suite's held objects.
+
+    Raises:
+        SceneGenerationError: If no feasible layout or grasp exists for this trial.
+    """
+    seed0 = cfg.seed if master_seed is None else master_seed
+    rng = trial_rng(seed0, cfg.name, trial)
+    pool = _held_pool(cfg, objects_dir)
+    if not pool:
+        raise SceneGenerationError(f"suite {cfg.name!r} has no objects to hold")
+    definition = pool[trial % len(pool)] if cfg.mode is SceneMode.ROBOT_FREE else pool[int(rng.integers(len(pool)))]
+    scale = float(rng.uniform(*cfg.objects.scale))
+    held = _scaled(definition, scale)
+    if cfg.mode is SceneMode.ROBOT_FREE:
+        return _robot_free_scene(cfg, trial, seed0, held, definition, scale, rng)
+
+    spec = load_scene_spec()
+    furniture = _layout(cfg, rng)
+    surfaces = [s for s in (add_furniture(spec, f) for f in furniture) if s is not None]
+    level = cfg.clutter.levels[trial % len(cfg.clutter.levels)]
+    clutter_pool = object_pool(cfg.clutter.set)
+    clutter = _add_clutter(spec, surfaces, level, clutter_pool, rng) if level else []
+
+    side = Side.parse(cfg.robot.sides[int(rng.integers(len(cfg.robot.sides)))])
+    held.add_to_spec(spec, HELD_BODY, (0.0, 0.0, 3.0), rgba=(0.85, 0.25, 0.2, 1.0))
+    add_grasp_welds(spec, HELD_BODY)
+    model = compile_spec(spec)
+    sim = Simulation(model)
+    bodies = [b for b, _, _ in clutter] + [HELD_BODY]
+    for attempt in range(GRASP_ATTEMPTS):
+        try:
+            grasp = sample_grasp(held.mesh, rng, com=held.com)
+        except GraspSamplingError as exc:
+            raise SceneGenerationError(f"trial {trial}: {definition.name}: {exc}") from None
+        if _try_grasp(sim, cfg, side, grasp, bodies):
+            break
+        logger.debug("trial %d: grasp attempt %d of %s slipped", trial, attempt, definition.name)
+    else:
+        raise SceneGenerationError(
+            f"trial {trial}: no grasp of {definition.name} held still in {GRASP_ATTEMPTS} attempts"
+        )
+    spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist(), ctrl=sim.data.ctrl.tolist())
+    model = compile_spec(spec)
+    items = tuple(
+        ClutterItem(b, name, surf, sim.data.xpos[model.body(b).id].copy(), sim.data.xquat[model.body(b).id].copy())
+        for b, name, surf in clutter
+    )
+    truth = SceneTruth(
+        suite=cfg.name, trial=trial, master_seed=seed0, seed=trial_seed(seed0, cfg.name, trial),
+        held_object=definition.name, object_class=definition.object_class, side=side,
+        grasp=grasp.object_in_tool, scale=scale, surfaces=tuple(surfaces),
+        non_surfaces=tuple(f.name for f in furniture if not f.is_surface), furniture=tuple(furniture),
+        clutter=items, clutter_level=level,
+    )
+    return TrialScene(spec.to_xml(), model, truth, held)
+
+
+def _robot_free_scene(cfg: SuiteConfig, trial: int, seed0: int, held: PhysicalObject,
+                      definition: ObjectDefinition, scale: float, rng: np.random.Generator) -> TrialScene:
+    spec = mujoco.MjSpec()
+    base = load_scene_spec()
+    spec.option.timestep = base.option.timestep
+    spec.option.integrator = base.option.integrator
+    spec.option.cone = base.option.cone
+    spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1], directional=True)
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05],
+                            rgba=[0.3, 0.4, 0.5, 1.0])
+    poses = stable_poses(held)
+    if poses:
+        pose = poses[int(rng.integers(len(poses)))]
+        quat = quaternion_for_normal(pose.support_normal, float(rng.uniform(-math.pi, math.pi)))
+    else:
+        quat = np.array([1.0, 0.0, 0.0, 0.0])
+    rest = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(held.mesh.vertices))
+    held.add_to_spec(spec, HELD_BODY, (0.0, 0.0, -float(rest[:, 2].min()) + 0.001), quat)
+    model = compile_spec(spec)
+    sim = Simulation(model)
+    sim.reset()
+    wait_until_settled(sim, [HELD_BODY], timeout=SETTLE_TIMEOUT)
+    spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist())
+    model = compile_spec(spec)
+    truth = SceneTruth(
+        suite=cfg.name, trial=trial, master_seed=seed0, seed=trial_seed(seed0, cfg.name, trial),
+        held_object=definition.name, object_class=definition.object_class, side=None, grasp=None,
+        scale=scale, surfaces=(), non_surfaces=(), furniture=(),
+    )
+    return TrialScene(spec.to_xml(), model, truth, held)

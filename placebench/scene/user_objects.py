@@ -1,0 +1,136 @@
+"""User objects: ``--objects DIR`` meshes (.obj, .stl, .ply) with optional ``NAME.toml`` sidecars.
+
+Each mesh is checked before use: readable, non-empty, finite, watertight (or repairable by
+trimesh), non-zero volume, at most 0.40 m across, and graspable (some width fits the 0.09 m gap).
+Every problem raises :class:`UserObjectError` naming the file and what is wrong.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from placebench.exceptions import PlacebenchError
+from placebench.scene.object_definition import (
+    ObjectClass,
+    ObjectDefinition,
+    ObjectDefinitionError,
+    parse_definition,
+)
+
+#: Mesh file types accepted.
+MESH_SUFFIXES = (".obj", ".stl", ".ply")
+#: Largest object accepted, metres across (the thesis's limit).
+MAX_SIZE = 0.40
+#: Smallest volume accepted, m^3 (1 cm^3).
+MIN_VOLUME = 1e-6
+#: The gripper's largest finger gap, metres.
+MAX_GAP = 0.09
+#: Sidecar keys a user may set.
+SIDECAR_KEYS = ("scale", "density", "mass", "class", "friction", "com_offset")
+
+
+class UserObjectError(PlacebenchError, ValueError):
+    """A user mesh or its sidecar is unusable."""
+
+
+def _sidecar(mesh_path: Path) -> dict[str, object]:
+    side = mesh_path.with_suffix(".toml")
+    if not side.is_file():
+        return {}
+    try:
+        data = tomllib.loads(side.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise UserObjectError(f"{side}: malformed TOML: {exc}") from None
+    unknown = sorted(set(data) - set(SIDECAR_KEYS))
+    if unknown:
+        raise UserObjectError(f"{side}: unknown key(s) {unknown}; valid keys: {', '.join(SIDECAR_KEYS)}")
+    return data
+
+
+def definition_for(mesh_path: Path) -> ObjectDefinition:
+    """The object definition of a user mesh and its sidecar (not yet loaded or checked)."""
+    data: dict[str, object] = {"name": mesh_path.stem.replace(" ", "_"), "mesh": str(mesh_path)}
+    data.update(_sidecar(mesh_path))
+    data.setdefault("class", "complex")
+    try:
+        return parse_definition(data, str(mesh_path))
+    except ObjectDefinitionError as exc:
+        raise UserObjectError(str(exc)) from None
+
+
+def load_user_mesh(definition: ObjectDefinition) -> trimesh.Trimesh:
+    """Loads and checks a user mesh, scaled to metres and put on its base.
+
+    Raises:
+        UserObjectError: Naming the file and the problem.
+    """
+    path = definition.mesh_path
+    assert path is not None
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        raise UserObjectError(f"{path}: unsupported mesh type {path.suffix!r}; use one of {MESH_SUFFIXES}")
+    if not path.is_file():
+        raise UserObjectError(f"{path}: no such file")
+    try:
+        loaded = trimesh.load(path, force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise UserObjectError(f"{path}: cannot read the mesh: {exc}") from None
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0 or len(loaded.vertices) < 4:
+        raise UserObjectError(f"{path}: the mesh is empty (no faces)")
+    vertices = np.asarray(loaded.vertices, dtype=float)
+    if not np.isfinite(vertices).all():
+        raise UserObjectError(f"{path}: the mesh has NaN or infinite vertex coordinates")
+    mesh = trimesh.Trimesh(vertices * definition.scale, np.asarray(loaded.faces), process=True)
+    if not mesh.is_watertight:
+        trimesh.repair.fill_holes(mesh)
+        trimesh.repair.fix_normals(mesh)
+        if not mesh.is_watertight:
+            raise UserObjectError(
+                f"{path}: the mesh is not watertight (open or non-manifold edges) and could not be "
+                "repaired; close it in a mesh editor"
+            )
+    if not mesh.is_volume or mesh.volume < MIN_VOLUME:
+        raise UserObjectError(
+            f"{path}: the mesh encloses no usable volume ({abs(float(mesh.volume)):.3g} m^3; at least "
+            f"{MIN_VOLUME} m^3 needed). Is the scale right? (sidecar 'scale', e.g. 0.001 for mm)"
+        )
+    size = float(np.linalg.norm(mesh.extents))
+    if size > MAX_SIZE:
+        raise UserObjectError(
+            f"{path}: the object is {size:.2f} m across; at most {MAX_SIZE} m is allowed. "
+            "If the file is in millimetres, set scale = 0.001 in its sidecar TOML"
+        )
+    if float(np.min(mesh.extents)) >= MAX_GAP:
+        raise UserObjectError(
+            f"{path}: the object is at least {float(np.min(mesh.extents)):.3f} m wide in every "
+            f"direction and cannot fit the gripper's {MAX_GAP} m gap"
+        )
+    lo, hi = mesh.bounds
+    mesh.apply_translation([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
+    return mesh
+
+
+def load_directory(directory: str | Path) -> list[ObjectDefinition]:
+    """The definitions of every mesh in a directory, each loaded once to check it.
+
+    Raises:
+        UserObjectError: If the directory is missing or empty, or a mesh is broken.
+    """
+    root = Path(directory)
+    if not root.is_dir():
+        raise UserObjectError(f"{root}: not a directory")
+    paths = sorted(p for p in root.iterdir() if p.suffix.lower() in MESH_SUFFIXES)
+    if not paths:
+        raise UserObjectError(f"{root}: no mesh files ({', '.join(MESH_SUFFIXES)})")
+    definitions = []
+    for path in paths:
+        definition = definition_for(path)
+        load_user_mesh(definition)
+        definitions.append(definition)
+    return definitions
+
+
+__all__ = ["ObjectClass", "UserObjectError", "definition_for", "load_directory", "load_user_mesh"]

@@ -1,0 +1,39 @@
+"""Trial seeds: derived from (master seed, suite, trial index) only.
+
+Never from the worker count, the completion order or the time: the same command gives the same
+per-trial outcomes with 1 or 8 workers.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+
+def suite_key(suite: str) -> int:
+    """A stable 64-bit integer for a suite name (SHA-256 based; Python's hash() is salted)."""
+    return int.from_bytes(hashlib.sha256(suite.encode("utf-8")).digest()[:8], "little")
+
+
+def trial_seed_sequence(master_seed: int, suite: str, trial: int) -> np.random.SeedSequence:
+    """The seed sequence of one trial.
+
+    Args:
+        master_seed: The run's master seed (>= 0).
+        suite: Suite name.
+        trial: Trial index (>= 0).
+    """
+    if master_seed < 0 or trial < 0:
+        raise ValueError(f"master seed and trial index must be >= 0, got {master_seed}, {trial}")
+    return np.random.SeedSequence([master_seed, suite_key(suite), trial])
+
+
+def trial_seed(master_seed: int, suite: str, trial: int) -> int:
+    """The trial's seed as one 63-bit integer (stored in results)."""
+    return int(trial_seed_sequence(master_seed, suite, trial).generate_state(2, np.uint64)[0] >> 1)
+
+
+def trial_rng(master_seed: int, suite: str, trial: int) -> np.random.Generator:
+    """The trial's random generator (PCG64)."""
+    return np.random.default_rng(trial_seed_sequence(master_seed, suite, trial))
