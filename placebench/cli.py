@@ -112,11 +112,15 @@ def _scene(args: argparse.Namespace) -> int:
     out.write_text(scene.xml)
     t = scene.truth
     print(f"suite {t.suite} trial {t.trial} (seed {t.master_seed} -> trial seed {t.seed})")
-    print(f"held   : {t.held_object} ({t.object_class.value if t.object_class else '-'}), "
-          f"scale {t.scale:.3f}, in the {t.side.value if t.side else '-'} gripper")
+    print(
+        f"held   : {t.held_object} ({t.object_class.value if t.object_class else '-'}), "
+        f"scale {t.scale:.3f}, in the {t.side.value if t.side else '-'} gripper"
+    )
     for f in t.furniture:
-        print(f"{'surface' if f.is_surface else 'non-surf'}: {f.name} at ({f.x:.2f}, {f.y:.2f}) m, "
-              f"{math.hypot(f.x, f.y):.2f} m away")
+        print(
+            f"{'surface' if f.is_surface else 'non-surf'}: {f.name} at ({f.x:.2f}, {f.y:.2f}) m, "
+            f"{math.hypot(f.x, f.y):.2f} m away"
+        )
     print(f"clutter: {len(t.clutter)} objects (level {t.clutter_level})")
     print(f"wrote  : {out}")
     if args.image:
@@ -166,8 +170,13 @@ def build_parser() -> argparse.ArgumentParser:
     scene.add_argument("--out", required=True, help="output MJCF file")
     scene.add_argument("--image", default=None, help="also render an overview PNG (needs OpenGL)")
     scene.add_argument("--objects", default=None, help="directory of user meshes to hold instead")
-    scene.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                       help="override a suite setting, e.g. --set clutter.levels=[4]")
+    scene.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a suite setting, e.g. --set clutter.levels=[4]",
+    )
     scene.set_defaults(func=_scene)
     version = sub.add_parser("version", help="print versions")
     version.set_defaults(func=_version)

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported: headless rendering
+
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 import pytest
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from placebench.geometry.pose import Pose
 from placebench.robot.driver import RobotDriver

@@ -39,3 +39,32 @@ def test_console_script_module_entry() -> None:
         [sys.executable, "-m", "placebench", "version"], capture_output=True, text=True, check=True
     )
     assert "placebench" in proc.stdout
+
+
+def test_list_suites_and_objects(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["list", "suites"]) == 0
+    out = capsys.readouterr().out
+    assert "basic" in out
+    assert "clutter" in out
+    assert main(["list", "objects"]) == 0
+    out = capsys.readouterr().out
+    assert "mug" in out
+    assert "complex" in out
+
+
+def test_scene_writes_mjcf_and_image(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    xml = tmp_path / "t.xml"
+    png = tmp_path / "t.png"
+    code = main(["scene", "--suite", "basic", "--trial", "2", "--out", str(xml), "--image", str(png)])
+    assert code == 0
+    assert xml.read_text().startswith("<mujoco")
+    assert png.stat().st_size > 1000
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(xml))
+    assert model.key("start").id >= 0
+
+
+def test_scene_with_unknown_suite_exits_2(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scene", "--suite", "kitchen", "--trial", "0", "--out", str(tmp_path / "x.xml")]) == 2
+    assert "Valid choices: basic" in capsys.readouterr().err

@@ -14,8 +14,10 @@ from placebench.scene.physical_object import build_physical
 
 
 @settings(max_examples=60, deadline=None)
-@given(normal=arrays(float, 3, elements=st.floats(-1, 1)).filter(lambda v: np.linalg.norm(v) > 0.1),
-       yaw=st.floats(-3.1, 3.1))
+@given(
+    normal=arrays(float, 3, elements=st.floats(-1, 1)).filter(lambda v: np.linalg.norm(v) > 0.1),
+    yaw=st.floats(-3.1, 3.1),
+)
 def test_quaternion_for_normal_points_the_normal_down(normal: np.ndarray, yaw: float) -> None:
     q = quaternion_for_normal(normal, yaw)
     down = Pose.from_arrays(np.zeros(3), q).rotation @ (normal / np.linalg.norm(normal))
@@ -33,6 +35,8 @@ def test_a_box_has_its_six_faces() -> None:
 
 
 def test_a_lying_cylinder_rolls_and_is_not_stable() -> None:
-    can = build_physical(ObjectDefinition("c", ObjectClass.SIMPLE, "cylinder", {"radius": 0.03, "height": 0.1}))
+    can = build_physical(
+        ObjectDefinition("c", ObjectClass.SIMPLE, "cylinder", {"radius": 0.03, "height": 0.1})
+    )
     poses = compute_stable_poses(can, np.random.default_rng(0), drops=8)
     assert {round(float(p.support_normal[2])) for p in poses} == {-1, 1}

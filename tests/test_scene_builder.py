@@ -108,9 +108,11 @@ def test_clutter_levels_and_ground_truth() -> None:
     assert truth.clutter_level == 6
     assert 1 <= len(truth.clutter) <= 6
     surface = truth.surfaces[0]
+    sim = _start(scene)
     for item in truth.clutter:
         assert item.surface == surface.body
-        assert item.position[2] > surface.height
+        # Resting on the surface: centre of mass above it, lowest point on it.
+        assert sim.data.xipos[scene.model.body(item.body).id][2] > surface.height
 
 
 def test_surfaces_suite_has_non_surfaces_and_empty_rooms() -> None:

@@ -22,9 +22,12 @@ def test_suite_key_is_stable_across_processes() -> None:
     import subprocess
     import sys
 
+    code = "from placebench.seeding import trial_seed; print(trial_seed(7, 'basic', 11))"
     out = subprocess.run(
-        [sys.executable, "-c", "from placebench.seeding import trial_seed; print(trial_seed(7, 'basic', 11))"],
-        capture_output=True, text=True, check=True,
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
     ).stdout.strip()
     assert int(out) == trial_seed(7, "basic", 11)
 

@@ -1,0 +1,1 @@
+"""Per-trial scenes: objects, their physics and ground truth, furniture, grasps, composition."""

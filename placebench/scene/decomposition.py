@@ -101,7 +101,8 @@ def save(decomposition: ConvexDecomposition, directory: Path) -> Path:
     fd, tmp = tempfile.mkstemp(dir=directory, suffix=".npz.tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **{f"part_{i}": p for i, p in enumerate(decomposition.parts)})
+            arrays = {f"part_{i}": p for i, p in enumerate(decomposition.parts)}
+            np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
         os.replace(tmp, target)
     finally:
         if os.path.exists(tmp):
@@ -143,8 +144,13 @@ def decompose(mesh: trimesh.Trimesh, seed: int = 0) -> ConvexDecomposition:
         try:
             parts = coacd.run_coacd(
                 coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)),
-                threshold=threshold, max_convex_hull=-1, preprocess_resolution=50,
-                resolution=2000, mcts_iterations=100, mcts_max_depth=3, seed=seed,
+                threshold=threshold,
+                max_convex_hull=-1,
+                preprocess_resolution=50,
+                resolution=2000,
+                mcts_iterations=100,
+                mcts_max_depth=3,
+                seed=seed,
             )
         except Exception as exc:  # CoACD raises plain RuntimeErrors from C++
             raise DecompositionError(f"CoACD failed on mesh {digest[:12]}: {exc}") from exc

@@ -1,5 +1,7 @@
-"""Furniture: placement surfaces (table, bookshelf shelf, cabinet, drum) and non-surfaces (ramp,
-traffic cone, signage drum), sampled from a generator and added to a scene spec as static bodies.
+"""Furniture: placement surfaces and non-surfaces, sampled and added to a scene spec.
+
+Surfaces: table, bookshelf shelf, cabinet, plastic drum. Non-surfaces: ramp, traffic cone, signage
+drum. All are static bodies.
 """
 
 from __future__ import annotations
@@ -76,13 +78,18 @@ class Furniture:
         return isinstance(self.kind, SurfaceKind)
 
 
-def sample_params(kind: SurfaceKind | NonSurfaceKind, cfg: SurfacesConfig,
-                  rng: np.random.Generator) -> tuple[dict[str, float], float]:
+def sample_params(
+    kind: SurfaceKind | NonSurfaceKind, cfg: SurfacesConfig, rng: np.random.Generator
+) -> tuple[dict[str, float], float]:
     """Random dimensions of a piece of furniture and its floor-plan radius."""
     u = rng.uniform
     if kind is SurfaceKind.TABLE:
-        p = {"sx": u(*cfg.table_size), "sy": u(cfg.table_size[0], min(cfg.table_size[1], 1.0)),
-             "height": u(*cfg.table_height), "thickness": u(0.02, 0.05)}
+        p = {
+            "sx": u(*cfg.table_size),
+            "sy": u(cfg.table_size[0], min(cfg.table_size[1], 1.0)),
+            "height": u(*cfg.table_height),
+            "thickness": u(0.02, 0.05),
+        }
         p["sy"] = min(p["sy"], p["sx"])
     elif kind is SurfaceKind.SHELF:
         p = {"sx": u(0.7, 1.0), "sy": u(0.32, 0.4), "height": u(0.7, 0.95), "gap": u(0.38, 0.45)}
@@ -96,10 +103,7 @@ def sample_params(kind: SurfaceKind | NonSurfaceKind, cfg: SurfacesConfig,
         p = {"radius": u(0.16, 0.2), "height": u(0.7, 0.9)}
     else:  # signage drum: a drum with a rounded top
         p = {"radius": u(0.25, 0.3), "height": u(0.8, 0.95)}
-    if "radius" in p:
-        radius = p["radius"] + 0.05
-    else:
-        radius = 0.5 * math.hypot(p["sx"], p["sy"])
+    radius = p["radius"] + 0.05 if "radius" in p else 0.5 * math.hypot(p["sx"], p["sy"])
     return {k: float(v) for k, v in p.items()}, float(radius)
 
 
@@ -112,12 +116,24 @@ def _quat_yaw(yaw: float) -> list[float]:
     return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
 
 
-def _box(body: mujoco.MjsBody, name: str, half: tuple[float, float, float],
-         pos: tuple[float, float, float], rgba: tuple[float, ...], quat: list[float] | None = None
-         ) -> None:
-    body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=list(half), pos=list(pos),
-                  quat=quat or [1.0, 0.0, 0.0, 0.0], rgba=list(rgba), group=FURNITURE_GROUP,
-                  friction=[0.8, 0.005, 0.0001])
+def _box(
+    body: mujoco.MjsBody,
+    name: str,
+    half: tuple[float, float, float],
+    pos: tuple[float, float, float],
+    rgba: tuple[float, ...],
+    quat: list[float] | None = None,
+) -> None:
+    body.add_geom(
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(half),
+        pos=list(pos),
+        quat=quat or [1.0, 0.0, 0.0, 0.0],
+        rgba=list(rgba),
+        group=FURNITURE_GROUP,
+        friction=[0.8, 0.005, 0.0001],
+    )
 
 
 def _rect_polygon(f: Furniture, sx: float, sy: float, dx: float = 0.0) -> NDArray[np.float64]:
@@ -136,15 +152,22 @@ def add_furniture(spec: mujoco.MjSpec, f: Furniture) -> PlacementSurface | None:
         _box(body, f"{n}_top", (sx / 2, sy / 2, t / 2), (0.0, 0.0, h - t / 2), WOOD)
         leg = 0.025
         for i, (ix, iy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
-            _box(body, f"{n}_leg{i}", (leg, leg, (h - t) / 2),
-                 (ix * (sx / 2 - 0.05), iy * (sy / 2 - 0.05), (h - t) / 2), WOOD)
+            _box(
+                body,
+                f"{n}_leg{i}",
+                (leg, leg, (h - t) / 2),
+                (ix * (sx / 2 - 0.05), iy * (sy / 2 - 0.05), (h - t) / 2),
+                WOOD,
+            )
         return PlacementSurface(n, f"{n}_top", SurfaceKind.TABLE, h, _rect_polygon(f, sx, sy))
     if f.kind is SurfaceKind.SHELF:
         sx, sy, h, gap = p["sx"], p["sy"], p["height"], p["gap"]
         t = 0.02
         top = h + gap + t
         for i, side in enumerate((-1, 1)):
-            _box(body, f"{n}_side{i}", (t / 2, sy / 2, top / 2), (side * (sx / 2 - t / 2), 0.0, top / 2), WOOD)
+            _box(
+                body, f"{n}_side{i}", (t / 2, sy / 2, top / 2), (side * (sx / 2 - t / 2), 0.0, top / 2), WOOD
+            )
         _box(body, f"{n}_back", (sx / 2, t / 2, top / 2), (0.0, sy / 2 - t / 2, top / 2), WOOD)
         for k, z in enumerate((0.3, h, top)):
             _box(body, f"{n}_board{k}", (sx / 2 - t, sy / 2 - t / 2, t / 2), (0.0, -t / 2, z - t / 2), WOOD)
@@ -161,9 +184,15 @@ def add_furniture(spec: mujoco.MjSpec, f: Furniture) -> PlacementSurface | None:
         # few-millimetre sinking seen on MuJoCo's cylinder primitive.
         prism = trimesh.creation.cylinder(radius=r, height=h, sections=48)
         mesh = spec.add_mesh(name=f"{n}_mesh")
-        mesh.uservert = (np.asarray(prism.vertices) + [0.0, 0.0, h / 2]).reshape(-1).tolist()
-        body.add_geom(name=f"{n}_body", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"{n}_mesh",
-                      rgba=list(BLUE), group=FURNITURE_GROUP)
+        lifted = np.asarray(prism.vertices) + np.array([0.0, 0.0, h / 2])
+        mesh.uservert = lifted.reshape(-1).tolist()
+        body.add_geom(
+            name=f"{n}_body",
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=f"{n}_mesh",
+            rgba=list(BLUE),
+            group=FURNITURE_GROUP,
+        )
         angles = np.linspace(0.0, 2 * math.pi, 24, endpoint=False)
         poly = np.stack([f.x + r * np.cos(angles), f.y + r * np.sin(angles)], axis=1)
         return PlacementSurface(n, f"{n}_body", SurfaceKind.DRUM, h, poly)
@@ -180,14 +209,31 @@ def add_furniture(spec: mujoco.MjSpec, f: Furniture) -> PlacementSurface | None:
         mesh = spec.add_mesh(name=f"{n}_mesh")
         mesh.uservert = np.asarray(cone.vertices).reshape(-1).tolist()
         mesh.userface = np.asarray(cone.faces).reshape(-1).tolist()
-        body.add_geom(name=f"{n}_cone", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"{n}_mesh",
-                      rgba=list(ORANGE), group=FURNITURE_GROUP)
+        body.add_geom(
+            name=f"{n}_cone",
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=f"{n}_mesh",
+            rgba=list(ORANGE),
+            group=FURNITURE_GROUP,
+        )
         _box(body, f"{n}_base", (r + 0.04, r + 0.04, 0.01), (0.0, 0.0, 0.01), (0.1, 0.1, 0.1, 1.0))
         return None
     r, h = p["radius"], p["height"]  # signage drum
     dome = 0.6 * r
-    body.add_geom(name=f"{n}_body", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, (h - dome) / 2],
-                  pos=[0.0, 0.0, (h - dome) / 2], rgba=list(ORANGE), group=FURNITURE_GROUP)
-    body.add_geom(name=f"{n}_dome", type=mujoco.mjtGeom.mjGEOM_ELLIPSOID, size=[r, r, dome],
-                  pos=[0.0, 0.0, h - dome], rgba=list(ORANGE), group=FURNITURE_GROUP)
+    body.add_geom(
+        name=f"{n}_body",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[r, (h - dome) / 2],
+        pos=[0.0, 0.0, (h - dome) / 2],
+        rgba=list(ORANGE),
+        group=FURNITURE_GROUP,
+    )
+    body.add_geom(
+        name=f"{n}_dome",
+        type=mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+        size=[r, r, dome],
+        pos=[0.0, 0.0, h - dome],
+        rgba=list(ORANGE),
+        group=FURNITURE_GROUP,
+    )
     return None

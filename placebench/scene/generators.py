@@ -18,7 +18,7 @@ from enum import Enum
 
 import numpy as np
 import trimesh
-from shapely.geometry import Polygon
+from shapely.geometry import Polygon  # type: ignore[import-untyped]
 from shapely.geometry import box as shapely_box
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
@@ -193,14 +193,27 @@ def cylinder_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 # --------------------------------------------------------------------------- complex shapes
 
 
-@_register("mug", {"radius": 0.04, "height": 0.082, "wall": 0.006, "base": 0.008, "handle": 0.026,
-                   "handle_thickness": 0.008})
+@_register(
+    "mug",
+    {
+        "radius": 0.04,
+        "height": 0.082,
+        "wall": 0.006,
+        "base": 0.008,
+        "handle": 0.026,
+        "handle_thickness": 0.008,
+    },
+)
 def mug_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A hollow cylinder with a base and a ring handle."""
     r, h, w = p["radius"], p["height"], p["wall"]
     body = _difference(_cylinder(r, h), _cylinder(r - w, h, z0=p["base"]))
-    ring = trimesh.creation.torus(major_radius=p["handle"] * 0.8, minor_radius=p["handle_thickness"] / 2,
-                                  major_sections=32, minor_sections=16)
+    ring = trimesh.creation.torus(
+        major_radius=p["handle"] * 0.8,
+        minor_radius=p["handle_thickness"] / 2,
+        major_sections=32,
+        minor_sections=16,
+    )
     _rotate(ring, math.pi / 2, (1.0, 0.0, 0.0))
     ring.apply_translation([r + p["handle"] * 0.35, 0.0, h * 0.55])
     return _on_floor(_union(body, ring))
@@ -225,23 +238,26 @@ def bowl_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     return _on_floor(_union(cap, foot))
 
 
-@_register("mustard_bottle", {"x": 0.05, "y": 0.085, "height": 0.15, "cap_radius": 0.013,
-                              "cap_height": 0.025})
+@_register(
+    "mustard_bottle", {"x": 0.05, "y": 0.085, "height": 0.15, "cap_radius": 0.013, "cap_height": 0.025}
+)
 def mustard_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A rounded flat bottle with a shoulder and a cap."""
     body = _extrude(_rounded_rect(p["x"], p["y"], 0.45 * p["x"]), p["height"])
     shoulder_h = 0.2 * p["height"]
     top = _extrude(_rounded_rect(0.6 * p["x"], 0.5 * p["y"], 0.25 * p["x"]), shoulder_h, z0=p["height"])
-    shoulder = trimesh.Trimesh(np.vstack([body.vertices[body.vertices[:, 2] > p["height"] - 1e-6],
-                                          top.vertices])).convex_hull
+    shoulder = trimesh.Trimesh(
+        np.vstack([body.vertices[body.vertices[:, 2] > p["height"] - 1e-6], top.vertices])
+    ).convex_hull
     cap_z = p["height"] + shoulder_h - 0.002
     cap = _cylinder(p["cap_radius"], p["cap_height"], z0=cap_z)
     nozzle = _cylinder(0.4 * p["cap_radius"], 0.012, z0=cap_z + p["cap_height"] - 0.001)
     return _on_floor(_union(body, shoulder, cap, nozzle))
 
 
-@_register("bleach_bottle", {"x": 0.065, "y": 0.098, "height": 0.19, "neck_radius": 0.016,
-                             "neck_height": 0.045})
+@_register(
+    "bleach_bottle", {"x": 0.065, "y": 0.098, "height": 0.19, "neck_radius": 0.016, "neck_height": 0.045}
+)
 def bleach_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A bottle with an off-centre neck rising from a sloped shoulder, like a bleach cleanser."""
     x, y, h = p["x"], p["y"], p["height"]
@@ -249,8 +265,9 @@ def bleach_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     neck_y = 0.22 * y
     neck_base = _cylinder(p["neck_radius"] * 1.6, 0.01, z0=h + 0.01)
     neck_base.apply_translation([0.0, neck_y, 0.0])
-    shoulder = trimesh.Trimesh(np.vstack([body.vertices[body.vertices[:, 2] > h - 1e-6],
-                                          neck_base.vertices])).convex_hull
+    shoulder = trimesh.Trimesh(
+        np.vstack([body.vertices[body.vertices[:, 2] > h - 1e-6], neck_base.vertices])
+    ).convex_hull
     neck = _cylinder(p["neck_radius"], p["neck_height"], z0=h + 0.015)
     neck.apply_translation([0.0, neck_y, 0.0])
     return _on_floor(_union(body, shoulder, neck))
@@ -269,8 +286,10 @@ def banana_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     return _on_floor(_tube(pts, radii))
 
 
-@_register("power_drill", {"body_length": 0.184, "body_radius": 0.028, "handle_length": 0.13,
-                           "handle_x": 0.035, "handle_y": 0.046})
+@_register(
+    "power_drill",
+    {"body_length": 0.184, "body_radius": 0.028, "handle_length": 0.13, "handle_x": 0.035, "handle_y": 0.046},
+)
 def power_drill_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """An L-shaped drill: battery base, handle, motor body and chuck."""
     hx, hy, hl = p["handle_x"], p["handle_y"], p["handle_length"]
@@ -286,15 +305,24 @@ def power_drill_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     return _on_floor(_union(base, handle, body, chuck))
 
 
-@_register("door_handle", {"lever_length": 0.13, "lever_width": 0.022, "lever_thickness": 0.014,
-                           "rose_radius": 0.03, "rose_thickness": 0.012})
+@_register(
+    "door_handle",
+    {
+        "lever_length": 0.13,
+        "lever_width": 0.022,
+        "lever_thickness": 0.014,
+        "rose_radius": 0.03,
+        "rose_thickness": 0.012,
+    },
+)
 def door_handle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A lever handle on a round rose with a short neck."""
     rose = _cylinder(p["rose_radius"], p["rose_thickness"])
     neck = _cylinder(0.011, 0.04, z0=p["rose_thickness"] - 0.001)
     lz = p["rose_thickness"] + 0.04 - p["lever_thickness"] / 2
-    lever = _box(p["lever_length"], p["lever_width"], p["lever_thickness"],
-                 (p["lever_length"] / 2 - 0.012, 0.0, lz))
+    lever = _box(
+        p["lever_length"], p["lever_width"], p["lever_thickness"], (p["lever_length"] / 2 - 0.012, 0.0, lz)
+    )
     return _on_floor(_union(rose, neck, lever))
 
 
@@ -318,41 +346,50 @@ def rubber_duck_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 @_register("toy_car", {"length": 0.12, "width": 0.06, "height": 0.03, "wheel_radius": 0.014})
 def toy_car_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A car body with a cabin and four wheels."""
-    L, W, H, wr = p["length"], p["width"], p["height"], p["wheel_radius"]
-    chassis = _box(L, W * 0.9, H, (0.0, 0.0, wr + H / 2 - 0.004))
-    cabin = _box(0.5 * L, W * 0.8, 0.6 * H, (-0.05 * L, 0.0, wr + H + 0.3 * H - 0.006))
+    length, width, height, wr = p["length"], p["width"], p["height"], p["wheel_radius"]
+    chassis = _box(length, width * 0.9, height, (0.0, 0.0, wr + height / 2 - 0.004))
+    cabin = _box(
+        0.5 * length, width * 0.8, 0.6 * height, (-0.05 * length, 0.0, wr + height + 0.3 * height - 0.006)
+    )
     parts = [chassis, cabin]
     for sx in (-1.0, 1.0):
         for sy in (-1.0, 1.0):
             wheel = trimesh.creation.cylinder(radius=wr, height=0.012, sections=32)
             _rotate(wheel, math.pi / 2, (1.0, 0.0, 0.0))
-            wheel.apply_translation([sx * 0.32 * L, sy * (W / 2 - 0.006), wr])
+            wheel.apply_translation([sx * 0.32 * length, sy * (width / 2 - 0.006), wr])
             parts.append(wheel)
     return _on_floor(_union(*parts))
 
 
-@_register("hammer", {"length": 0.33, "handle_radius": 0.014, "head_length": 0.135,
-                      "head_width": 0.032, "head_height": 0.024})
+@_register(
+    "hammer",
+    {"length": 0.33, "handle_radius": 0.014, "head_length": 0.135, "head_width": 0.032, "head_height": 0.024},
+)
 def hammer_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A handle with a box head across its end, lying flat."""
     handle = trimesh.creation.cylinder(radius=p["handle_radius"], height=p["length"], sections=32)
     _rotate(handle, math.pi / 2, (0.0, 1.0, 0.0))
     handle.apply_translation([0.0, 0.0, p["head_height"] / 2])
-    head = _box(p["head_width"], p["head_length"], p["head_height"],
-                (p["length"] / 2 - p["head_width"] / 2, 0.0, p["head_height"] / 2))
+    head = _box(
+        p["head_width"],
+        p["head_length"],
+        p["head_height"],
+        (p["length"] / 2 - p["head_width"] / 2, 0.0, p["head_height"] / 2),
+    )
     return _on_floor(_union(handle, head))
 
 
 @_register("flashlight", {"length": 0.16, "radius": 0.016, "head_radius": 0.025, "head_length": 0.045})
 def flashlight_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A cylindrical handle widening into a head: a solid of revolution standing on its tail."""
-    r, hr, L, hl = p["radius"], p["head_radius"], p["length"], p["head_length"]
-    profile = [(0.0, 0.0), (r, 0.0), (r, L - hl), (hr, L - 0.3 * hl), (hr, L), (0.0, L)]
+    r, hr, length, hl = p["radius"], p["head_radius"], p["length"], p["head_length"]
+    profile = [(0.0, 0.0), (r, 0.0), (r, length - hl), (hr, length - 0.3 * hl), (hr, length), (0.0, length)]
     return _on_floor(_revolve(profile))
 
 
-@_register("dumbbell", {"bar_length": 0.16, "bar_radius": 0.013, "weight_radius": 0.035,
-                        "weight_length": 0.04})
+@_register(
+    "dumbbell", {"bar_length": 0.16, "bar_radius": 0.013, "weight_radius": 0.035, "weight_length": 0.04}
+)
 def dumbbell_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A bar with a round weight at each end, lying on its weights."""
     wr, wl, bl = p["weight_radius"], p["weight_length"], p["bar_length"]
@@ -373,6 +410,10 @@ def spray_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     r, h = p["radius"], p["height"]
     profile = [(0.0, 0.0), (r, 0.0), (r, 0.8 * h), (0.45 * r, 0.9 * h), (0.45 * r, h), (0.0, h)]
     bottle = _revolve(profile)
-    head = _box(p["head_length"], 0.025, p["head_height"],
-                (p["head_length"] / 2 - 0.012, 0.0, h + p["head_height"] / 2 - 0.003))
+    head = _box(
+        p["head_length"],
+        0.025,
+        p["head_height"],
+        (p["head_length"] / 2 - 0.012, 0.0, h + p["head_height"] / 2 - 0.003),
+    )
     return _on_floor(_union(bottle, head))

@@ -50,8 +50,9 @@ class Grasp:
     width: float
 
 
-def _surface_points(mesh: trimesh.Trimesh, rng: np.random.Generator, count: int = 6000
-                    ) -> NDArray[np.float64]:
+def _surface_points(
+    mesh: trimesh.Trimesh, rng: np.random.Generator, count: int = 6000
+) -> NDArray[np.float64]:
     seed = int(rng.integers(0, 2**31 - 1))
     pts, _ = trimesh.sample.sample_surface(mesh, count, seed=seed)
     return np.vstack([np.asarray(pts), np.asarray(mesh.vertices)])
@@ -119,8 +120,9 @@ def _candidate_rotation(axes: NDArray[np.float64], rng: np.random.Generator) -> 
     return tilt @ roll_about_x @ turn_about_y @ rot
 
 
-def sample_grasp(mesh: trimesh.Trimesh, rng: np.random.Generator, tries: int = 1500,
-                 com: NDArray[np.float64] | None = None) -> Grasp:
+def sample_grasp(
+    mesh: trimesh.Trimesh, rng: np.random.Generator, tries: int = 1500, com: NDArray[np.float64] | None = None
+) -> Grasp:
     """Samples a random feasible grasp of a mesh.
 
     The closing direction, the rotation about the approach axis and the position along the

@@ -63,8 +63,9 @@ def _world_model(obj: PhysicalObject) -> mujoco.MjModel:
     spec.option.timestep = 0.002
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    spec.worldbody.add_geom(name="plane", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1],
-                            friction=[1.0, 0.005, 0.0001])
+    spec.worldbody.add_geom(
+        name="plane", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], friction=[1.0, 0.005, 0.0001]
+    )
     obj.add_to_spec(spec, "object", (0.0, 0.0, 1.0))
     return spec.compile()
 
@@ -104,7 +105,7 @@ def _support_normal(quat: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def _settle(model: mujoco.MjModel, data: mujoco.MjData, timeout: float) -> bool:
     monitor = SettleMonitor([1], SETTLE)
-    steps = int(round(0.01 / model.opt.timestep))
+    steps = round(0.01 / model.opt.timestep)
     t_end = data.time + timeout
     while data.time < t_end:
         mujoco.mj_step(model, data, nstep=steps)
@@ -114,8 +115,9 @@ def _settle(model: mujoco.MjModel, data: mujoco.MjData, timeout: float) -> bool:
     return False
 
 
-def _place(model: mujoco.MjModel, data: mujoco.MjData, obj: PhysicalObject,
-           quat: NDArray[np.float64], gap: float) -> None:
+def _place(
+    model: mujoco.MjModel, data: mujoco.MjData, obj: PhysicalObject, quat: NDArray[np.float64], gap: float
+) -> None:
     mujoco.mj_resetData(model, data)
     data.qpos[0:3] = (0.0, 0.0, _lowest_point_height(obj, quat) + gap)
     data.qpos[3:7] = quat
@@ -142,7 +144,7 @@ def compute_stable_poses(
     # Also drop once from resting on each large flat facet of the convex hull (slightly tilted),
     # so that rarely-reached faces are tried too; physics still decides where it ends up.
     hull = obj.mesh.convex_hull
-    areas = np.array([hull.area_faces[f].sum() for f in hull.facets]) if len(hull.facets) else []
+    areas = np.array([hull.area_faces[f].sum() for f in hull.facets], dtype=float)
     for i in np.argsort(areas)[::-1][:HULL_FACET_DROPS]:
         normal = hull.facets_normal[i]
         tilt_axis = np.cross(normal, rng.normal(size=3))
@@ -189,8 +191,9 @@ def compute_stable_poses(
         probability = count / max(1, len(starts))
         for i, p in enumerate(poses):  # settling can bring two clusters to the same face
             if math.acos(float(np.clip(np.dot(p.support_normal, rest_normal), -1.0, 1.0))) < CLUSTER_ANGLE:
-                poses[i] = StablePoseTruth(p.support_normal, p.quaternion, p.height,
-                                           p.probability + probability)
+                poses[i] = StablePoseTruth(
+                    p.support_normal, p.quaternion, p.height, p.probability + probability
+                )
                 break
         else:
             poses.append(StablePoseTruth(rest_normal, rest_quat, float(data.qpos[2]), probability))
@@ -198,8 +201,13 @@ def compute_stable_poses(
     return tuple(poses)
 
 
-def _survives(model: mujoco.MjModel, data: mujoco.MjData, obj: PhysicalObject,
-              normal: NDArray[np.float64], rng: np.random.Generator) -> bool:
+def _survives(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    obj: PhysicalObject,
+    normal: NDArray[np.float64],
+    rng: np.random.Generator,
+) -> bool:
     """Whether the pose resting on ``normal`` returns to itself after a tilt and a kick.
 
     Four trials, with horizontal perturbation axes 45 deg apart, so a pose that rolls about some
@@ -209,8 +217,7 @@ def _survives(model: mujoco.MjModel, data: mujoco.MjData, obj: PhysicalObject,
     for k in range(4):
         angle = offset + k * math.pi / 4
         axis = np.array([math.cos(angle), math.sin(angle), 0.0])
-        tilt = np.concatenate([[math.cos(math.radians(3.0) / 2)],
-                               math.sin(math.radians(3.0) / 2) * axis])
+        tilt = np.concatenate([[math.cos(math.radians(3.0) / 2)], math.sin(math.radians(3.0) / 2) * axis])
         quat = np.zeros(4)
         mujoco.mju_mulQuat(quat, tilt, quaternion_for_normal(normal, float(rng.uniform(-math.pi, math.pi))))
         _place(model, data, obj, quat, gap=0.0)
@@ -238,19 +245,36 @@ def cache_dir() -> Path:
 
 
 def _to_json(poses: tuple[StablePoseTruth, ...]) -> str:
-    return json.dumps({
-        "version": GROUND_TRUTH_VERSION,
-        "poses": [{"support_normal": p.support_normal.tolist(), "quaternion": p.quaternion.tolist(),
-                   "height": p.height, "probability": p.probability} for p in poses],
-    }, indent=1)
+    return json.dumps(
+        {
+            "version": GROUND_TRUTH_VERSION,
+            "poses": [
+                {
+                    "support_normal": p.support_normal.tolist(),
+                    "quaternion": p.quaternion.tolist(),
+                    "height": p.height,
+                    "probability": p.probability,
+                }
+                for p in poses
+            ],
+        },
+        indent=1,
+    )
 
 
 def _from_json(text: str) -> tuple[StablePoseTruth, ...] | None:
     data = json.loads(text)
     if data.get("version") != GROUND_TRUTH_VERSION:
         return None
-    return tuple(StablePoseTruth(np.array(p["support_normal"]), np.array(p["quaternion"]),
-                                 float(p["height"]), float(p["probability"])) for p in data["poses"])
+    return tuple(
+        StablePoseTruth(
+            np.array(p["support_normal"]),
+            np.array(p["quaternion"]),
+            float(p["height"]),
+            float(p["probability"]),
+        )
+        for p in data["poses"]
+    )
 
 
 def stable_poses(obj: PhysicalObject, seed: int = 0) -> tuple[StablePoseTruth, ...]:

@@ -89,12 +89,22 @@ class ObjectDefinition:
     source: str = ""
 
 
-_KEYS = {"name", "generator", "class", "density", "mass", "reference_mass", "friction", "com_offset",
-         "params", "scale", "mesh"}
+_KEYS = {
+    "name",
+    "generator",
+    "class",
+    "density",
+    "mass",
+    "reference_mass",
+    "friction",
+    "com_offset",
+    "params",
+    "scale",
+    "mesh",
+}
 
 
-def parse_definition(data: Mapping[str, Any], source: str, base_dir: Path | None = None
-                     ) -> ObjectDefinition:
+def parse_definition(data: Mapping[str, Any], source: str, base_dir: Path | None = None) -> ObjectDefinition:
     """Validates a parsed TOML table into an :class:`ObjectDefinition`.
 
     Args:
@@ -141,8 +151,11 @@ def parse_definition(data: Mapping[str, Any], source: str, base_dir: Path | None
         except PlacebenchError as exc:
             raise ObjectDefinitionError(f"{source}: {exc}") from None
     com = data.get("com_offset", (0.0, 0.0, 0.0))
-    if not (isinstance(com, list | tuple) and len(com) == 3
-            and all(isinstance(c, int | float) and math.isfinite(c) for c in com)):
+    if not (
+        isinstance(com, list | tuple)
+        and len(com) == 3
+        and all(isinstance(c, int | float) and math.isfinite(c) for c in com)
+    ):
         raise ObjectDefinitionError(f"{source}: com_offset must be three numbers, got {com!r}")
     mesh_path = None
     if mesh is not None:

@@ -7,8 +7,9 @@ from placebench.exceptions import InvalidChoiceError
 from placebench.scene.object_definition import ObjectClass, ObjectDefinition, named_objects
 
 
-def object_pool(kind: ObjectSetKind, names: tuple[str, ...] = (), directory: str = ""
-                ) -> list[ObjectDefinition]:
+def object_pool(
+    kind: ObjectSetKind, names: tuple[str, ...] = (), directory: str = ""
+) -> list[ObjectDefinition]:
     """The object definitions of a set, in a fixed (sorted) order.
 
     Raises:

@@ -90,40 +90,69 @@ class PhysicalObject:
         Returns:
             The new body.
         """
-        body = spec.worldbody.add_body(name=body_name, pos=list(map(float, pos)),
-                                       quat=list(map(float, quat)))
+        body = spec.worldbody.add_body(name=body_name, pos=list(map(float, pos)), quat=list(map(float, quat)))
         if free:
             body.add_freejoint(name=f"{body_name}_joint")
         body.explicitinertial = True
         body.mass = self.mass
         body.ipos = self.com.tolist()
         inertia = self.inertia
-        body.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2],
-                            inertia[0, 1], inertia[0, 2], inertia[1, 2]]
+        body.fullinertia = [
+            inertia[0, 0],
+            inertia[1, 1],
+            inertia[2, 2],
+            inertia[0, 1],
+            inertia[0, 2],
+            inertia[1, 2],
+        ]
         visual = spec.add_mesh(name=f"{body_name}_visual")
         visual.uservert = np.asarray(self.mesh.vertices, dtype=float).reshape(-1).tolist()
         visual.userface = np.asarray(self.mesh.faces, dtype=int).reshape(-1).tolist()
-        body.add_geom(name=f"{body_name}_visual", type=mujoco.mjtGeom.mjGEOM_MESH,
-                      meshname=f"{body_name}_visual", contype=0, conaffinity=0,
-                      group=VISUAL_GROUP, rgba=list(rgba), density=0.0)
+        body.add_geom(
+            name=f"{body_name}_visual",
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=f"{body_name}_visual",
+            contype=0,
+            conaffinity=0,
+            group=VISUAL_GROUP,
+            rgba=list(rgba),
+            density=0.0,
+        )
         friction = [self.friction, 0.005, 0.0001]
         if self.primitive is Primitive.BOX:
             center = self.mesh.bounds.mean(axis=0)
-            body.add_geom(name=f"{body_name}_collision", type=mujoco.mjtGeom.mjGEOM_BOX,
-                          size=list(self.primitive_size), pos=center.tolist(), group=COLLISION_GROUP,
-                          friction=friction, density=0.0)
+            body.add_geom(
+                name=f"{body_name}_collision",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=list(self.primitive_size),
+                pos=center.tolist(),
+                group=COLLISION_GROUP,
+                friction=friction,
+                density=0.0,
+            )
         elif self.primitive is Primitive.CYLINDER:
             center = self.mesh.bounds.mean(axis=0)
-            body.add_geom(name=f"{body_name}_collision", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                          size=list(self.primitive_size), pos=center.tolist(),
-                          group=COLLISION_GROUP, friction=friction, density=0.0)
+            body.add_geom(
+                name=f"{body_name}_collision",
+                type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                size=list(self.primitive_size),
+                pos=center.tolist(),
+                group=COLLISION_GROUP,
+                friction=friction,
+                density=0.0,
+            )
         else:
             for i, part in enumerate(self.parts):
                 mesh = spec.add_mesh(name=f"{body_name}_part{i}")
                 mesh.uservert = part.reshape(-1).tolist()
-                body.add_geom(name=f"{body_name}_part{i}", type=mujoco.mjtGeom.mjGEOM_MESH,
-                              meshname=f"{body_name}_part{i}", group=COLLISION_GROUP,
-                              friction=friction, density=0.0)
+                body.add_geom(
+                    name=f"{body_name}_part{i}",
+                    type=mujoco.mjtGeom.mjGEOM_MESH,
+                    meshname=f"{body_name}_part{i}",
+                    group=COLLISION_GROUP,
+                    friction=friction,
+                    density=0.0,
+                )
         return body
 
 

@@ -9,9 +9,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 
-def render_overview(model: mujoco.MjModel, data: mujoco.MjData, width: int = 640, height: int = 480,
-                    distance: float = 4.0, azimuth: float = 150.0, elevation: float = -30.0
-                    ) -> NDArray[np.uint8]:
+def render_overview(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    width: int = 640,
+    height: int = 480,
+    distance: float = 4.0,
+    azimuth: float = 150.0,
+    elevation: float = -30.0,
+) -> NDArray[np.uint8]:
     """An RGB image of the whole scene from a free camera looking at the robot, shape (H, W, 3).
 
     Needs an OpenGL context (``MUJOCO_GL=egl`` headless).

@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from placebench.config import SceneMode, SuiteConfig
+from placebench.config import NonSurfaceKind, SceneMode, SuiteConfig, SurfaceKind
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import Pose
 from placebench.robot.driver import RobotDriver
@@ -156,7 +156,9 @@ def _layout(cfg: SuiteConfig, rng: np.random.Generator) -> list[Furniture]:
     else:
         n_surfaces = int(rng.integers(s.count[0], s.count[1] + 1))
     n_non = int(rng.integers(s.non_surface_count[0], s.non_surface_count[1] + 1)) if s.non_surfaces else 0
-    kinds = [s.kinds[int(rng.integers(len(s.kinds)))] for _ in range(n_surfaces)]
+    kinds: list[SurfaceKind | NonSurfaceKind] = [
+        s.kinds[int(rng.integers(len(s.kinds)))] for _ in range(n_surfaces)
+    ]
     kinds += [s.non_surfaces[int(rng.integers(len(s.non_surfaces)))] for _ in range(n_non)]
     placed: list[Furniture] = []
     for i, kind in enumerate(kinds):
@@ -195,8 +197,13 @@ def _point_in_polygon(p: NDArray[np.float64], poly: NDArray[np.float64], margin:
     return True
 
 
-def _add_clutter(spec: mujoco.MjSpec, surfaces: list[PlacementSurface], level: int,
-                 pool: list[ObjectDefinition], rng: np.random.Generator) -> list[tuple[str, str, str]]:
+def _add_clutter(
+    spec: mujoco.MjSpec,
+    surfaces: list[PlacementSurface],
+    level: int,
+    pool: list[ObjectDefinition],
+    rng: np.random.Generator,
+) -> list[tuple[str, str, str]]:
     """Adds up to ``level`` clutter objects per surface; returns (body, object, surface) triples."""
     added: list[tuple[str, str, str]] = []
     for surface in surfaces:
@@ -221,8 +228,9 @@ def _add_clutter(spec: mujoco.MjSpec, surfaces: list[PlacementSurface], level: i
                 rest = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(obj.mesh.vertices))
                 z = surface.height - float(rest[:, 2].min()) + 0.001
                 body = f"clutter_{surface.body}_{k}"
-                obj.add_to_spec(spec, body, (xy[0] - offset[0], xy[1] - offset[1], z), quat,
-                                rgba=(0.3, 0.6, 0.3, 1.0))
+                obj.add_to_spec(
+                    spec, body, (xy[0] - offset[0], xy[1] - offset[1], z), quat, rgba=(0.3, 0.6, 0.3, 1.0)
+                )
                 taken.append((xy, radius))
                 added.append((body, definition.name, surface.body))
                 break
@@ -240,13 +248,22 @@ def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodi
     obj_pose = tool @ grasp.object_in_tool
     bid = model.body(HELD_BODY).id
     qadr = int(model.jnt_qposadr[model.body_jntadr[bid]])
-    sim.data.qpos[qadr:qadr + 3] = obj_pose.position
-    sim.data.qpos[qadr + 3:qadr + 7] = obj_pose.quaternion
+    sim.data.qpos[qadr : qadr + 3] = obj_pose.position
+    sim.data.qpos[qadr + 3 : qadr + 7] = obj_pose.quaternion
     preload_fingers(sim, side, min(grasp.width + 0.004, 0.09))
     mujoco.mj_forward(model, sim.data)
-    if min((c.dist for c in sim.data.contact[: sim.data.ncon]
-            if HELD_BODY in (model.body(model.geom_bodyid[c.geom1]).name,
-                             model.body(model.geom_bodyid[c.geom2]).name)), default=0.0) < -0.003:
+    if (
+        min(
+            (
+                c.dist
+                for c in sim.data.contact[: sim.data.ncon]
+                if HELD_BODY
+                in (model.body(model.geom_bodyid[c.geom1]).name, model.body(model.geom_bodyid[c.geom2]).name)
+            ),
+            default=0.0,
+        )
+        < -0.003
+    ):
         return False  # the object would start inside the robot
     if not driver.gripper(side).close(force=60.0).in_contact:
         return False
@@ -268,8 +285,9 @@ def _held_pool(cfg: SuiteConfig, objects_dir: str | None) -> list[ObjectDefiniti
     return object_pool(o.set, o.names, o.directory)
 
 
-def generate_scene(cfg: SuiteConfig, trial: int, master_seed: int | None = None,
-                   objects_dir: str | None = None) -> TrialScene:
+def generate_scene(
+    cfg: SuiteConfig, trial: int, master_seed: int | None = None, objects_dir: str | None = None
+) -> TrialScene:
     """Generates the scene of one trial.
 
     Args:
@@ -286,7 +304,10 @@ def generate_scene(cfg: SuiteConfig, trial: int, master_seed: int | None = None,
     pool = _held_pool(cfg, objects_dir)
     if not pool:
         raise SceneGenerationError(f"suite {cfg.name!r} has no objects to hold")
-    definition = pool[trial % len(pool)] if cfg.mode is SceneMode.ROBOT_FREE else pool[int(rng.integers(len(pool)))]
+    if cfg.mode is SceneMode.ROBOT_FREE:  # every object in turn
+        definition = pool[trial % len(pool)]
+    else:
+        definition = pool[int(rng.integers(len(pool)))]
     scale = float(rng.uniform(*cfg.objects.scale))
     held = _scaled(definition, scale)
     if cfg.mode is SceneMode.ROBOT_FREE:
@@ -319,30 +340,48 @@ def generate_scene(cfg: SuiteConfig, trial: int, master_seed: int | None = None,
         )
     spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist(), ctrl=sim.data.ctrl.tolist())
     model = compile_spec(spec)
+    d = sim.data
     items = tuple(
-        ClutterItem(b, name, surf, sim.data.xpos[model.body(b).id].copy(), sim.data.xquat[model.body(b).id].copy())
+        ClutterItem(b, name, surf, d.xpos[model.body(b).id].copy(), d.xquat[model.body(b).id].copy())
         for b, name, surf in clutter
     )
     truth = SceneTruth(
-        suite=cfg.name, trial=trial, master_seed=seed0, seed=trial_seed(seed0, cfg.name, trial),
-        held_object=definition.name, object_class=definition.object_class, side=side,
-        grasp=grasp.object_in_tool, scale=scale, surfaces=tuple(surfaces),
-        non_surfaces=tuple(f.name for f in furniture if not f.is_surface), furniture=tuple(furniture),
-        clutter=items, clutter_level=level,
+        suite=cfg.name,
+        trial=trial,
+        master_seed=seed0,
+        seed=trial_seed(seed0, cfg.name, trial),
+        held_object=definition.name,
+        object_class=definition.object_class,
+        side=side,
+        grasp=grasp.object_in_tool,
+        scale=scale,
+        surfaces=tuple(surfaces),
+        non_surfaces=tuple(f.name for f in furniture if not f.is_surface),
+        furniture=tuple(furniture),
+        clutter=items,
+        clutter_level=level,
     )
     return TrialScene(spec.to_xml(), model, truth, held)
 
 
-def _robot_free_scene(cfg: SuiteConfig, trial: int, seed0: int, held: PhysicalObject,
-                      definition: ObjectDefinition, scale: float, rng: np.random.Generator) -> TrialScene:
+def _robot_free_scene(
+    cfg: SuiteConfig,
+    trial: int,
+    seed0: int,
+    held: PhysicalObject,
+    definition: ObjectDefinition,
+    scale: float,
+    rng: np.random.Generator,
+) -> TrialScene:
     spec = mujoco.MjSpec()
     base = load_scene_spec()
     spec.option.timestep = base.option.timestep
     spec.option.integrator = base.option.integrator
     spec.option.cone = base.option.cone
-    spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1], directional=True)
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05],
-                            rgba=[0.3, 0.4, 0.5, 1.0])
+    spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1])
+    spec.worldbody.add_geom(
+        name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05], rgba=[0.3, 0.4, 0.5, 1.0]
+    )
     poses = stable_poses(held)
     if poses:
         pose = poses[int(rng.integers(len(poses)))]
@@ -358,8 +397,17 @@ def _robot_free_scene(cfg: SuiteConfig, trial: int, seed0: int, held: PhysicalOb
     spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist())
     model = compile_spec(spec)
     truth = SceneTruth(
-        suite=cfg.name, trial=trial, master_seed=seed0, seed=trial_seed(seed0, cfg.name, trial),
-        held_object=definition.name, object_class=definition.object_class, side=None, grasp=None,
-        scale=scale, surfaces=(), non_surfaces=(), furniture=(),
+        suite=cfg.name,
+        trial=trial,
+        master_seed=seed0,
+        seed=trial_seed(seed0, cfg.name, trial),
+        held_object=definition.name,
+        object_class=definition.object_class,
+        side=None,
+        grasp=None,
+        scale=scale,
+        surfaces=(),
+        non_surfaces=(),
+        furniture=(),
     )
     return TrialScene(spec.to_xml(), model, truth, held)
