@@ -136,6 +136,18 @@ def _box(
     )
 
 
+def _mesh_geom(
+    spec: mujoco.MjSpec, body: mujoco.MjsBody, name: str, mesh: trimesh.Trimesh, rgba: tuple[float, ...]
+) -> None:
+    """Adds ``mesh`` as a mesh asset named ``name`` and a furniture geom of the same name."""
+    asset = spec.add_mesh(name=name)
+    asset.uservert = np.asarray(mesh.vertices).reshape(-1).tolist()
+    asset.userface = np.asarray(mesh.faces).reshape(-1).tolist()
+    body.add_geom(
+        name=name, type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name, rgba=list(rgba), group=FURNITURE_GROUP
+    )
+
+
 def _rect_polygon(f: Furniture, sx: float, sy: float, dx: float = 0.0) -> NDArray[np.float64]:
     corners = np.array([[-sx / 2, -sy / 2], [sx / 2, -sy / 2], [sx / 2, sy / 2], [-sx / 2, sy / 2]])
     corners[:, 0] += dx
@@ -183,16 +195,8 @@ def add_furniture(spec: mujoco.MjSpec, f: Furniture) -> PlacementSurface | None:
         # A 48-sided prism mesh: convex-mesh contacts with a flat top rest without the
         # few-millimetre sinking seen on MuJoCo's cylinder primitive.
         prism = trimesh.creation.cylinder(radius=r, height=h, sections=48)
-        mesh = spec.add_mesh(name=f"{n}_mesh")
-        lifted = np.asarray(prism.vertices) + np.array([0.0, 0.0, h / 2])
-        mesh.uservert = lifted.reshape(-1).tolist()
-        body.add_geom(
-            name=f"{n}_body",
-            type=mujoco.mjtGeom.mjGEOM_MESH,
-            meshname=f"{n}_mesh",
-            rgba=list(BLUE),
-            group=FURNITURE_GROUP,
-        )
+        prism.apply_translation([0.0, 0.0, h / 2])
+        _mesh_geom(spec, body, f"{n}_body", prism, BLUE)
         angles = np.linspace(0.0, 2 * math.pi, 24, endpoint=False)
         poly = np.stack([f.x + r * np.cos(angles), f.y + r * np.sin(angles)], axis=1)
         return PlacementSurface(n, f"{n}_body", SurfaceKind.DRUM, h, poly)
@@ -205,17 +209,7 @@ def add_furniture(spec: mujoco.MjSpec, f: Furniture) -> PlacementSurface | None:
         return None
     if f.kind is NonSurfaceKind.CONE:
         r, h = p["radius"], p["height"]
-        cone = trimesh.creation.cone(radius=r, height=h, sections=32)
-        mesh = spec.add_mesh(name=f"{n}_mesh")
-        mesh.uservert = np.asarray(cone.vertices).reshape(-1).tolist()
-        mesh.userface = np.asarray(cone.faces).reshape(-1).tolist()
-        body.add_geom(
-            name=f"{n}_cone",
-            type=mujoco.mjtGeom.mjGEOM_MESH,
-            meshname=f"{n}_mesh",
-            rgba=list(ORANGE),
-            group=FURNITURE_GROUP,
-        )
+        _mesh_geom(spec, body, f"{n}_cone", trimesh.creation.cone(radius=r, height=h, sections=32), ORANGE)
         _box(body, f"{n}_base", (r + 0.04, r + 0.04, 0.01), (0.0, 0.0, 0.01), (0.1, 0.1, 0.1, 1.0))
         return None
     r, h = p["radius"], p["height"]  # signage drum

@@ -24,6 +24,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Any
 
+from placebench.choices import parse_choice
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
 from placebench.scene.generators import generator
 
@@ -44,12 +45,7 @@ class ObjectClass(Enum):
         Raises:
             InvalidChoiceError: For any other value.
         """
-        if isinstance(value, ObjectClass):
-            return value
-        for c in ObjectClass:
-            if c.value == str(value).strip().lower():
-                return c
-        raise InvalidChoiceError("object class", value, [c.value for c in ObjectClass])
+        return parse_choice(ObjectClass, value, "object class")
 
 
 class ObjectDefinitionError(PlacebenchError, ValueError):

@@ -119,24 +119,16 @@ class PhysicalObject:
             density=0.0,
         )
         friction = [self.friction, 0.005, 0.0001]
-        if self.primitive is Primitive.BOX:
-            center = self.mesh.bounds.mean(axis=0)
+        if self.primitive is not None:
+            geom_type = {
+                Primitive.BOX: mujoco.mjtGeom.mjGEOM_BOX,
+                Primitive.CYLINDER: mujoco.mjtGeom.mjGEOM_CYLINDER,
+            }[self.primitive]
             body.add_geom(
                 name=f"{body_name}_collision",
-                type=mujoco.mjtGeom.mjGEOM_BOX,
+                type=geom_type,
                 size=list(self.primitive_size),
-                pos=center.tolist(),
-                group=COLLISION_GROUP,
-                friction=friction,
-                density=0.0,
-            )
-        elif self.primitive is Primitive.CYLINDER:
-            center = self.mesh.bounds.mean(axis=0)
-            body.add_geom(
-                name=f"{body_name}_collision",
-                type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                size=list(self.primitive_size),
-                pos=center.tolist(),
+                pos=self.mesh.bounds.mean(axis=0).tolist(),
                 group=COLLISION_GROUP,
                 friction=friction,
                 density=0.0,

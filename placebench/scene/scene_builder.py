@@ -276,6 +276,22 @@ def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodi
     return bool(np.linalg.norm(after - before) < 0.001)
 
 
+def _truth(
+    cfg: SuiteConfig, trial: int, seed0: int, definition: ObjectDefinition, scale: float, **rest: object
+) -> SceneTruth:
+    """The scene truth with the fields every suite mode shares filled in."""
+    return SceneTruth(
+        suite=cfg.name,
+        trial=trial,
+        master_seed=seed0,
+        seed=trial_seed(seed0, cfg.name, trial),
+        held_object=definition.name,
+        object_class=definition.object_class,
+        scale=scale,
+        **rest,  # type: ignore[arg-type]
+    )
+
+
 def _held_pool(cfg: SuiteConfig, objects_dir: str | None) -> list[ObjectDefinition]:
     o = cfg.objects
     if objects_dir:
@@ -345,16 +361,14 @@ def generate_scene(
         ClutterItem(b, name, surf, d.xpos[model.body(b).id].copy(), d.xquat[model.body(b).id].copy())
         for b, name, surf in clutter
     )
-    truth = SceneTruth(
-        suite=cfg.name,
-        trial=trial,
-        master_seed=seed0,
-        seed=trial_seed(seed0, cfg.name, trial),
-        held_object=definition.name,
-        object_class=definition.object_class,
+    truth = _truth(
+        cfg,
+        trial,
+        seed0,
+        definition,
+        scale,
         side=side,
         grasp=grasp.object_in_tool,
-        scale=scale,
         surfaces=tuple(surfaces),
         non_surfaces=tuple(f.name for f in furniture if not f.is_surface),
         furniture=tuple(furniture),
@@ -396,16 +410,14 @@ def _robot_free_scene(
     wait_until_settled(sim, [HELD_BODY], timeout=SETTLE_TIMEOUT)
     spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist())
     model = compile_spec(spec)
-    truth = SceneTruth(
-        suite=cfg.name,
-        trial=trial,
-        master_seed=seed0,
-        seed=trial_seed(seed0, cfg.name, trial),
-        held_object=definition.name,
-        object_class=definition.object_class,
+    truth = _truth(
+        cfg,
+        trial,
+        seed0,
+        definition,
+        scale,
         side=None,
         grasp=None,
-        scale=scale,
         surfaces=(),
         non_surfaces=(),
         furniture=(),

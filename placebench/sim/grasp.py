@@ -13,7 +13,7 @@ from enum import Enum
 import mujoco
 import numpy as np
 
-from placebench.exceptions import InvalidChoiceError
+from placebench.choices import parse_choice
 from placebench.robot.names import ArmNames, Side
 
 
@@ -32,12 +32,7 @@ class GraspMode(Enum):
         Raises:
             InvalidChoiceError: If the name is not a mode.
         """
-        if isinstance(value, GraspMode):
-            return value
-        for mode in GraspMode:
-            if mode.value == str(value).strip().lower():
-                return mode
-        raise InvalidChoiceError("grasp mode", value, [m.value for m in GraspMode])
+        return parse_choice(GraspMode, value, "grasp mode")
 
 
 def grasp_weld_name(side: Side, body: str) -> str:

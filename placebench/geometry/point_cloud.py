@@ -1,0 +1,83 @@
+"""Point-cloud filters: voxel-grid downsampling, radius and statistical outlier removal, neighbours.
+
+Vectorized NumPy with SciPy's ``cKDTree`` for neighbour queries (a well-kept, compiled KD-tree;
+Open3D would add a heavy dependency for the same operations).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
+
+from placebench.geometry.errors import DegenerateGeometryError, as_points
+
+
+def voxel_downsample_indices(points: ArrayLike, voxel: float) -> NDArray[np.int_]:
+    """Indices of one representative point per occupied voxel (the one nearest the voxel's mean).
+
+    Keeping real points (not centroids) lets per-point data (labels, normals) follow.
+
+    Args:
+        points: Points, shape (N, 3), metres.
+        voxel: Voxel edge length, metres (> 0).
+
+    Returns:
+        Sorted indices into ``points``, shape (M,), M <= N.
+    """
+    pts = as_points(points, minimum=0)
+    if voxel <= 0 or not np.isfinite(voxel):
+        raise DegenerateGeometryError(f"voxel size must be > 0, got {voxel}")
+    if len(pts) == 0:
+        return np.zeros(0, dtype=int)
+    keys = np.floor(pts / voxel).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    sums = np.zeros((len(counts), 3))
+    np.add.at(sums, inverse, pts)
+    means = sums / counts[:, None]
+    dist = np.linalg.norm(pts - means[inverse], axis=1)
+    order = np.lexsort((dist, inverse))  # by voxel, then by distance to the voxel mean
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = inverse[order][1:] != inverse[order][:-1]
+    return np.sort(order[first])
+
+
+def voxel_downsample(points: ArrayLike, voxel: float) -> NDArray[np.float64]:
+    """One point per occupied voxel (see :func:`voxel_downsample_indices`), shape (M, 3)."""
+    pts = as_points(points, minimum=0)
+    return pts[voxel_downsample_indices(pts, voxel)]
+
+
+def radius_outlier_mask(points: ArrayLike, radius: float, min_neighbors: int) -> NDArray[np.bool_]:
+    """Which points have at least ``min_neighbors`` other points within ``radius`` (kept = True)."""
+    pts = as_points(points, minimum=0)
+    if len(pts) == 0:
+        return np.zeros(0, dtype=bool)
+    tree = cKDTree(pts)
+    counts = np.asarray(tree.query_ball_point(pts, r=radius, return_length=True)) - 1
+    return counts >= min_neighbors
+
+
+def statistical_outlier_mask(points: ArrayLike, k: int = 16, std_ratio: float = 2.0) -> NDArray[np.bool_]:
+    """PCL's statistical outlier removal: keep points whose mean distance to their ``k`` nearest
+    neighbours is within ``std_ratio`` standard deviations of the cloud's mean (kept = True)."""
+    pts = as_points(points, minimum=0)
+    if len(pts) <= k:
+        return np.ones(len(pts), dtype=bool)
+    dist, _ = cKDTree(pts).query(pts, k=k + 1)
+    mean = dist[:, 1:].mean(axis=1)
+    return mean <= mean.mean() + std_ratio * mean.std()
+
+
+def nearest_neighbors(points: ArrayLike, queries: ArrayLike, k: int = 1
+                      ) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
+    """Distances and indices of the ``k`` nearest ``points`` to each query (KD-tree).
+
+    Returns:
+        ``(dist, index)``, each of shape (Q,) for k = 1, else (Q, k).
+    """
+    pts = as_points(points, minimum=1, what="points")
+    q = as_points(queries, minimum=0, what="queries")
+    dist, idx = cKDTree(pts).query(q, k=k)
+    return np.asarray(dist, dtype=float), np.asarray(idx, dtype=int)
