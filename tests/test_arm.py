@@ -55,3 +55,11 @@ def test_left_and_right_arms_are_independent(driver: RobotDriver) -> None:
     ql = left.joint_positions()
     right.move_to(right.joints.clip(right.joint_positions() + 0.3))
     np.testing.assert_allclose(left.joint_positions(), ql, atol=np.radians(0.5))
+
+
+def test_joint_states_report_every_robot_joint(driver: RobotDriver) -> None:
+    states = driver.sensors.joint_states()
+    assert len(states.names) == 24
+    assert "r_wrist_roll_joint" in states.names
+    assert states.position("torso_lift_joint") == pytest.approx(0.33, abs=1e-3)
+    assert states.positions.shape == states.velocities.shape == states.efforts.shape == (24,)

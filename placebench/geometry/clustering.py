@@ -11,8 +11,9 @@ from scipy.spatial import cKDTree
 from placebench.geometry.errors import DegenerateGeometryError, as_points
 
 
-def euclidean_clusters(points: ArrayLike, tolerance: float, min_size: int = 1,
-                       max_size: int | None = None) -> list[NDArray[np.int_]]:
+def euclidean_clusters(
+    points: ArrayLike, tolerance: float, min_size: int = 1, max_size: int | None = None
+) -> list[NDArray[np.int_]]:
     """Splits points into clusters whose members chain within ``tolerance`` of each other.
 
     Args:

@@ -68,7 +68,9 @@ def convex_hull_3d(points: ArrayLike) -> Hull3D:
     try:
         hull = ConvexHull(pts)
     except QhullError as exc:
-        raise DegenerateGeometryError(f"Qhull could not build a 3-D hull: {str(exc).splitlines()[0]}") from None
+        raise DegenerateGeometryError(
+            f"Qhull could not build a 3-D hull: {str(exc).splitlines()[0]}"
+        ) from None
     tri = np.asarray(hull.simplices, dtype=int)
     eq = np.asarray(hull.equations)
     normals, offsets = eq[:, :3], eq[:, 3]

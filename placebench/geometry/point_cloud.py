@@ -60,8 +60,11 @@ def radius_outlier_mask(points: ArrayLike, radius: float, min_neighbors: int) ->
 
 
 def statistical_outlier_mask(points: ArrayLike, k: int = 16, std_ratio: float = 2.0) -> NDArray[np.bool_]:
-    """PCL's statistical outlier removal: keep points whose mean distance to their ``k`` nearest
-    neighbours is within ``std_ratio`` standard deviations of the cloud's mean (kept = True)."""
+    """PCL's statistical outlier removal (kept = True).
+
+    Keeps points whose mean distance to their ``k`` nearest neighbours is within ``std_ratio``
+    standard deviations of the cloud's mean.
+    """
     pts = as_points(points, minimum=0)
     if len(pts) <= k:
         return np.ones(len(pts), dtype=bool)
@@ -70,8 +73,9 @@ def statistical_outlier_mask(points: ArrayLike, k: int = 16, std_ratio: float = 
     return mean <= mean.mean() + std_ratio * mean.std()
 
 
-def nearest_neighbors(points: ArrayLike, queries: ArrayLike, k: int = 1
-                      ) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
+def nearest_neighbors(
+    points: ArrayLike, queries: ArrayLike, k: int = 1
+) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
     """Distances and indices of the ``k`` nearest ``points`` to each query (KD-tree).
 
     Returns:

@@ -102,7 +102,7 @@ def ransac_plane(
     best_count, best = -1, 0
     chunk = max(1, int(2e7 // max(n, 1)))
     for start in range(0, len(normals), chunk):
-        d = np.abs(pts @ normals[start:start + chunk].T + offsets[start:start + chunk])
+        d = np.abs(pts @ normals[start : start + chunk].T + offsets[start : start + chunk])
         counts = (d < threshold).sum(axis=0)
         j = int(np.argmax(counts))
         if counts[j] > best_count:

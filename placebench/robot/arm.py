@@ -153,7 +153,8 @@ class Arm:
     def move_to(self, q: ArrayLike, speed_scale: float = 0.5, wait: bool = True) -> TrackingResult:
         """Moves in a straight joint-space line to ``q`` at a fraction of the velocity limits."""
         target = np.asarray(q, dtype=float).reshape(-1)
-        traj = JointTrajectory.through(
-            np.stack([self.joint_positions(), target]), self.joints.velocity_limits, speed_scale
-        )
+        # The measured position may sit a hair past a limit (soft limits under load): start from
+        # its projection into the limits.
+        start = self.joints.clip(self.joint_positions())
+        traj = JointTrajectory.through(np.stack([start, target]), self.joints.velocity_limits, speed_scale)
         return self.follow(traj, wait=wait)

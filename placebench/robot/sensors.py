@@ -43,8 +43,8 @@ class Sensors:
     def __init__(self, sim: Simulation) -> None:
         self._sim = sim
         m = sim.model
-        one_dof = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
-        ids = [j for j in range(m.njnt) if m.jnt_type[j] in one_dof]
+        one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+        ids = [j for j in range(m.njnt) if int(m.jnt_type[j]) in one_dof]
         self._names = tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or "" for j in ids)
         self._qadr = np.array([m.jnt_qposadr[j] for j in ids], dtype=int)
         self._vadr = np.array([m.jnt_dofadr[j] for j in ids], dtype=int)

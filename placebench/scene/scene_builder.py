@@ -27,7 +27,7 @@ from placebench.robot.gripper import preload_fingers
 from placebench.robot.model import compile_spec, load_scene_spec
 from placebench.robot.names import Side
 from placebench.scene.furniture import Furniture, PlacementSurface, add_furniture, sample_params
-from placebench.scene.grasp_sampler import Grasp, GraspSamplingError, sample_grasp
+from placebench.scene.grasp_sampler import MAX_WIDTH, Grasp, GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
 from placebench.scene.object_definition import ObjectClass, ObjectDefinition
 from placebench.scene.object_sets import object_pool
@@ -52,7 +52,7 @@ SETTLE_TIMEOUT = 3.0
 #: Grasps tried before a trial's scene is given up.
 GRASP_ATTEMPTS = 8
 #: Seconds a settled grasp must hold still (< 1 mm) to be accepted.
-HOLD_CHECK = 1.0
+HOLD_CHECK = 2.0
 
 
 class SceneGenerationError(PlacebenchError):
@@ -325,6 +325,10 @@ def generate_scene(
     else:
         definition = pool[int(rng.integers(len(pool)))]
     scale = float(rng.uniform(*cfg.objects.scale))
+    if cfg.mode is SceneMode.ROBOT:
+        # A size variant must still fit the gripper somewhere.
+        smallest = float(np.min(build_physical(definition).extents))
+        scale = min(scale, MAX_WIDTH / smallest)
     held = _scaled(definition, scale)
     if cfg.mode is SceneMode.ROBOT_FREE:
         return _robot_free_scene(cfg, trial, seed0, held, definition, scale, rng)

@@ -1,0 +1,1 @@
+"""The judge: success definitions and metrics (reads ground truth; no pipeline stage may)."""

@@ -1,0 +1,1 @@
+"""Perception: the head Kinect, the self-filter and Module 1 (modelling the held object)."""

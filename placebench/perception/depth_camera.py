@@ -1,0 +1,173 @@
+"""The head Kinect: a depth camera by MuJoCo ray casting (no OpenGL needed), with noise.
+
+The camera is ``head_mount_kinect_rgb_optical_frame``. Depth comes from ``mj_multiRay`` against the
+geoms a camera sees (groups 0-2: the robot's and the objects' visual geoms, furniture, floor), so it
+runs anywhere; :func:`render_depth` gives MuJoCo's OpenGL depth of the same view for comparison.
+
+The ray cast also knows which geom each pixel hit. Those ids are ground truth: they are kept in
+:attr:`DepthFrame.truth_geom_ids` for the judge's metrics only, and no pipeline stage may read them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.geometry.pose import Pose
+from placebench.perception.noise import KinectNoise
+from placebench.robot.model import element_id
+from placebench.robot.names import HEAD_CAMERA
+
+
+class DepthMode(Enum):
+    """The Kinect's depth range modes (the thesis's Table 2)."""
+
+    NEAR = "near"
+    NORMAL = "normal"
+
+    @property
+    def range(self) -> tuple[float, float]:
+        """(min, max) measurable depth, metres."""
+        return (0.5, 3.0) if self is DepthMode.NEAR else (0.8, 4.0)
+
+
+#: Geom groups a camera sees: 0 (furniture, floor), 1, 2 (visual geoms); not 3 (collision).
+VISIBLE_GROUPS = np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8)
+
+
+@dataclass(frozen=True)
+class DepthFrame:
+    """One depth capture.
+
+    Attributes:
+        depth: Depth along the optical axis, shape (H, W), metres; 0 where there is no return.
+        points: Organized point cloud in the optical frame (x right, y down, z forward),
+            shape (H, W, 3), metres; NaN where there is no return.
+        camera_pose: Pose of the optical frame in the world at capture time.
+        time: Simulated time of the capture, seconds.
+        truth_geom_ids: Geom hit by each pixel's ray (-1: none), shape (H, W). Judge only.
+    """
+
+    depth: NDArray[np.float64]
+    points: NDArray[np.float64]
+    camera_pose: Pose
+    time: float
+    truth_geom_ids: NDArray[np.int32]
+
+    @property
+    def valid(self) -> NDArray[np.bool_]:
+        """Pixels with a return, shape (H, W)."""
+        return self.depth > 0
+
+    def world_points(self) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
+        """The valid points in the world frame, shape (N, 3), and their flat pixel indices."""
+        flat = np.flatnonzero(self.valid.reshape(-1))
+        pts = self.points.reshape(-1, 3)[flat]
+        return self.camera_pose.transform_points(pts), flat
+
+
+class DepthCamera:
+    """The simulated Kinect depth camera.
+
+    Args:
+        model: The scene model.
+        width: Image width, pixels (640 for the Kinect; smaller for speed).
+        height: Image height, pixels.
+        mode: Near (0.5-3 m) or normal (0.8-4 m) range.
+        noise: The noise model (``KinectNoise(enabled=False)`` for perfect depth).
+        camera: Name of the MuJoCo camera.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        width: int = 640,
+        height: int = 480,
+        mode: DepthMode = DepthMode.NEAR,
+        noise: KinectNoise | None = None,
+        camera: str = HEAD_CAMERA,
+    ) -> None:
+        if width < 2 or height < 2:
+            raise ValueError(f"image size must be at least 2 x 2, got {width} x {height}")
+        self.model = model
+        self.width = width
+        self.height = height
+        self.mode = mode
+        self.noise = noise if noise is not None else KinectNoise()
+        self.camera_id = element_id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        self._body = int(model.cam_bodyid[self.camera_id])
+        fovy = math.radians(float(model.cam_fovy[self.camera_id]))
+        self.fy = (height / 2.0) / math.tan(fovy / 2.0)
+        self.fx = self.fy  # square pixels
+        self.cx = (width - 1) / 2.0
+        self.cy = (height - 1) / 2.0
+        u, v = np.meshgrid(np.arange(width), np.arange(height))
+        rays = np.stack([(u - self.cx) / self.fx, (v - self.cy) / self.fy, np.ones_like(u, float)], -1)
+        self._rays_optical = rays.reshape(-1, 3)  # z = 1: depth = distance * (1 / |ray|)
+        self._ray_norm = np.linalg.norm(self._rays_optical, axis=1)
+        self._dirs_optical = self._rays_optical / self._ray_norm[:, None]
+        n = width * height
+        self._geomid = np.zeros(n, dtype=np.int32)
+        self._dist = np.zeros(n)
+        self._normal = np.zeros(3 * n)
+
+    @property
+    def horizontal_fov(self) -> float:
+        """Horizontal field of view, radians."""
+        return 2.0 * math.atan((self.width / 2.0) / self.fx)
+
+    def pose(self, data: mujoco.MjData) -> Pose:
+        """World pose of the optical frame (x right, y down, z forward)."""
+        rot = data.cam_xmat[self.camera_id].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
+        return Pose.from_matrix(data.cam_xpos[self.camera_id], rot)
+
+    def capture(self, data: mujoco.MjData, rng: np.random.Generator) -> DepthFrame:
+        """Casts the depth image at the current state.
+
+        Args:
+            data: Simulation data (kinematics must be current, e.g. after a step).
+            rng: The trial's generator (for the noise).
+        """
+        pose = self.pose(data)
+        dirs = self._dirs_optical @ pose.rotation.T
+        n = self.width * self.height
+        mujoco.mj_multiRay(
+            self.model,
+            data,
+            pose.position.copy(),
+            dirs.reshape(-1).copy(),
+            VISIBLE_GROUPS,
+            1,
+            self._body,
+            self._geomid,
+            self._dist,
+            self._normal,
+            n,
+            self.mode.range[1] * 2.0,
+        )
+        hit = self._geomid >= 0
+        depth = np.where(hit, self._dist / self._ray_norm, 0.0)
+        normals = self._normal.reshape(-1, 3)
+        cos_inc = np.abs(np.einsum("ij,ij->i", normals, dirs))
+        depth = depth.reshape(self.height, self.width)
+        depth = self.noise.apply(depth, cos_inc.reshape(self.height, self.width), rng)
+        lo, hi = self.mode.range
+        depth = np.where((depth >= lo) & (depth <= hi), depth, 0.0)
+        points = self._rays_optical.reshape(self.height, self.width, 3) * depth[..., None]
+        points[depth <= 0] = np.nan
+        return DepthFrame(
+            depth, points, pose, float(data.time), self._geomid.reshape(self.height, self.width).copy()
+        )
+
+
+def render_depth(model: mujoco.MjModel, data: mujoco.MjData, camera: DepthCamera) -> NDArray[np.float64]:
+    """MuJoCo's OpenGL depth image of the camera's view (needs ``MUJOCO_GL``), shape (H, W)."""
+    with mujoco.Renderer(model, camera.height, camera.width) as renderer:
+        renderer.enable_depth_rendering()
+        renderer.update_scene(data, camera=camera.camera_id)
+        return np.asarray(renderer.render(), dtype=float)

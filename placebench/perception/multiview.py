@@ -1,0 +1,160 @@
+"""Module 1, ``model_object``: scanning the held object with the head Kinect (Algorithm 1).
+
+The other arm stays aside (at its home pose), the holding gripper is shown to the camera in several
+wrist poses; each view is self-filtered, cut to a 0.40 m box around the gripper, voxel-downsampled,
+moved into the tool frame and merged, and the merged cloud is cleaned of outliers.
+"""
+
+from __future__ import annotations
+
+import abc
+import logging
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.geometry.point_cloud import statistical_outlier_mask, voxel_downsample_indices
+from placebench.perception.depth_camera import DepthCamera
+from placebench.perception.object_model import ObjectModel, ObjectModelError
+from placebench.perception.self_filter import DEFAULT_PADDING, RobotSelfModel, self_filter_mask
+from placebench.perception.view_poses import SHOW_POSITION, scan_views
+from placebench.pipeline.registry import Registry
+from placebench.robot.driver import RobotDriver
+from placebench.robot.names import Side
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class ScanResult:
+    """A scan: the model, and per-point ground-truth labels kept for the judge only.
+
+    Attributes:
+        model: The object model.
+        truth_geom_ids: Geom hit by the ray behind each model point, shape (N,). Judge only.
+        duration: Simulated seconds the scan took.
+    """
+
+    model: ObjectModel
+    truth_geom_ids: NDArray[np.int32]
+    duration: float
+
+
+@dataclass(frozen=True)
+class MultiviewConfig:
+    """Parameters of the scan (the thesis's defaults where it gives them).
+
+    Attributes:
+        lateral: Views turned about the approach axis.
+        top: Views of the object's tip.
+        below: Tilted views from below.
+        padding: Self-filter padding, metres.
+        crop: Edge of the box kept around the gripper, metres.
+        view_voxel: Voxel size per view (keeps about 2 % of a view's points), metres.
+        merged_voxel: Voxel size of the merged model, metres.
+        speed_scale: Fraction of the joint velocity limits used between views.
+    """
+
+    lateral: int = 4
+    top: int = 1
+    below: int = 4
+    padding: float = DEFAULT_PADDING
+    crop: float = 0.40
+    view_voxel: float = 0.003
+    merged_voxel: float = 0.003
+    speed_scale: float = 0.3
+    show_position: tuple[float, float, float] = field(
+        default=(float(SHOW_POSITION[0]), float(SHOW_POSITION[1]), float(SHOW_POSITION[2]))
+    )
+
+
+class ObjectModeller(abc.ABC):
+    """Plug-in point ``model_object``: build an :class:`ObjectModel` of the held object."""
+
+    name: ClassVar[str] = ""
+
+    @abc.abstractmethod
+    def run(
+        self, driver: RobotDriver, camera: DepthCamera, side: Side, rng: np.random.Generator
+    ) -> ScanResult:
+        """Scans the object held by ``side``'s gripper.
+
+        Raises:
+            ObjectModelError: If no usable model results.
+        """
+
+
+MODEL_OBJECT = Registry[ObjectModeller]("model_object", ObjectModeller)  # type: ignore[type-abstract]
+
+
+@MODEL_OBJECT.register("multiview", "the thesis's 9-view scan (4 lateral, 1 top, 4 from below)")
+class MultiviewModeller(ObjectModeller):
+    """The thesis's multi-view scan of the held object."""
+
+    name = "multiview"
+
+    def __init__(self, config: MultiviewConfig | None = None) -> None:
+        self.config = config or MultiviewConfig()
+        self._robot = RobotSelfModel()
+
+    def run(
+        self, driver: RobotDriver, camera: DepthCamera, side: Side, rng: np.random.Generator
+    ) -> ScanResult:
+        """Scans the held object (see the module docstring)."""
+        cfg = self.config
+        sim = driver.sim
+        t0 = sim.time
+        self._robot.update(driver.sensors.joint_states())
+        arm = driver.arm(side)
+        views = scan_views(
+            self._robot,
+            side,
+            arm.joint_positions(),
+            np.asarray(cfg.show_position),
+            cfg.lateral,
+            cfg.top,
+            cfg.below,
+        )
+        if not views:
+            raise ObjectModelError(f"the {side.value} arm can reach none of the scanning views")
+        merged: list[NDArray[np.float64]] = []
+        labels: list[NDArray[np.int32]] = []
+        for view in views:
+            arm.move_to(view.joints, speed_scale=cfg.speed_scale)
+            tool = arm.tool_pose()
+            driver.head.look_at(tool.position)
+            sim.run_for(0.2)  # let the arm and head come to rest
+            mujoco.mj_camlight(sim.model, sim.data)
+            frame = camera.capture(sim.data, rng)
+            pts, pix = frame.world_points()
+            ids = frame.truth_geom_ids.reshape(-1)[pix]
+            tool = arm.tool_pose()
+            box = np.all(np.abs(pts - tool.position) <= cfg.crop / 2.0, axis=1)
+            pts, ids = pts[box], ids[box]
+            self._robot.update(driver.sensors.joint_states())
+            keep = self_filter_mask(self._robot, pts, cfg.padding)
+            pts, ids = pts[keep], ids[keep]
+            if len(pts) == 0:
+                logger.debug("view %s: no object points", view.name)
+                continue
+            sel = voxel_downsample_indices(pts, cfg.view_voxel)
+            merged.append(tool.inverse().transform_points(pts[sel]))
+            labels.append(ids[sel])
+            if not driver.gripper(side).state().in_contact:
+                raise ObjectModelError(
+                    f"the {side.value} gripper lost contact with the object during view {view.name} "
+                    "(dropped in transit)"
+                )
+        if not merged:
+            raise ObjectModelError("no view saw anything but the robot: nothing to model")
+        points = np.vstack(merged)
+        ids = np.concatenate(labels)
+        sel = voxel_downsample_indices(points, cfg.merged_voxel)
+        points, ids = points[sel], ids[sel]
+        keep = statistical_outlier_mask(points, k=12, std_ratio=2.5)
+        points, ids = points[keep], ids[keep]
+        model = ObjectModel.from_points(points, side, views=len(views))
+        return ScanResult(model, ids.astype(np.int32), sim.time - t0)

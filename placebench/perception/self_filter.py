@@ -1,0 +1,88 @@
+"""The self-filter: remove points on the robot's own body (as MoveIt's self-filter does).
+
+The robot knows its own model and joint states, nothing else: :class:`RobotSelfModel` compiles the
+robot-only MJCF (``pr2.xml``), sets its joints from :class:`~placebench.robot.sensors.JointStates`
+and computes where each collision primitive is. Points closer than ``padding`` to any of them are
+removed (signed distances of boxes, spheres, capsules and cylinders, vectorized).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from placebench.robot.model import compile_spec, pr2_xml
+from placebench.robot.sensors import JointStates
+
+#: The thesis's best self-filter padding, metres.
+DEFAULT_PADDING = 0.009
+#: Geom group of the robot's collision geoms.
+ROBOT_COLLISION_GROUP = 3
+
+
+class RobotSelfModel:
+    """The robot's own kinematic model, driven by its joint states."""
+
+    def __init__(self) -> None:
+        self.model = compile_spec(mujoco.MjSpec.from_file(str(pr2_xml())))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._qadr = {m.joint(j).name: int(m.jnt_qposadr[j]) for j in range(m.njnt)}
+        self.geoms = np.array(
+            [g for g in range(m.ngeom) if m.geom_group[g] == ROBOT_COLLISION_GROUP], dtype=int
+        )
+
+    def update(self, states: JointStates) -> None:
+        """Sets the joints from joint states and recomputes the kinematics."""
+        for name, q in zip(states.names, states.positions, strict=True):
+            adr = self._qadr.get(name)
+            if adr is not None:
+                self.data.qpos[adr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def signed_distance(self, points: ArrayLike) -> NDArray[np.float64]:
+        """Smallest signed distance of each point to the robot's collision geometry, metres.
+
+        Args:
+            points: World points, shape (N, 3).
+
+        Returns:
+            Distances, shape (N,): negative inside a geom.
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        best = np.full(len(pts), np.inf)
+        m, d = self.model, self.data
+        for g in self.geoms:
+            center = d.geom_xpos[g]
+            rbound = float(m.geom_rbound[g])
+            near = np.flatnonzero(np.sum((pts - center) ** 2, axis=1) < (rbound + 0.05) ** 2)
+            if near.size == 0:
+                continue
+            local = (pts[near] - center) @ d.geom_xmat[g].reshape(3, 3)
+            size = m.geom_size[g]
+            kind = m.geom_type[g]
+            if kind == mujoco.mjtGeom.mjGEOM_BOX:
+                q = np.abs(local) - size
+                dist = np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+            elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+                dist = np.linalg.norm(local, axis=1) - size[0]
+            elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                z = np.clip(local[:, 2], -size[1], size[1])
+                dist = np.linalg.norm(local - np.stack([0 * z, 0 * z, z], 1), axis=1) - size[0]
+            elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+                radial = np.hypot(local[:, 0], local[:, 1]) - size[0]
+                axial = np.abs(local[:, 2]) - size[1]
+                outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+                dist = outside + np.minimum(np.maximum(radial, axial), 0.0)
+            else:  # any other shape: its bounding sphere
+                dist = np.linalg.norm(local, axis=1) - rbound
+            best[near] = np.minimum(best[near], dist)
+        return best
+
+
+def self_filter_mask(
+    robot: RobotSelfModel, points: ArrayLike, padding: float = DEFAULT_PADDING
+) -> NDArray[np.bool_]:
+    """Which points are not on the robot (kept = True), for a robot model already updated."""
+    return robot.signed_distance(points) >= padding

@@ -1,0 +1,1 @@
+"""The pipeline: stage plug-in points and their registries."""

@@ -1,0 +1,115 @@
+"""Registries of stage implementations: built-ins by name, entry points, or ``module:Class``.
+
+Each plug-in point (``model_object``, ``stable_pose``, ...) has one :class:`Registry`. Built-ins
+register with the :meth:`Registry.register` decorator; third parties either expose their class
+in the entry-point group ``placebench.<stage>`` or are named as ``package.module:ClassName``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Generic, TypeVar
+
+from placebench.exceptions import InvalidChoiceError, PlacebenchError
+
+T = TypeVar("T")
+
+
+class PluginError(PlacebenchError):
+    """A named plug-in could not be loaded or is not of the stage's type."""
+
+
+@dataclass(frozen=True)
+class Entry(Generic[T]):
+    """A registered implementation.
+
+    Attributes:
+        name: Name used with ``--algo stage=name``.
+        cls: The implementation class.
+        description: One line.
+    """
+
+    name: str
+    cls: type[T]
+    description: str
+
+
+class Registry(Generic[T]):
+    """Implementations of one plug-in point.
+
+    Args:
+        stage: The stage name (``model_object``, ``stable_pose``, ...).
+        base: The abstract base class implementations must subclass.
+    """
+
+    def __init__(self, stage: str, base: type[T]) -> None:
+        self.stage = stage
+        self.base = base
+        self._entries: dict[str, Entry[T]] = {}
+
+    @property
+    def group(self) -> str:
+        """The entry-point group of this stage."""
+        return f"placebench.{self.stage}"
+
+    def register(self, name: str, description: str = "") -> Callable[[type[T]], type[T]]:
+        """Class decorator registering a built-in implementation under ``name``."""
+
+        def deco(cls: type[T]) -> type[T]:
+            doc = description or (cls.__doc__ or "").strip().splitlines()[0]
+            self._entries[name] = Entry(name, cls, doc)
+            return cls
+
+        return deco
+
+    def entries(self) -> list[Entry[T]]:
+        """Built-ins and entry-point plug-ins, built-ins first."""
+        found = list(self._entries.values())
+        for ep in importlib.metadata.entry_points(group=self.group):
+            if ep.name not in self._entries:
+                try:
+                    cls = ep.load()
+                except Exception as exc:  # a broken third-party package must not break listing
+                    found.append(Entry(ep.name, self.base, f"(failed to load: {exc})"))
+                    continue
+                found.append(Entry(ep.name, cls, (cls.__doc__ or "").strip().splitlines()[0]))
+        return found
+
+    def names(self) -> list[str]:
+        """Every available name."""
+        return [e.name for e in self.entries()]
+
+    def get(self, name: str) -> type[T]:
+        """The implementation class for a name, an entry point or ``module:Class``.
+
+        Raises:
+            InvalidChoiceError: If the name is unknown (listing the valid names).
+            PluginError: If ``module:Class`` cannot be imported or is not a subclass of the base.
+        """
+        if name in self._entries:
+            return self._entries[name].cls
+        if ":" in name:
+            module, _, attr = name.partition(":")
+            try:
+                cls = getattr(importlib.import_module(module), attr)
+            except (ImportError, AttributeError) as exc:
+                raise PluginError(f"cannot load {self.stage} plug-in {name!r}: {exc}") from None
+            return self._check(name, cls)
+        for ep in importlib.metadata.entry_points(group=self.group):
+            if ep.name == name:
+                return self._check(name, ep.load())
+        raise InvalidChoiceError(
+            f"{self.stage} algorithm", name, [*self.names(), "or package.module:ClassName"]
+        )
+
+    def create(self, name: str) -> T:
+        """An instance of the named implementation (constructed without arguments)."""
+        return self.get(name)()
+
+    def _check(self, name: str, cls: object) -> type[T]:
+        if not (isinstance(cls, type) and issubclass(cls, self.base)):
+            raise PluginError(f"{self.stage} plug-in {name!r} is not a subclass of {self.base.__name__}")
+        return cls

@@ -1,0 +1,44 @@
+"""The self-filter removes the robot from its own point clouds."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from placebench.perception.depth_camera import DepthCamera
+from placebench.perception.noise import KinectNoise
+from placebench.perception.self_filter import DEFAULT_PADDING, RobotSelfModel, self_filter_mask
+from placebench.robot.driver import RobotDriver
+
+
+def test_signed_distance_of_primitives(driver: RobotDriver) -> None:
+    robot = RobotSelfModel()
+    robot.update(driver.sensors.joint_states())
+    m, d = driver.sim.model, driver.sim.data
+    for name in ("r_upper_arm", "l_forearm", "r_gripper_palm", "torso", "r_shoulder_pan"):
+        g = m.geom(name).id
+        center = d.geom_xpos[g]
+        assert robot.signed_distance(center[None])[0] < 0, name
+    # 5 cm above the top of the head box.
+    g = m.geom("head").id
+    top = d.geom_xpos[g] + d.geom_xmat[g].reshape(3, 3) @ np.array([0, 0, m.geom_size[g][2] + 0.05])
+    assert abs(robot.signed_distance(top[None])[0] - 0.05) < 1e-6
+
+
+def test_the_robot_vanishes_from_its_own_view(driver: RobotDriver) -> None:
+    sim = driver.sim
+    # Look at the right gripper: the view is full of arm.
+    driver.head.look_at(driver.arm("right").tool_pose().position)
+    mujoco.mj_camlight(sim.model, sim.data)
+    cam = DepthCamera(sim.model, 160, 120, noise=KinectNoise(enabled=False))
+    frame = cam.capture(sim.data, np.random.default_rng(0))
+    pts, pix = frame.world_points()
+    ids = frame.truth_geom_ids.reshape(-1)[pix]
+    root = sim.model.body("base_footprint").id
+    on_robot = np.array([sim.model.body_rootid[sim.model.geom_bodyid[i]] == root for i in ids])
+    assert on_robot.sum() > 100
+    robot = RobotSelfModel()
+    robot.update(driver.sensors.joint_states())
+    keep = self_filter_mask(robot, pts, DEFAULT_PADDING)
+    assert not keep[on_robot].any()
+    assert keep[~on_robot].mean() > 0.99  # the floor stays
