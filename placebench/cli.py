@@ -5,6 +5,7 @@ Subcommands:
         gripper, printing what each step did (the main job until the suite runner lands).
     list: list the suites or the named objects.
     scene: generate one trial's scene, write its MJCF (and optionally an overview image).
+    stable-pose: run the robot-free stable-pose benchmark and write its table and summary.
     version: print the package, MuJoCo and Python versions.
 """
 
@@ -76,6 +77,15 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _list(args: argparse.Namespace) -> int:
+    if args.what == "algorithms":
+        from placebench.perception.multiview import MODEL_OBJECT
+        from placebench.stable_pose import STABLE_POSE
+
+        for registry in (MODEL_OBJECT, STABLE_POSE):
+            print(f"{registry.stage}:")
+            for entry in registry.entries():
+                print(f"  {entry.name:16s} {entry.description}")
+        return 0
     if args.what == "suites":
         from placebench.config import load_suite, suite_names
 
@@ -134,6 +144,53 @@ def _scene(args: argparse.Namespace) -> int:
     return 0
 
 
+def _stable_pose(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from placebench.evaluation.stable_pose_benchmark import InputCondition, run_benchmark, summarize
+    from placebench.stable_pose import STABLE_POSE
+
+    algorithms = [a.strip() for a in args.algo.split(",") if a.strip()]
+    for a in algorithms:
+        STABLE_POSE.get(a)  # unknown names fail here, before any work
+    conditions = [InputCondition(c.strip()) for c in args.conditions.split(",") if c.strip()]
+    objects = [o.strip() for o in args.objects.split(",")] if args.objects else None
+    if objects:
+        from placebench.scene.object_definition import named_object
+
+        for o in objects:
+            named_object(o)
+
+    def progress(msg: str) -> None:
+        if not args.quiet:
+            print(f"  {msg}", file=sys.stderr, flush=True)
+
+    t0 = time.perf_counter()
+    table = run_benchmark(objects, algorithms, conditions, args.seed, progress)
+    summary = summarize(table)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_parquet(out / "stable_pose.parquet", index=False)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    print(
+        f"{'algorithm':14s} {'success':>9s} {'rate':>6s} {'95% CI':>15s} {'target':>6s} met  "
+        f"face-in-truth  median ms"
+    )
+    for g in summary["groups"]:
+        m = g["metrics"]["stable_pose"]
+        met = "yes" if m["met"] else "no"
+        print(
+            f"{g['algorithms']['stable_pose']:14s} {m['successes']:4d}/{m['trials']:<4d} {m['rate']:6.1%} "
+            f"[{m['ci_low']:5.1%}, {m['ci_high']:5.1%}] {m['target']:6.0%} {met:3s}  "
+            f"{g['face_in_truth_rate']:12.1%}  {g['median_time_ms']:9.2f}"
+        )
+    print(
+        f"wrote {out / 'stable_pose.parquet'} and {out / 'summary.json'} ({time.perf_counter() - t0:.0f} s)"
+    )
+    return 0
+
+
 def _version(_: argparse.Namespace) -> int:
     print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
     return 0
@@ -161,7 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.set_defaults(func=_demo)
     lister = sub.add_parser("list", help="list suites or objects")
-    lister.add_argument("what", choices=["suites", "objects"])
+    lister.add_argument("what", choices=["suites", "objects", "algorithms"])
     lister.set_defaults(func=_list)
     scene = sub.add_parser("scene", help="generate one trial's scene and write its MJCF")
     scene.add_argument("--suite", required=True, help="suite name (see 'placebench list suites')")
@@ -178,6 +235,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="override a suite setting, e.g. --set clutter.levels=[4]",
     )
     scene.set_defaults(func=_scene)
+    sp = sub.add_parser("stable-pose", help="run the robot-free stable-pose benchmark")
+    sp.add_argument("--out", required=True, help="output directory")
+    sp.add_argument("--objects", default="", help="comma-separated object names (default: all)")
+    sp.add_argument(
+        "--algo",
+        default="thesis,thesis-margin,quasi-static,ransac-plane,bbox,oracle",
+        help="comma-separated stable_pose algorithms",
+    )
+    sp.add_argument("--conditions", default="perfect,scan,partial", help="perfect, scan, partial")
+    sp.add_argument("--seed", type=int, default=0, help="master seed")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    sp.set_defaults(func=_stable_pose)
     version = sub.add_parser("version", help="print versions")
     version.set_defaults(func=_version)
     return parser

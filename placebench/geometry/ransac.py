@@ -92,7 +92,11 @@ def ransac_plane(
     n = len(pts)
     idx = rng.integers(0, n, size=(iterations, 3))
     a, b, c = pts[idx[:, 0]], pts[idx[:, 1]], pts[idx[:, 2]]
-    normals = np.cross(b - a, c - a)
+    u, v = b - a, c - a
+    normals = np.empty_like(u)  # u x v, written out: np.cross is slow on small arrays
+    normals[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    normals[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    normals[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
     norms = np.linalg.norm(normals, axis=1)
     ok = norms > 1e-12
     if not ok.any():

@@ -58,7 +58,8 @@ class StablePoseTruth:
     probability: float
 
 
-def _world_model(obj: PhysicalObject) -> mujoco.MjModel:
+def resting_world(obj: PhysicalObject) -> mujoco.MjModel:
+    """A model of the object alone (free body ``object``) above a horizontal plane."""
     spec = mujoco.MjSpec()
     spec.option.timestep = 0.002
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -97,13 +98,15 @@ def quaternion_for_normal(normal: NDArray[np.float64], yaw: float = 0.0) -> NDAr
     return out
 
 
-def _support_normal(quat: NDArray[np.float64]) -> NDArray[np.float64]:
+def support_normal_of(quat: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The object-frame direction that points straight down at orientation ``quat``."""
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, quat)
     return rot.reshape(3, 3).T @ np.array([0.0, 0.0, -1.0])
 
 
-def _settle(model: mujoco.MjModel, data: mujoco.MjData, timeout: float) -> bool:
+def settle_on_plane(model: mujoco.MjModel, data: mujoco.MjData, timeout: float) -> bool:
+    """Steps a :func:`resting_world` until the object settles (the benchmark's rule) or times out."""
     monitor = SettleMonitor([1], SETTLE)
     steps = round(0.01 / model.opt.timestep)
     t_end = data.time + timeout
@@ -115,9 +118,10 @@ def _settle(model: mujoco.MjModel, data: mujoco.MjData, timeout: float) -> bool:
     return False
 
 
-def _place(
+def place_on_plane(
     model: mujoco.MjModel, data: mujoco.MjData, obj: PhysicalObject, quat: NDArray[np.float64], gap: float
 ) -> None:
+    """Resets a :func:`resting_world` with the object at ``quat``, its lowest point ``gap`` up."""
     mujoco.mj_resetData(model, data)
     data.qpos[0:3] = (0.0, 0.0, _lowest_point_height(obj, quat) + gap)
     data.qpos[3:7] = quat
@@ -137,7 +141,7 @@ def compute_stable_poses(
     Returns:
         The stable poses, most probable first.
     """
-    model = _world_model(obj)
+    model = resting_world(obj)
     data = mujoco.MjData(model)
     finals: list[NDArray[np.float64]] = []
     starts = [random_quaternion(rng) for _ in range(drops)]
@@ -154,13 +158,13 @@ def compute_stable_poses(
         mujoco.mju_mulQuat(out, q, small)
         starts.append(out)
     for start in starts:
-        _place(model, data, obj, start, gap=0.005)
-        if _settle(model, data, timeout=6.0):
+        place_on_plane(model, data, obj, start, gap=0.005)
+        if settle_on_plane(model, data, timeout=6.0):
             finals.append(data.qpos[3:7].copy())
     clusters: list[list[NDArray[np.float64]]] = []
     normals: list[NDArray[np.float64]] = []
     for q in finals:
-        n = _support_normal(q)
+        n = support_normal_of(q)
         for i, c in enumerate(normals):
             if math.acos(float(np.clip(np.dot(c, n), -1.0, 1.0))) < CLUSTER_ANGLE:
                 clusters[i].append(q)
@@ -171,7 +175,7 @@ def compute_stable_poses(
     # Merge clusters whose mean normals ended up within the clustering angle of each other.
     merged: list[tuple[NDArray[np.float64], int]] = []
     for members in sorted(clusters, key=len, reverse=True):
-        mean = np.mean([_support_normal(q) for q in members], axis=0)
+        mean = np.mean([support_normal_of(q) for q in members], axis=0)
         mean /= np.linalg.norm(mean)
         for i, (other, count) in enumerate(merged):
             if math.acos(float(np.clip(np.dot(other, mean), -1.0, 1.0))) < CLUSTER_ANGLE:
@@ -184,10 +188,10 @@ def compute_stable_poses(
         if not _survives(model, data, obj, mean, rng):
             continue
         quat = quaternion_for_normal(mean)
-        _place(model, data, obj, quat, gap=0.0)
-        _settle(model, data, timeout=2.0)
+        place_on_plane(model, data, obj, quat, gap=0.0)
+        settle_on_plane(model, data, timeout=2.0)
         rest_quat = data.qpos[3:7].copy()
-        rest_normal = _support_normal(rest_quat)
+        rest_normal = support_normal_of(rest_quat)
         probability = count / max(1, len(starts))
         for i, p in enumerate(poses):  # settling can bring two clusters to the same face
             if math.acos(float(np.clip(np.dot(p.support_normal, rest_normal), -1.0, 1.0))) < CLUSTER_ANGLE:
@@ -220,15 +224,15 @@ def _survives(
         tilt = np.concatenate([[math.cos(math.radians(3.0) / 2)], math.sin(math.radians(3.0) / 2) * axis])
         quat = np.zeros(4)
         mujoco.mju_mulQuat(quat, tilt, quaternion_for_normal(normal, float(rng.uniform(-math.pi, math.pi))))
-        _place(model, data, obj, quat, gap=0.0)
+        place_on_plane(model, data, obj, quat, gap=0.0)
         rot = np.zeros(9)
         mujoco.mju_quat2Mat(rot, quat)
         # A kick about the (world) tilt axis; free-joint angular velocity is local.
         data.qvel[3:6] = rot.reshape(3, 3).T @ (KICK_SPEED * axis)
         # A pose that wobbles but keeps its face (a can on its rim) survives; one that topples or
         # rolls away does not.
-        _settle(model, data, timeout=6.0)
-        n = _support_normal(data.qpos[3:7])
+        settle_on_plane(model, data, timeout=6.0)
+        n = support_normal_of(data.qpos[3:7])
         if math.acos(float(np.clip(np.dot(n, normal), -1.0, 1.0))) > SURVIVAL_ANGLE:
             return False
     return True

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from placebench.config import NonSurfaceKind, SceneMode, SuiteConfig, SurfaceKind
 from placebench.exceptions import PlacebenchError
-from placebench.geometry.pose import Pose
+from placebench.geometry.pose import Pose, quat_angle
 from placebench.robot.driver import RobotDriver
 from placebench.robot.gripper import preload_fingers
 from placebench.robot.model import compile_spec, load_scene_spec
@@ -50,8 +50,8 @@ CLUTTER_GAP = 0.02
 #: Seconds of settling allowed during generation.
 SETTLE_TIMEOUT = 3.0
 #: Grasps tried before a trial's scene is given up.
-GRASP_ATTEMPTS = 8
-#: Seconds a settled grasp must hold still (< 1 mm) to be accepted.
+GRASP_ATTEMPTS = 12
+#: Seconds a settled grasp must hold still (< 1 mm, < 1 deg) to be accepted.
 HOLD_CHECK = 2.0
 
 
@@ -270,10 +270,16 @@ def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodi
     if not wait_until_settled(sim, bodies, timeout=SETTLE_TIMEOUT).settled:
         return False
     arm = driver.arm(side)
-    before = arm.tool_pose().inverse().transform_points(sim.data.xpos[bid][None])[0]
+
+    def in_hand() -> Pose:
+        return arm.tool_pose().inverse() @ Pose.from_arrays(sim.data.xpos[bid], sim.data.xquat[bid])
+
+    before = in_hand()
     sim.run_for(HOLD_CHECK)
-    after = arm.tool_pose().inverse().transform_points(sim.data.xpos[bid][None])[0]
-    return bool(np.linalg.norm(after - before) < 0.001)
+    after = in_hand()
+    moved = float(np.linalg.norm(after.position - before.position))
+    turned = quat_angle(after.quaternion, before.quaternion)
+    return moved < 0.001 and turned < math.radians(1.0)
 
 
 def _truth(

@@ -1,0 +1,101 @@
+"""The robot-free stable-pose benchmark: judge, table and summary."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from placebench.cli import main
+from placebench.evaluation.stable_pose_benchmark import InputCondition, run_benchmark, summarize
+from placebench.evaluation.stable_pose_judge import face_in_truth, judge_resting
+from placebench.evaluation.statistics import wilson
+from placebench.scene.ground_truth import stable_poses
+from placebench.scene.physical_object import named_physical
+
+
+def test_wilson_interval() -> None:
+    r = wilson(7, 10)
+    assert r.rate == pytest.approx(0.7)
+    assert r.ci_low == pytest.approx(0.3968, abs=1e-3)
+    assert r.ci_high == pytest.approx(0.8922, abs=1e-3)
+    assert wilson(0, 5).ci_low == 0.0
+    assert math.isnan(wilson(0, 0).rate)
+    with pytest.raises(ValueError, match="successes"):
+        wilson(6, 5)
+
+
+def test_judge_tells_stable_from_unstable_faces() -> None:
+    box = named_physical("sugar_box")  # 38 x 89 x 175 mm
+    rng = np.random.default_rng(0)
+    assert judge_resting(box, np.array([1.0, 0.0, 0.0]), rng).success  # on a large face
+    edge = judge_resting(box, np.array([1.0, 1.0, 0.0]), rng)  # balanced on an edge: falls
+    assert not edge.success
+    assert edge.drift > np.radians(10.0)
+    can = named_physical("tomato_soup_can")
+    assert face_in_truth(np.array([0.0, 0.0, -1.0]), stable_poses(can))
+    assert not face_in_truth(np.array([1.0, 0.0, 0.0]), stable_poses(can))
+
+
+def test_benchmark_table_and_summary() -> None:
+    table = run_benchmark(["wood_cube", "tomato_soup_can"], ["thesis", "oracle"], [InputCondition.PERFECT])
+    assert len(table) == 4
+    for col in (
+        "object",
+        "class",
+        "condition",
+        "algorithm",
+        "success",
+        "face_in_truth",
+        "time_ms",
+        "support_normal_x",
+        "support_normal_y",
+        "support_normal_z",
+    ):
+        assert col in table.columns
+    assert table["success"].all()
+    summary = summarize(table)
+    assert summary["suite"] == "stable-pose"
+    thesis = next(g for g in summary["groups"] if g["algorithms"]["stable_pose"] == "thesis")
+    m = thesis["metrics"]["stable_pose"]
+    assert (m["successes"], m["trials"], m["target"], m["met"]) == (2, 2, 0.7, True)
+    assert set(thesis["by_class"]) == {"simple"}
+
+
+def test_cli_writes_table_and_summary(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(
+        [
+            "stable-pose",
+            "--out",
+            str(tmp_path),
+            "--objects",
+            "wood_cube",
+            "--algo",
+            "thesis,bbox",
+            "--conditions",
+            "perfect",
+            "-q",
+        ]
+    )
+    assert code == 0
+    assert (tmp_path / "stable_pose.parquet").is_file()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert len(summary["groups"]) == 2
+    out = capsys.readouterr().out
+    assert "thesis" in out
+    assert "95% CI" in out
+
+
+def test_cli_rejects_unknown_algorithms_and_objects(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["stable-pose", "--out", str(tmp_path), "--algo", "magic"]) == 2
+    assert "Valid choices" in capsys.readouterr().err
+    assert main(["stable-pose", "--out", str(tmp_path), "--objects", "teapot"]) == 2
+
+
+def test_list_algorithms(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["list", "algorithms"]) == 0
+    out = capsys.readouterr().out
+    assert "stable_pose:" in out
+    assert "ORACLE" in out
