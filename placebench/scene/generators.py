@@ -18,7 +18,7 @@ from enum import Enum
 
 import numpy as np
 import trimesh
-from shapely.geometry import Polygon  # type: ignore[import-untyped]
+from shapely.geometry import Polygon
 from shapely.geometry import box as shapely_box
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError

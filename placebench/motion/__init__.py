@@ -1,0 +1,1 @@
+"""Motion: the planning world, mink IK, RRT-Connect planning and trajectory timing."""

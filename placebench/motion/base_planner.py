@@ -1,0 +1,129 @@
+"""Planar paths for the base that keep clear of the obstacles the robot has seen (GoToPose).
+
+The seen obstacle points are projected onto a 2-D occupancy grid (5 cm), inflated by the robot's
+radius, and A* finds the shortest 8-connected path; the path is then pruned to the waypoints
+where a straight drive would hit something. The last waypoint carries the goal heading.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.ndimage import binary_dilation
+
+from placebench.exceptions import PlacebenchError
+from placebench.geometry.pose import PlanarPose
+from placebench.robot.driver import RobotDriver
+
+#: Radius of the PR2's footprint with its arms folded, metres.
+ROBOT_RADIUS = 0.45
+
+
+class BasePathError(PlacebenchError):
+    """No collision-free base path exists in the seen map."""
+
+
+def plan_base_path(
+    start: PlanarPose,
+    goal: PlanarPose,
+    obstacles_xy: ArrayLike,
+    robot_radius: float = ROBOT_RADIUS,
+    resolution: float = 0.05,
+    margin: float = 1.5,
+) -> list[PlanarPose]:
+    """Waypoints from ``start`` to ``goal`` avoiding obstacle points.
+
+    Args:
+        start: Current base pose.
+        goal: Goal pose.
+        obstacles_xy: Seen obstacle points (world x, y), shape (N, 2), metres.
+        robot_radius: Clearance kept from every obstacle point, metres.
+        resolution: Grid cell size, metres.
+        margin: Extra map extent around start and goal, metres.
+
+    Raises:
+        BasePathError: If the goal is blocked or unreachable.
+    """
+    pts = np.asarray(obstacles_xy, dtype=float).reshape(-1, 2)
+    lo = np.minimum([start.x, start.y], [goal.x, goal.y]) - margin
+    hi = np.maximum([start.x, start.y], [goal.x, goal.y]) + margin
+    shape = np.ceil((hi - lo) / resolution).astype(int) + 1
+    occ = np.zeros(shape, dtype=bool)
+    if len(pts):
+        idx = np.floor((pts - lo) / resolution).astype(int)
+        ok = np.all((idx >= 0) & (idx < shape), axis=1)
+        occ[idx[ok, 0], idx[ok, 1]] = True
+        r = math.ceil(robot_radius / resolution)
+        yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
+        occ = binary_dilation(occ, structure=(xx**2 + yy**2) <= r * r)
+
+    def cell(x: float, y: float) -> tuple[int, int]:
+        return round((x - lo[0]) / resolution), round((y - lo[1]) / resolution)
+
+    s, g = cell(start.x, start.y), cell(goal.x, goal.y)
+    if occ[g]:
+        raise BasePathError(
+            f"the base goal ({goal.x:.2f}, {goal.y:.2f}) is within {robot_radius} m of an obstacle"
+        )
+    occ[s] = False  # the robot is where it is
+    moves = [(dx, dy, math.hypot(dx, dy)) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
+    dist = {s: 0.0}
+    parent: dict[tuple[int, int], tuple[int, int]] = {}
+    heap = [(math.dist(s, g), s)]
+    while heap:
+        _, c = heapq.heappop(heap)
+        if c == g:
+            break
+        for dx, dy, w in moves:
+            n = (c[0] + dx, c[1] + dy)
+            if not (0 <= n[0] < shape[0] and 0 <= n[1] < shape[1]) or occ[n]:
+                continue
+            nd = dist[c] + w
+            if nd < dist.get(n, math.inf):
+                dist[n] = nd
+                parent[n] = c
+                heapq.heappush(heap, (nd + math.dist(n, g), n))
+    else:
+        raise BasePathError(f"no collision-free base path to ({goal.x:.2f}, {goal.y:.2f})")
+    cells = [g]
+    while cells[-1] != s:
+        cells.append(parent[cells[-1]])
+    cells.reverse()
+
+    def free_line(a: tuple[int, int], b: tuple[int, int]) -> bool:
+        n = max(abs(b[0] - a[0]), abs(b[1] - a[1]), 1)
+        return not any(
+            occ[round(a[0] + (b[0] - a[0]) * t / n), round(a[1] + (b[1] - a[1]) * t / n)]
+            for t in range(n + 1)
+        )
+
+    keep = [cells[0]]
+    i = 0
+    while i < len(cells) - 1:
+        j = len(cells) - 1
+        while j > i + 1 and not free_line(cells[i], cells[j]):
+            j -= 1
+        keep.append(cells[j])
+        i = j
+    out = []
+    for k, (cx, cy) in enumerate(keep[1:], start=1):
+        x, y = lo[0] + cx * resolution, lo[1] + cy * resolution
+        if k == len(keep) - 1:
+            out.append(goal)
+        else:
+            px, py = (start.x, start.y) if k == 1 else (out[-1].x, out[-1].y)
+            out.append(PlanarPose(float(x), float(y), math.atan2(y - py, x - px)))
+    return out or [goal]
+
+
+def drive_along(driver: RobotDriver, path: list[PlanarPose]) -> bool:
+    """Drives through the waypoints; returns whether the last was reached."""
+    result = None
+    for waypoint in path:
+        result = driver.base.go_to(waypoint)
+        if not result.reached:
+            return False
+    return result is None or result.reached

@@ -1,0 +1,261 @@
+"""The planning world: what the robot believes is around its arm, for collision checking.
+
+A MuJoCo model that is never the simulated world: the robot's own MJCF with every joint but one
+arm's seven frozen at their current values (base pose, torso, head, other arm, finger gap), plus
+what the robot has sensed or been told: the placement surface as a box or mesh, obstacles as
+occupied voxels (boxes) from its self-filtered clouds, and the held object's collision mesh attached
+to the palm. Frames: the world (odometry) frame, as the sensed clouds.
+
+``PlanningWorld.oracle`` builds the same world from the true scene geometry instead (for
+ablations; it reads ground truth and is labelled so).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import trimesh
+from numpy.typing import ArrayLike, NDArray
+
+from placebench.geometry.point_cloud import voxel_downsample_indices
+from placebench.geometry.pose import Pose
+from placebench.robot.model import compile_spec, pr2_xml
+from placebench.robot.names import ArmNames, Side
+from placebench.robot.sensors import JointStates
+
+#: Group and contact bits of obstacles in the planning model.
+OBSTACLE_GROUP = 1
+
+
+@dataclass(frozen=True)
+class BoxObstacle:
+    """A box obstacle in the world frame.
+
+    Attributes:
+        center: Centre, shape (3,), metres.
+        half_extents: Half sizes, shape (3,), metres.
+        quaternion: Orientation ``(w, x, y, z)``.
+    """
+
+    center: NDArray[np.float64]
+    half_extents: NDArray[np.float64]
+    quaternion: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+
+def voxel_obstacles(points: ArrayLike, voxel: float = 0.03) -> list[BoxObstacle]:
+    """Occupied voxels of a (self-filtered, world-frame) cloud as box obstacles."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(pts) == 0:
+        return []
+    keys = np.unique(np.floor(pts[voxel_downsample_indices(pts, voxel)] / voxel).astype(int), axis=0)
+    half = np.full(3, voxel / 2.0)
+    return [BoxObstacle((k + 0.5) * voxel, half) for k in keys]
+
+
+class PlanningWorld:
+    """Collision checking of one arm's configurations against the believed world.
+
+    Args:
+        states: The robot's joint states (fix every joint but the arm's).
+        side: The arm that moves.
+        obstacles: Box obstacles (surface slabs, voxels), world frame.
+        meshes: Convex mesh obstacles ``(vertices (V, 3), name)``, world frame.
+        attached: The held object's collision mesh in the tool frame, if any.
+    """
+
+    def __init__(
+        self,
+        states: JointStates,
+        side: Side,
+        obstacles: Sequence[BoxObstacle] = (),
+        meshes: Sequence[trimesh.Trimesh] = (),
+        attached: trimesh.Trimesh | None = None,
+    ) -> None:
+        self.side = side
+        self.names = ArmNames.of(side)
+        spec = mujoco.MjSpec.from_file(str(pr2_xml()))
+        values = dict(zip(states.names, states.positions, strict=True))
+        # Freeze every joint but the arm's: bake its value into its body's pose.
+        for joint in list(spec.joints):
+            if joint.name in self.names.joints:
+                continue
+            q = float(values.get(joint.name, 0.0))
+            body = joint.parent
+            axis = np.asarray(joint.axis, dtype=float)
+            if joint.type == mujoco.mjtJoint.mjJNT_SLIDE:
+                rot = np.zeros(9)
+                mujoco.mju_quat2Mat(rot, np.asarray(body.quat, dtype=float))
+                body.pos = (np.asarray(body.pos) + rot.reshape(3, 3) @ (axis * q)).tolist()
+            elif joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+                dq = np.zeros(4)
+                mujoco.mju_axisAngle2Quat(dq, axis, q)
+                out = np.zeros(4)
+                mujoco.mju_mulQuat(out, np.asarray(body.quat, dtype=float), dq)
+                body.quat = out.tolist()
+            spec.delete(joint)
+        # Frozen links are welded to the world, which disables MuJoCo's parent-child contact filter
+        # for them: restore it with explicit exclusions.
+        for body in spec.bodies:
+            parent = body.parent
+            if parent is not None and parent.name and parent.name != "world" and body.name:
+                spec.add_exclude(bodyname1=parent.name, bodyname2=body.name)
+        for eq in list(spec.equalities):
+            spec.delete(eq)
+        for act in list(spec.actuators):
+            spec.delete(act)
+        for tendon in list(spec.tendons):
+            spec.delete(tendon)
+        for sensor in list(spec.sensors):
+            spec.delete(sensor)
+        for key in list(spec.keys):
+            spec.delete(key)
+        for i, ob in enumerate(obstacles):
+            spec.worldbody.add_geom(
+                name=f"obstacle{i}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=list(ob.half_extents),
+                pos=list(ob.center),
+                quat=list(ob.quaternion),
+                group=OBSTACLE_GROUP,
+            )
+        for i, mesh in enumerate(meshes):
+            asset = spec.add_mesh(name=f"obstacle_mesh{i}")
+            asset.uservert = np.asarray(mesh.vertices).reshape(-1).tolist()
+            spec.worldbody.add_geom(
+                name=f"obstacle_mesh{i}",
+                type=mujoco.mjtGeom.mjGEOM_MESH,
+                meshname=f"obstacle_mesh{i}",
+                group=OBSTACLE_GROUP,
+            )
+        if attached is not None:
+            palm = spec.body(self.names.palm_body)
+            asset = spec.add_mesh(name="attached_object")
+            asset.uservert = np.asarray(attached.vertices).reshape(-1).tolist()
+            palm.add_geom(
+                name="attached_object",
+                type=mujoco.mjtGeom.mjGEOM_MESH,
+                meshname="attached_object",
+                pos=[0.18, 0.0, 0.0],
+                group=3,
+                density=0.0,
+            )
+        self.model = compile_spec(spec)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in self.names.joints])
+        lim = np.array([m.jnt_limited[m.joint(j).id] for j in self.names.joints], dtype=bool)
+        rng = np.array([m.jnt_range[m.joint(j).id] for j in self.names.joints])
+        self.lower = np.where(lim, rng[:, 0], -np.pi)
+        self.upper = np.where(lim, rng[:, 1], np.pi)
+        self.tool_site = m.site(self.names.tool_frame).id
+        self.checks = 0
+
+    @staticmethod
+    def oracle(
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        states: JointStates,
+        side: Side,
+        attached: trimesh.Trimesh | None = None,
+    ) -> PlanningWorld:
+        """ORACLE: the planning world from the true scene geometry (reads ground truth).
+
+        Every colliding geom of the simulated scene that is not part of the robot (the held
+        object excepted, it is ``attached``) becomes an obstacle: boxes as boxes, meshes by their
+        convex hulls, other shapes by their bounding boxes; the floor as a slab.
+        """
+        robot_root = model.body("base_footprint").id
+        boxes: list[BoxObstacle] = []
+        meshes: list[trimesh.Trimesh] = []
+        for g in range(model.ngeom):
+            body = int(model.geom_bodyid[g])
+            if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
+                continue
+            if body and int(model.body_rootid[body]) == robot_root:
+                continue
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or ""
+            if name == "held_object":
+                continue
+            pos, mat = data.geom_xpos[g].copy(), data.geom_xmat[g].reshape(3, 3)
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, mat.reshape(-1))
+            kind = model.geom_type[g]
+            if kind == mujoco.mjtGeom.mjGEOM_PLANE:
+                boxes.append(
+                    BoxObstacle(np.array([pos[0], pos[1], pos[2] - 0.05]), np.array([10.0, 10.0, 0.05]))
+                )
+            elif kind == mujoco.mjtGeom.mjGEOM_BOX:
+                boxes.append(BoxObstacle(pos, model.geom_size[g].copy(), tuple(quat)))  # type: ignore[arg-type]
+            elif kind == mujoco.mjtGeom.mjGEOM_MESH:
+                mid = int(model.geom_dataid[g])
+                start, count = int(model.mesh_vertadr[mid]), int(model.mesh_vertnum[mid])
+                verts = model.mesh_vert[start : start + count] @ mat.T + pos
+                meshes.append(trimesh.Trimesh(verts).convex_hull)
+            else:
+                half = np.full(3, float(model.geom_rbound[g]))
+                boxes.append(BoxObstacle(pos, half))
+        return PlanningWorld(states, side, boxes, meshes, attached)
+
+    def tool_pose(self, q: ArrayLike) -> Pose:
+        """Tool-frame pose (world) at arm configuration ``q``."""
+        self.data.qpos[self.qadr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        return Pose.from_matrix(self.data.site_xpos[self.tool_site], self.data.site_xmat[self.tool_site])
+
+    def in_collision(self, q: ArrayLike, margin: float = 0.0) -> bool:
+        """Whether configuration ``q`` touches an obstacle or the robot itself (or leaves limits)."""
+        qq = np.asarray(q, dtype=float)
+        self.checks += 1
+        if np.any(qq < self.lower - 1e-9) or np.any(qq > self.upper + 1e-9):
+            return True
+        d = self.data
+        d.qpos[self.qadr] = qq
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_collision(self.model, d)
+        if d.ncon == 0:
+            return False
+        return bool(np.any(d.contact.dist[: d.ncon] < -margin))
+
+    def segment_free(self, a: ArrayLike, b: ArrayLike, resolution: float) -> bool:
+        """Whether the straight joint-space segment a -> b is collision-free at ``resolution``.
+
+        The resolution bounds the joint-space step (radians); :func:`joint_step_for` converts a
+        Cartesian resolution.
+        """
+        qa, qb = np.asarray(a, float), np.asarray(b, float)
+        n = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / resolution)))
+        # The end first, then coarse-to-fine (bisection order): a blocked segment fails early.
+        return all(not self.in_collision(qa + (qb - qa) * (i / n)) for i in _bisection_order(n))
+
+
+def _bisection_order(n: int) -> list[int]:
+    """The indices 1..n, the last first, then midpoints of ever finer halvings."""
+    order = [n]
+    seen = {0, n}
+    step = n
+    while step > 1:
+        half = step / 2.0
+        k = half
+        while k < n:
+            i = round(k)
+            if i not in seen:
+                seen.add(i)
+                order.append(i)
+            k += step
+        step = max(1, int(np.ceil(half))) if half >= 1 else 1
+        if half < 1:
+            break
+    order += [i for i in range(1, n) if i not in seen]
+    return order
+
+
+#: Reach of the arm from the shoulder to beyond the fingertips, metres (bounds point speed).
+ARM_REACH = 0.82
+
+
+def joint_step_for(cartesian: float) -> float:
+    """A joint-space step (rad) that moves no arm point farther than ``cartesian`` metres."""
+    return cartesian / ARM_REACH

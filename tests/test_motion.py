@@ -1,0 +1,223 @@
+"""Motion: planning world, mink IK, RRT-Connect (ours and OMPL's), execution, base paths."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from placebench.geometry.pose import PlanarPose, Pose
+from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
+from placebench.motion.execution import execute_path
+from placebench.motion.ik import ArmIK, IKFailure
+from placebench.motion.planning_world import BoxObstacle, PlanningWorld
+from placebench.motion.rrt import PLANNER, PlanFailure, PlannerConfig, RRTConnect
+from placebench.robot.driver import RobotDriver
+from placebench.robot.model import compile_spec, load_scene_spec
+from placebench.robot.names import Side
+from placebench.sim.simulation import Simulation
+
+DOWN = np.array([math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0])  # tool x pointing down
+TABLE = BoxObstacle(np.array([0.8, 0.0, 0.72]), np.array([0.3, 0.6, 0.02]))
+SHELF = BoxObstacle(np.array([0.62, -0.25, 1.0]), np.array([0.12, 0.02, 0.3]))
+
+
+@pytest.fixture
+def world(driver: RobotDriver) -> PlanningWorld:
+    return PlanningWorld(driver.sensors.joint_states(), Side.RIGHT, [TABLE, SHELF])
+
+
+def test_planning_world_matches_the_robot(driver: RobotDriver, world: PlanningWorld) -> None:
+    q = driver.arm("right").joint_positions()
+    np.testing.assert_allclose(
+        world.tool_pose(q).position, driver.arm("right").tool_pose().position, atol=1e-3
+    )
+    assert not world.in_collision(q)
+    low = q.copy()
+    low[1] = 1.3  # shoulder lift down into the table
+    assert world.in_collision(low) or world.in_collision(q + np.array([0, 1.2, 0, 0.5, 0, 0, 0]))
+
+
+def test_ik_round_trips_on_reachable_targets(world: PlanningWorld, rng: np.random.Generator) -> None:
+    ik = ArmIK(world)
+    seed = 0.5 * (world.lower + world.upper)
+    solved = tried = 0
+    while tried < 40:
+        q = rng.uniform(world.lower, world.upper)
+        if world.in_collision(q):
+            continue
+        tried += 1
+        target = world.tool_pose(q)
+        result = ik.solve(target, seed, rng)
+        if result.success:
+            solved += 1
+            reached = world.tool_pose(result.q)
+            assert np.linalg.norm(reached.position - target.position) < 1e-3
+            assert np.all(result.q >= world.lower - 1e-9)
+            assert np.all(result.q <= world.upper + 1e-9)
+            assert not world.in_collision(result.q)
+    assert solved >= 39
+
+
+def test_ik_fails_clearly(world: PlanningWorld, rng: np.random.Generator) -> None:
+    ik = ArmIK(world, restarts=3)
+    seed = 0.5 * (world.lower + world.upper)
+    far = ik.solve(Pose.from_arrays([3.0, 0.0, 1.0]), seed, rng)
+    assert not far.success
+    assert far.failure is IKFailure.UNREACHABLE
+    inside = ik.solve(Pose.from_arrays([0.8, 0.0, 0.72], DOWN), seed, rng)  # inside the table
+    assert not inside.success
+    assert inside.failure in (IKFailure.IN_COLLISION, IKFailure.NO_CONVERGENCE)
+
+
+def test_ik_avoids_the_table_edge(world: PlanningWorld, rng: np.random.Generator) -> None:
+    ik = ArmIK(world)
+    target = Pose.from_arrays([0.55, -0.1, 0.92], DOWN)  # just above the table, near its edge
+    result = ik.solve(target, 0.5 * (world.lower + world.upper), rng)
+    assert result.success
+    assert not world.in_collision(result.q)
+
+
+def _problem(world: PlanningWorld, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    ik = ArmIK(world)
+    seed = 0.5 * (world.lower + world.upper)
+    start = ik.solve(Pose.from_arrays([0.55, -0.45, 0.95], DOWN), seed, rng)
+    goal = ik.solve(Pose.from_arrays([0.6, 0.0, 0.85], DOWN), seed, rng)
+    assert start.success
+    assert goal.success
+    return start.q, goal.q
+
+
+@pytest.mark.parametrize("name", ["rrt-connect", "ompl-rrtconnect"])
+def test_planner_finds_collision_free_paths_around_a_shelf(world: PlanningWorld, name: str) -> None:
+    if name.startswith("ompl"):
+        pytest.importorskip("ompl")
+    start, goal = _problem(world, np.random.default_rng(1))
+    planner = PLANNER.create(name)
+    result = planner.plan(world, start, goal, np.random.default_rng(2))
+    assert result.success, result.failure
+    np.testing.assert_allclose(result.path[0], start)
+    np.testing.assert_allclose(result.path[-1], goal)
+    # Collision-free at a resolution finer than 5 mm of arm motion.
+    for a, b in zip(result.path[:-1], result.path[1:], strict=True):
+        assert world.segment_free(a, b, resolution=0.002)
+
+
+def test_planner_is_deterministic_for_a_seed(world: PlanningWorld) -> None:
+    start, goal = _problem(world, np.random.default_rng(1))
+    a = RRTConnect().plan(world, start, goal, np.random.default_rng(7))
+    b = RRTConnect().plan(world, start, goal, np.random.default_rng(7))
+    np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_planner_fails_cleanly(world: PlanningWorld) -> None:
+    start, goal = _problem(world, np.random.default_rng(1))
+    bad = goal.copy()
+    bad[1] = 1.39  # shoulder lift at its lower limit: the arm in the table
+    if not world.in_collision(bad):
+        bad = np.array([0.0, 1.39, 0.0, -0.1, 0.0, -0.1, 0.0])
+    r = RRTConnect().plan(world, start, bad, np.random.default_rng(0))
+    assert not r.success
+    assert r.failure in (PlanFailure.GOAL_IN_COLLISION, PlanFailure.TIMEOUT)
+    # A goal walled off from the start: a wall between the two tool positions that the arm
+    # cannot pass in the budget ends with a named failure within the time limit, never a hang.
+    a, b = world.tool_pose(start).position, world.tool_pose(goal).position
+    mid = 0.5 * (a + b)
+    wall = BoxObstacle(np.array([mid[0] + 0.1, mid[1], mid[2]]), np.array([0.25, 0.01, 0.45]))
+    walled = PlanningWorld(_home_states(), Side.RIGHT, [TABLE, wall])
+    if not walled.in_collision(start) and not walled.in_collision(goal):
+        r2 = RRTConnect(PlannerConfig(time_limit=0.3)).plan(walled, start, goal, np.random.default_rng(0))
+        assert r2.success or r2.failure is PlanFailure.TIMEOUT
+        assert r2.planning_time < 1.0
+    tiny = RRTConnect(PlannerConfig(time_limit=1e-4, max_iterations=3))
+    r3 = tiny.plan(world, start, goal, np.random.default_rng(0))
+    if not r3.success:
+        assert r3.failure in (PlanFailure.TIMEOUT, PlanFailure.ITERATION_LIMIT)
+
+
+def _home_states():
+    from placebench.robot.model import load_scene_model
+
+    sim = Simulation(load_scene_model())
+    sim.reset("home")
+    return RobotDriver(sim).sensors.joint_states()
+
+
+def test_execution_tracks_and_keeps_off_the_table() -> None:
+    spec = load_scene_spec()
+    spec.worldbody.add_geom(
+        name="table_top",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(TABLE.half_extents),
+        pos=list(TABLE.center),
+    )
+    sim = Simulation(compile_spec(spec))
+    sim.reset("home")
+    driver = RobotDriver(sim)
+    world = PlanningWorld(driver.sensors.joint_states(), Side.RIGHT, [TABLE])
+    start = driver.arm("right").joint_positions()
+    goal = ArmIK(world).solve(Pose.from_arrays([0.6, -0.2, 0.9], DOWN), start, np.random.default_rng(0))
+    assert goal.success
+    plan = RRTConnect().plan(
+        world, world.lower + np.clip(start - world.lower, 0, None), goal.q, np.random.default_rng(0)
+    )
+    assert plan.success
+    result = execute_path(driver, Side.RIGHT, plan.path, speed_scale=0.4)
+    assert result.success, result
+    assert result.collided_with == ()
+    assert driver.arm("right").tool_pose().position[2] > TABLE.center[2] + 0.05
+
+
+def test_execution_reports_a_collision() -> None:
+    spec = load_scene_spec()
+    spec.worldbody.add_geom(
+        name="pole", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.05, 0.05, 0.5], pos=[0.55, -0.25, 1.0]
+    )
+    sim = Simulation(compile_spec(spec))
+    sim.reset("home")
+    driver = RobotDriver(sim)
+    q0 = driver.arm("right").joint_positions()
+    blind = np.stack([q0, q0 + np.array([0.9, 0.3, 0.0, 0.6, 0.0, 0.0, 0.0])])  # planned without the pole
+    blind[1] = driver.arm("right").joints.clip(blind[1])
+    result = execute_path(driver, Side.RIGHT, blind, speed_scale=0.3)
+    assert not result.success
+    assert result.collided_with == ("world",)
+
+
+def test_base_path_goes_around_a_wall(driver: RobotDriver) -> None:
+    wall = np.array([[1.5, y] for y in np.linspace(-1.0, 1.0, 60)])
+    path = plan_base_path(PlanarPose(0.0, 0.0, 0.0), PlanarPose(3.0, 0.0, 0.0), wall)
+    assert len(path) >= 2
+    pts = np.array([[p.x, p.y] for p in path])
+    assert np.max(np.abs(pts[:, 1])) > 1.0  # it went around an end of the wall
+    for a, b in zip([np.zeros(2), *pts[:-1]], pts, strict=True):
+        for t in np.linspace(0, 1, 50):
+            p = a + t * (b - a)
+            assert np.min(np.linalg.norm(wall - p, axis=1)) > 0.4
+    assert drive_along(driver, path)
+    assert driver.base.pose().distance_to(PlanarPose(3.0, 0.0, 0.0)) < 0.02
+    with pytest.raises(BasePathError, match="within"):
+        plan_base_path(PlanarPose(0.0, 0.0, 0.0), PlanarPose(1.5, 0.0, 0.0), wall)
+    straight = plan_base_path(PlanarPose(0.0, 0.0, 0.0), PlanarPose(2.0, 0.0, 1.0), np.zeros((0, 2)))
+    assert straight == [PlanarPose(2.0, 0.0, 1.0)]
+
+
+def test_oracle_world_holds_the_true_scene() -> None:
+    from placebench.config import load_suite
+    from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+
+    scene = generate_scene(load_suite("clutter", ["clutter.levels=[3]"]), 0)
+    sim = Simulation(scene.model)
+    sim.reset(START_KEYFRAME)
+    driver = RobotDriver(sim)
+    side = scene.truth.side
+    oracle = PlanningWorld.oracle(scene.model, sim.data, driver.sensors.joint_states(), side)
+    q = driver.arm(side).joint_positions()
+    assert not oracle.in_collision(q)
+    surface = scene.truth.surfaces[0]
+    center = np.array([*surface.centroid, surface.height - 0.01])
+    ik = ArmIK(oracle, restarts=5)
+    r = ik.solve(Pose.from_arrays(center, DOWN), q, np.random.default_rng(0))
+    assert not r.success  # the tool frame inside the true table top
