@@ -50,7 +50,7 @@ CLUTTER_GAP = 0.02
 #: Seconds of settling allowed during generation.
 SETTLE_TIMEOUT = 3.0
 #: Grasps tried before a trial's scene is given up.
-GRASP_ATTEMPTS = 12
+GRASP_ATTEMPTS = 20
 #: Seconds a settled grasp must hold still (< 1 mm, < 1 deg) to be accepted.
 HOLD_CHECK = 2.0
 
@@ -173,7 +173,7 @@ def _layout(cfg: SuiteConfig, rng: np.random.Generator) -> list[Furniture]:
                 # Tables face the robot within +-45 deg, the rest at any heading.
                 yaw = bearing + float(rng.uniform(-math.pi / 4, math.pi / 4))
                 if kind.value == "shelf":
-                    yaw = bearing + math.pi / 2  # the open front faces the robot
+                    yaw = bearing - math.pi / 2  # the open front (local -y) faces the robot
                 placed.append(Furniture(f"{kind.value}{i}", kind, x, y, yaw, params, radius))
                 break
         else:

@@ -1,0 +1,55 @@
+"""Judging surface detection and the base approach (reads ground truth).
+
+Surface detection succeeds when the chosen surface is a true placement surface (its plane within
+1 cm of the top's height and its centroid over the top) whenever one exists, and when "none found"
+is reported where none exists. A surface reported on a ramp, cone or signage drum is counted
+separately as a false detection.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from placebench.geometry.hull import points_in_polygon
+from placebench.perception.surface import Surface
+from placebench.scene.scene_builder import SceneTruth
+
+#: Largest height error of a detected surface, metres.
+HEIGHT_TOLERANCE = 0.01
+
+
+@dataclass(frozen=True)
+class SurfaceVerdict:
+    """The judge's view of a surface search.
+
+    Attributes:
+        success: Detection success by the benchmark's definition.
+        matched: Body name of the true surface found (None if none).
+        false_detection: Name of the non-surface the reported surface lies on, if any.
+    """
+
+    success: bool
+    matched: str | None
+    false_detection: str | None
+
+
+def judge_surface(found: Surface | None, truth: SceneTruth) -> SurfaceVerdict:
+    """Judges one surface search against the scene's ground truth."""
+    if found is None:
+        return SurfaceVerdict(not truth.surfaces, None, None)
+    center = found.centroid[None, :2]
+    for s in truth.surfaces:
+        if abs(found.height - s.height) <= HEIGHT_TOLERANCE and points_in_polygon(center, s.polygon)[0]:
+            return SurfaceVerdict(True, s.body, None)
+    for f in truth.furniture:
+        if not f.is_surface and math.hypot(found.centroid[0] - f.x, found.centroid[1] - f.y) < f.radius:
+            return SurfaceVerdict(False, None, f.name)
+    return SurfaceVerdict(False, None, None)
+
+
+def centroid_reach(shoulder_xy: np.ndarray, surface: Surface) -> float:
+    """Horizontal distance from a shoulder to the surface centroid, metres."""
+    return float(np.linalg.norm(surface.centroid[:2] - np.asarray(shoulder_xy, dtype=float)))

@@ -1,0 +1,106 @@
+"""Module 4, ``approach``: driving the base to the found surface (the thesis's Algorithm 10).
+
+``closest-point``: the surface point closest to the robot (KD-tree), a base goal at a stand-off
+from it that leaves the arm room to work, facing the surface's centroid; the drive avoids the
+obstacles the robot has seen (A* in the seen map) and is skipped when already close enough; the
+head then looks at the surface.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from placebench.geometry.pose import PlanarPose
+from placebench.motion.base_planner import drive_along, plan_base_path
+from placebench.perception.surface import Surface
+from placebench.pipeline.registry import Registry
+from placebench.robot.driver import RobotDriver
+
+#: Distance from the closest surface point to the base centre at the goal, metres.
+STANDOFF = 0.45
+#: Closer than this to the goal (and heading within 5 deg), the drive is skipped, metres.
+SKIP_DISTANCE = 0.05
+
+
+@dataclass(frozen=True)
+class ApproachResult:
+    """Outcome of the approach.
+
+    Attributes:
+        goal: The planned base goal.
+        reached: Whether the base reached it.
+        position_error: Final distance to the goal, metres.
+        yaw_error: Final heading error, radians.
+        skipped: Whether the drive was skipped (already there).
+    """
+
+    goal: PlanarPose
+    reached: bool
+    position_error: float
+    yaw_error: float
+    skipped: bool
+
+
+class Approacher(abc.ABC):
+    """Plug-in point ``approach``."""
+
+    name: ClassVar[str] = ""
+
+    @abc.abstractmethod
+    def run(self, driver: RobotDriver, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+        """Drives to a pose from which the surface can be worked on.
+
+        Args:
+            driver: The robot.
+            surface: The found surface.
+            seen: Every point the robot has seen (world frame), for obstacle avoidance.
+        """
+
+
+APPROACH = Registry[Approacher]("approach", Approacher)  # type: ignore[type-abstract]
+
+
+def approach_goal(surface: Surface, here: PlanarPose, standoff: float = STANDOFF) -> PlanarPose:
+    """The base goal: ``standoff`` from the closest surface point, facing the centroid."""
+    pts = surface.points[:, :2]
+    _, i = cKDTree(pts).query([here.x, here.y])
+    closest = pts[int(i)]
+    away = np.array([here.x, here.y]) - closest
+    norm = float(np.linalg.norm(away))
+    direction = away / norm if norm > 1e-9 else closest - surface.centroid[:2]
+    direction /= max(float(np.linalg.norm(direction)), 1e-9)
+    goal_xy = closest + standoff * direction
+    to_center = surface.centroid[:2] - goal_xy
+    return PlanarPose(float(goal_xy[0]), float(goal_xy[1]), math.atan2(to_center[1], to_center[0]))
+
+
+@APPROACH.register("closest-point", "the thesis's approach to the surface point closest to the robot")
+class ClosestPointApproach(Approacher):
+    """Drive to a stand-off from the closest surface point, facing the centroid."""
+
+    name = "closest-point"
+
+    def run(self, driver: RobotDriver, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+        """Plans, drives (avoiding seen obstacles) and looks at the surface."""
+        here = driver.base.pose()
+        goal = approach_goal(surface, here)
+        skipped = here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5)
+        if not skipped:
+            # Obstacles: everything seen above the floor, except the target surface's own top
+            # (its points are within the stand-off anyway).
+            above = (seen[:, 2] > 0.05) & (seen[:, 2] < 2.0)
+            obstacles = seen[above][:, :2] if len(seen) else np.zeros((0, 2))
+            path = plan_base_path(here, goal, obstacles, robot_radius=min(0.45, STANDOFF - 0.05))
+            drive_along(driver, path)
+        driver.head.look_at(surface.centroid)
+        now = driver.base.pose()
+        err = now.distance_to(goal)
+        yaw = abs(now.yaw_error_to(goal))
+        return ApproachResult(goal, err < 0.02 and yaw < math.radians(2.0), err, yaw, skipped)
