@@ -24,20 +24,17 @@ import mujoco
 import numpy as np
 
 from placebench.config import load_suite
+from placebench.evaluation.held_object_scan import scan_held_object
 from placebench.evaluation.object_model_metrics import (
     CHAMFER_TARGET,
     COVERAGE_TARGET,
     object_model_metrics,
 )
-from placebench.geometry.pose import Pose
 from placebench.perception.depth_camera import DepthCamera, render_depth
-from placebench.perception.multiview import MultiviewModeller
 from placebench.perception.noise import KinectNoise
 from placebench.perception.object_model import ObjectModelError
-from placebench.robot.driver import RobotDriver
 from placebench.scene.object_definition import named_objects
-from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, generate_scene
-from placebench.sim.simulation import Simulation
+from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
 
 
 def best_time(fn, repeats: int) -> float:
@@ -50,28 +47,24 @@ def best_time(fn, repeats: int) -> float:
 
 
 def scan_object(name: str, trial: int = 0) -> dict[str, float | str]:
-    cfg = load_suite("basic", ["objects.set='named'", f"objects.names=['{name}']"])
-    scene = generate_scene(cfg, trial)
-    sim = Simulation(scene.model)
-    sim.reset(START_KEYFRAME)
-    driver = RobotDriver(sim)
     t = time.perf_counter()
     try:
-        result = MultiviewModeller().run(
-            driver, DepthCamera(scene.model), scene.truth.side, np.random.default_rng(trial)
-        )
+        done = scan_held_object(name, trial, np.random.default_rng(trial))
     except ObjectModelError as exc:
-        return {"object": name, "class": scene.truth.object_class.value, "error": str(exc)}
+        cls = named_objects()[name].object_class.value
+        return {"object": name, "class": cls, "error": str(exc)}
     wall = time.perf_counter() - t
-    m, d = scene.model, sim.data
-    bid = m.body(HELD_BODY).id
-    tool = driver.arm(scene.truth.side).tool_pose()
-    truth = tool.inverse() @ Pose.from_arrays(d.xpos[bid], d.xquat[bid])
-    geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == bid]
-    metrics = object_model_metrics(result.model.points, result.truth_geom_ids, scene.held.mesh, truth, geoms)
+    result = done.result
+    metrics = object_model_metrics(
+        result.model.points,
+        result.truth_geom_ids,
+        done.scene.held.mesh,
+        done.object_in_tool,
+        done.object_geoms,
+    )
     return {
         "object": name,
-        "class": scene.truth.object_class.value,
+        "class": done.scene.truth.object_class.value,
         "views": result.model.views,
         "coverage": round(metrics.coverage, 4),
         "chamfer_mm": round(metrics.chamfer * 1000, 3),

@@ -5,43 +5,31 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from placebench.config import load_suite
+from placebench.evaluation.held_object_scan import scan_held_object
 from placebench.evaluation.object_model_metrics import (
     CHAMFER_TARGET,
     COVERAGE_TARGET,
     object_model_metrics,
 )
-from placebench.geometry.pose import Pose
-from placebench.perception.depth_camera import DepthCamera
-from placebench.perception.multiview import MultiviewModeller
 from placebench.perception.object_model import ObjectModel, ObjectModelError
-from placebench.robot.driver import RobotDriver
 from placebench.robot.names import Side
-from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, generate_scene
-from placebench.sim.simulation import Simulation
 
 
-def scan(suite: str, names: list[str], trial: int):
-    cfg = load_suite(suite, ["objects.set='named'", f"objects.names={names!r}"])
-    scene = generate_scene(cfg, trial)
-    sim = Simulation(scene.model)
-    sim.reset(START_KEYFRAME)
-    driver = RobotDriver(sim)
-    result = MultiviewModeller().run(
-        driver, DepthCamera(scene.model), scene.truth.side, np.random.default_rng(trial)
+def scan(names: list[str], trial: int):
+    done = scan_held_object(names[0], trial, np.random.default_rng(trial))
+    metrics = object_model_metrics(
+        done.result.model.points,
+        done.result.truth_geom_ids,
+        done.scene.held.mesh,
+        done.object_in_tool,
+        done.object_geoms,
     )
-    m, d = scene.model, sim.data
-    bid = m.body(HELD_BODY).id
-    tool = driver.arm(scene.truth.side).tool_pose()
-    truth = tool.inverse() @ Pose.from_arrays(d.xpos[bid], d.xquat[bid])
-    geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == bid]
-    metrics = object_model_metrics(result.model.points, result.truth_geom_ids, scene.held.mesh, truth, geoms)
-    return scene, result, metrics
+    return done.scene, done.result, metrics
 
 
 @pytest.mark.parametrize(("name", "trial"), [("cracker_box", 0), ("tomato_soup_can", 1), ("sugar_box", 2)])
 def test_simple_objects_meet_the_targets_with_noise(name: str, trial: int) -> None:
-    scene, result, metrics = scan("basic", [name], trial)
+    scene, result, metrics = scan([name], trial)
     assert result.model.views == 9
     assert metrics.coverage >= COVERAGE_TARGET, metrics
     assert metrics.chamfer <= CHAMFER_TARGET, metrics
@@ -53,7 +41,7 @@ def test_simple_objects_meet_the_targets_with_noise(name: str, trial: int) -> No
 
 
 def test_a_complex_object_is_modelled() -> None:
-    _, result, metrics = scan("basic", ["mug"], 0)
+    _, result, metrics = scan(["mug"], 0)
     assert metrics.coverage > 0.7
     assert metrics.chamfer < 0.005
     assert metrics.contamination < 0.01

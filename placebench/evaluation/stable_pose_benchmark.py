@@ -26,27 +26,21 @@ import numpy as np
 import pandas as pd
 import trimesh
 
-from placebench.config import load_suite
+from placebench.evaluation.held_object_scan import scan_held_object
 from placebench.evaluation.stable_pose_judge import face_in_truth, judge_resting
 from placebench.evaluation.statistics import wilson
 from placebench.geometry.pose import Pose
-from placebench.perception.depth_camera import DepthCamera
-from placebench.perception.multiview import MultiviewConfig, MultiviewModeller
+from placebench.perception.multiview import MultiviewConfig
 from placebench.perception.object_model import ObjectModel, ObjectModelError
-from placebench.robot.driver import RobotDriver
 from placebench.robot.names import Side
 from placebench.scene.grasp_sampler import GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import stable_poses
 from placebench.scene.object_definition import named_objects
 from placebench.scene.physical_object import PhysicalObject, named_physical
 from placebench.scene.scene_builder import (
-    HELD_BODY,
-    START_KEYFRAME,
     SceneGenerationError,
-    generate_scene,
 )
 from placebench.seeding import trial_rng
-from placebench.sim.simulation import Simulation
 from placebench.stable_pose import STABLE_POSE
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.oracle import OracleStablePose, OracleTruth
@@ -92,22 +86,11 @@ def perfect_input(obj: PhysicalObject, rng: np.random.Generator) -> ModelInput:
 
 def scanned_input(name: str, index: int, master_seed: int, views: MultiviewConfig) -> ModelInput:
     """A model from a Module-1 scan of the object held in the ``basic`` table scene."""
-    cfg = load_suite("basic", ["objects.set='named'", f"objects.names=['{name}']"])
-    scene = generate_scene(cfg, index, master_seed)
-    sim = Simulation(scene.model)
-    sim.reset(START_KEYFRAME)
-    driver = RobotDriver(sim)
-    side = scene.truth.side
+    scan = scan_held_object(name, index, trial_rng(master_seed, SUITE, 1000 + index), master_seed, views)
+    side = scan.scene.truth.side
     assert side is not None
-    result = MultiviewModeller(views).run(
-        driver, DepthCamera(scene.model), side, trial_rng(master_seed, SUITE, 1000 + index)
-    )
-    d = sim.data
-    bid = scene.model.body(HELD_BODY).id
-    tool = driver.arm(side).tool_pose()
-    truth = tool.inverse() @ Pose.from_arrays(d.xpos[bid], d.xquat[bid])
-    gap = driver.gripper(side).gap()
-    return ModelInput(result.model, GripperModel.for_gap(gap), truth)
+    gap = scan.driver.gripper(side).gap()
+    return ModelInput(scan.result.model, GripperModel.for_gap(gap), scan.object_in_tool)
 
 
 def run_benchmark(

@@ -98,6 +98,17 @@ class Planner(abc.ABC):
         """Plans from ``start`` to ``goal`` (shape (7,)) in ``world``."""
 
 
+def endpoint_failure(
+    world: PlanningWorld, start: NDArray[np.float64], goal: NDArray[np.float64]
+) -> PlanFailure | None:
+    """The failure to report when the start or the goal is itself in collision, else None."""
+    if world.in_collision(start):
+        return PlanFailure.START_IN_COLLISION
+    if world.in_collision(goal):
+        return PlanFailure.GOAL_IN_COLLISION
+    return None
+
+
 PLANNER = Registry[Planner]("planner", Planner)  # type: ignore[type-abstract]
 
 
@@ -177,10 +188,9 @@ class RRTConnect(Planner):
             return PlanResult(ok, path, time.perf_counter() - t0, it, world.checks - checks0, failure)
 
         empty = np.zeros((0, len(qs)))
-        if world.in_collision(qs):
-            return result(False, empty, 0, PlanFailure.START_IN_COLLISION)
-        if world.in_collision(qg):
-            return result(False, empty, 0, PlanFailure.GOAL_IN_COLLISION)
+        bad_end = endpoint_failure(world, qs, qg)
+        if bad_end is not None:
+            return result(False, empty, 0, bad_end)
         if world.segment_free(qs, qg, cfg.resolution):
             return result(True, np.stack([qs, qg]), 0, None)
         trees = (_Tree(qs), _Tree(qg))
@@ -247,10 +257,9 @@ class OmplRRTConnect(Planner):
         def result(ok: bool, path: NDArray[np.float64], failure: PlanFailure | None) -> PlanResult:
             return PlanResult(ok, path, time.perf_counter() - t0, 0, world.checks - checks0, failure)
 
-        if world.in_collision(qs):
-            return result(False, empty, PlanFailure.START_IN_COLLISION)
-        if world.in_collision(qg):
-            return result(False, empty, PlanFailure.GOAL_IN_COLLISION)
+        bad_end = endpoint_failure(world, qs, qg)
+        if bad_end is not None:
+            return result(False, empty, bad_end)
         ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
         ou.setLogLevel(ou.LogLevel.LOG_NONE)
         n = len(qs)

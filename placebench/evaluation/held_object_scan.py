@@ -1,0 +1,68 @@
+"""Scanning one named object held in the ``basic`` table scene, with the truth to judge it.
+
+Benchmarks and tests of Module 1 and Module 2 need the same thing: a fresh trial scene holding a
+given object, a Module-1 scan of it, and (judge side) the object's true pose in the tool frame at
+the end of the scan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from placebench.config import load_suite
+from placebench.geometry.pose import Pose
+from placebench.perception.depth_camera import DepthCamera
+from placebench.perception.multiview import MultiviewConfig, MultiviewModeller, ScanResult
+from placebench.robot.driver import RobotDriver
+from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
+from placebench.sim.simulation import Simulation
+
+
+@dataclass(frozen=True)
+class HeldObjectScan:
+    """A scan and its ground truth.
+
+    Attributes:
+        scene: The generated trial scene.
+        driver: The robot after the scan.
+        result: The scan.
+        object_in_tool: True pose of the object in the tool frame after the scan.
+        object_geoms: Geom ids of the held object.
+    """
+
+    scene: TrialScene
+    driver: RobotDriver
+    result: ScanResult
+    object_in_tool: Pose
+    object_geoms: tuple[int, ...]
+
+
+def scan_held_object(
+    name: str,
+    trial: int,
+    rng: np.random.Generator,
+    master_seed: int = 0,
+    config: MultiviewConfig | None = None,
+) -> HeldObjectScan:
+    """Generates the ``basic`` trial holding ``name`` and scans it (Module 1 ``multiview``).
+
+    Raises:
+        SceneGenerationError: If the scene cannot be generated.
+        ObjectModelError: If the scan fails (e.g. the object slips out).
+    """
+    cfg = load_suite("basic", ["objects.set='named'", f"objects.names=['{name}']"])
+    scene = generate_scene(cfg, trial, master_seed)
+    sim = Simulation(scene.model)
+    sim.reset(START_KEYFRAME)
+    driver = RobotDriver(sim)
+    side = scene.truth.side
+    assert side is not None
+    result = MultiviewModeller(config).run(driver, DepthCamera(scene.model), side, rng)
+    m, d = scene.model, sim.data
+    bid = m.body(HELD_BODY).id
+    tool = driver.arm(side).tool_pose()
+    truth = tool.inverse() @ Pose.from_arrays(d.xpos[bid], d.xquat[bid])
+    geoms = tuple(g for g in range(m.ngeom) if m.geom_bodyid[g] == bid)
+    return HeldObjectScan(scene, driver, result, truth, geoms)
