@@ -99,3 +99,31 @@ def test_list_algorithms(capsys: pytest.CaptureFixture[str]) -> None:
     out = capsys.readouterr().out
     assert "stable_pose:" in out
     assert "ORACLE" in out
+
+
+def test_a_custom_plugin_is_picked_up_by_module_and_class(
+    tmp_path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from placebench.stable_pose import STABLE_POSE
+
+    cls = STABLE_POSE.get("tests.plugins.my_poses:LowestCom")
+    assert cls.name == "lowest-com"
+    code = main(
+        [
+            "stable-pose",
+            "--out",
+            str(tmp_path),
+            "--objects",
+            "sugar_box",
+            "--algo",
+            "tests.plugins.my_poses:LowestCom",
+            "--conditions",
+            "perfect",
+            "-q",
+        ]
+    )
+    assert code == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    group = summary["groups"][0]
+    assert group["algorithms"]["stable_pose"] == "tests.plugins.my_poses:LowestCom"
+    assert group["metrics"]["stable_pose"]["successes"] == 1  # the sugar box lies on a large face

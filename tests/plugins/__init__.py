@@ -1,0 +1,1 @@
+"""Plug-ins defined outside placebench, for tests."""
