@@ -12,6 +12,7 @@ ablations; it reads ground truth and is labelled so).
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -234,21 +235,14 @@ class PlanningWorld:
 def _bisection_order(n: int) -> list[int]:
     """The indices 1..n, the last first, then midpoints of ever finer halvings."""
     order = [n]
-    seen = {0, n}
-    step = n
-    while step > 1:
-        half = step / 2.0
-        k = half
-        while k < n:
-            i = round(k)
-            if i not in seen:
-                seen.add(i)
-                order.append(i)
-            k += step
-        step = max(1, int(np.ceil(half))) if half >= 1 else 1
-        if half < 1:
-            break
-    order += [i for i in range(1, n) if i not in seen]
+    intervals = deque([(0, n)])
+    while intervals:  # breadth first: every halving level before the next
+        lo, hi = intervals.popleft()
+        if hi - lo < 2:
+            continue
+        mid = (lo + hi) // 2
+        order.append(mid)
+        intervals.extend([(lo, mid), (mid, hi)])
     return order
 
 

@@ -289,9 +289,8 @@ class OmplRRTConnect(Planner):
         planner.setRange(cfg.max_step)
         planner.setProblemDefinition(pdef)
         planner.setup()
-        status = planner.solve(cfg.time_limit)
+        planner.solve(cfg.time_limit)
         if not pdef.hasExactSolution():
-            del status
             return result(False, empty, PlanFailure.TIMEOUT)
         states = pdef.getSolutionPath().getStates()
         path = np.array([[st[i] for i in range(n)] for st in states])

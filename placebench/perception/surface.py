@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.clustering import euclidean_clusters
 from placebench.geometry.errors import DegenerateGeometryError
-from placebench.geometry.hull import convex_hull_2d, points_in_polygon, polygon_area
+from placebench.geometry.hull import convex_hull_2d, points_in_polygon
 from placebench.geometry.point_cloud import voxel_downsample
 from placebench.geometry.ransac import Plane, ransac_plane
 from placebench.perception.depth_camera import DepthCamera
@@ -205,6 +205,8 @@ class RansacSurfaceFinder(SurfaceFinder):
     def __init__(self, config: SurfaceSearchConfig | None = None) -> None:
         self.config = config or SurfaceSearchConfig()
         self._robot = RobotSelfModel()
+        #: Every point of the last search (world frame), for the approach's obstacle map.
+        self.last_cloud: NDArray[np.float64] = np.zeros((0, 3))
 
     last_cloud: NDArray[np.float64] = np.zeros((0, 3))
 
@@ -281,7 +283,6 @@ class RansacSurfaceFinder(SurfaceFinder):
                 f"{footprint_area:.3f} m^2 free was found in the sweep"
             )
         chosen = found[0]
-        self.last_cloud = cloud
         for _ in range(cfg.refinements):
             driver.head.look_at(chosen.centroid)
             view = _capture(driver, camera, self._robot, rng, cfg.voxel)
@@ -298,8 +299,3 @@ class RansacSurfaceFinder(SurfaceFinder):
                 cloud = merged
         self.last_cloud = cloud
         return chosen
-
-
-def region_area(polygon: NDArray[np.float64]) -> float:
-    """Area of a surface outline, m^2."""
-    return abs(polygon_area(polygon))

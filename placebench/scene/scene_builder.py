@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from placebench.config import NonSurfaceKind, SceneMode, SuiteConfig, SurfaceKind
+from placebench.config import NonSurfaceKind, ObjectSetKind, SceneMode, SuiteConfig, SurfaceKind
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.robot.driver import RobotDriver
@@ -301,8 +301,6 @@ def _truth(
 def _held_pool(cfg: SuiteConfig, objects_dir: str | None) -> list[ObjectDefinition]:
     o = cfg.objects
     if objects_dir:
-        from placebench.config import ObjectSetKind
-
         return object_pool(ObjectSetKind.DIRECTORY, directory=objects_dir)
     return object_pool(o.set, o.names, o.directory)
 

@@ -97,12 +97,10 @@ def make_pose(
     return StablePose(n, d, polygon, np.asarray(com, dtype=float), float(score), frame)
 
 
-def com_inside(pose: StablePose, margin: float = 0.0) -> bool:
-    """Whether the CoM projects inside the support polygon (by at least ``margin``)."""
+def com_inside(pose: StablePose) -> bool:
+    """Whether the CoM projects inside the support polygon."""
     local = pose.support_in_tool.inverse().transform_points(pose.polygon)[:, :2]
-    if margin <= 0:
-        return bool(points_in_polygon(np.zeros((1, 2)), local)[0])
-    return stability_margin_2d(local) >= margin
+    return bool(points_in_polygon(np.zeros((1, 2)), local)[0])
 
 
 def stability_margin_2d(polygon: NDArray[np.float64]) -> float:
