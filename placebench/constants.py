@@ -63,7 +63,30 @@ class DriverTolerance:
     contact_force: float = 0.5
 
 
+@dataclass(frozen=True)
+class PlacingTolerance:
+    """The placing-success rule of benchmark version 1 (../shared/design.md).
+
+    Attributes:
+        max_rotation: Largest rotation between the intended pose at release and the final pose,
+            in radians.
+        max_clutter_motion: Largest displacement of any clutter object, in metres.
+        stable_pose_drift: Largest rotation drift of the robot-free stable-pose check, in radians.
+        surface_height: Largest height error of a detected surface, in metres.
+    """
+
+    max_rotation: float = math.radians(10.0)
+    max_clutter_motion: float = 0.02
+    stable_pose_drift: float = math.radians(10.0)
+    surface_height: float = 0.01
+
+
+#: Version of the success definitions; stored with every result. Bump it whenever a rule or a
+#: tolerance of the judge changes, so results of different versions are never compared.
+BENCHMARK_VERSION = 1
+
 SETTLE = SettleTolerance()
+PLACING = PlacingTolerance()
 STABILITY = StabilityTolerance()
 DRIVER = DriverTolerance()
 

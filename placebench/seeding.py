@@ -7,6 +7,7 @@ per-trial outcomes with 1 or 8 workers.
 from __future__ import annotations
 
 import hashlib
+from enum import Enum
 
 import numpy as np
 
@@ -37,3 +38,20 @@ def trial_seed(master_seed: int, suite: str, trial: int) -> int:
 def trial_rng(master_seed: int, suite: str, trial: int) -> np.random.Generator:
     """The trial's random generator (PCG64)."""
     return np.random.default_rng(trial_seed_sequence(master_seed, suite, trial))
+
+
+class Stream(Enum):
+    """Independent random streams of one trial (the scene generator uses :func:`trial_rng`)."""
+
+    PIPELINE = 1
+    JUDGE = 2
+
+
+def stream_rng(master_seed: int, suite: str, trial: int, stream: Stream) -> np.random.Generator:
+    """A generator independent of the scene's, for one consumer of the trial (PCG64).
+
+    Adding a consumer never changes what another draws, so a new stage's random choices leave the
+    scene and the judge of every trial as they were.
+    """
+    base = trial_seed_sequence(master_seed, suite, trial)
+    return np.random.default_rng(np.random.SeedSequence(base.entropy, spawn_key=(stream.value,)))

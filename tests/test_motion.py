@@ -196,7 +196,7 @@ def test_base_path_goes_around_a_wall(driver: RobotDriver) -> None:
         for t in np.linspace(0, 1, 50):
             p = a + t * (b - a)
             assert np.min(np.linalg.norm(wall - p, axis=1)) > 0.4
-    assert drive_along(driver, path)
+    assert drive_along(driver.base, path)
     assert driver.base.pose().distance_to(PlanarPose(3.0, 0.0, 0.0)) < 0.02
     with pytest.raises(BasePathError, match="within"):
         plan_base_path(PlanarPose(0.0, 0.0, 0.0), PlanarPose(1.5, 0.0, 0.0), wall)

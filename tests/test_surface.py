@@ -11,8 +11,8 @@ from placebench.config import load_suite
 from placebench.evaluation.surface_metrics import centroid_reach, judge_surface
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.approach import APPROACH, approach_goal
-from placebench.perception.depth_camera import DepthCamera, DepthMode
 from placebench.perception.surface import FIND_SURFACE, RansacSurfaceFinder, SurfaceNotFoundError
+from placebench.pipeline.robot_interface import RobotInterface
 from placebench.robot.driver import RobotDriver
 from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
 from placebench.sim.simulation import Simulation
@@ -29,12 +29,12 @@ def search(overrides: list[str], trial: int, start: PlanarPose | None = None):
     if start is not None:
         driver.base.go_to(start)
     finder = RansacSurfaceFinder()
-    camera = DepthCamera(scene.model, 320, 240, mode=DepthMode.NORMAL)
+    robot = RobotInterface(sim, driver)
     try:
-        found = finder.run(driver, camera, FOOTPRINT, np.random.default_rng(trial))
+        found = finder.run(robot, FOOTPRINT, np.random.default_rng(trial))
     except SurfaceNotFoundError:
         found = None
-    return scene, driver, finder, found
+    return scene, robot, finder, found
 
 
 @pytest.mark.parametrize(
@@ -114,17 +114,17 @@ def test_approach_from_random_starts(trial: int) -> None:
     start = PlanarPose(
         float(rng.uniform(-0.5, 0.3)), float(rng.uniform(-0.6, 0.6)), float(rng.uniform(-1.0, 1.0))
     )
-    _, driver, finder, found = search(
+    _, robot, finder, found = search(
         ["surfaces.distance=[2.0, 2.6]", "surfaces.table_size=[0.6, 0.75]", "surfaces.bearing=[-0.4, 0.4]"],
         trial,
         start,
     )
     assert found is not None
-    result = APPROACH.create("closest-point").run(driver, found, finder.last_cloud)
+    result = APPROACH.create("closest-point").run(robot, found, finder.last_cloud)
     assert result.reached, result
     assert result.position_error < 0.02
     assert result.yaw_error < math.radians(2.0)
-    pose = driver.base.pose()
+    pose = robot.base.pose()
     c, s = math.cos(pose.yaw), math.sin(pose.yaw)
     shoulders = [np.array([pose.x + c * -0.05 - s * y, pose.y + s * -0.05 + c * y]) for y in (-0.188, 0.188)]
     assert min(centroid_reach(sh, found) for sh in shoulders) < 1.0

@@ -13,8 +13,8 @@ import numpy as np
 
 from placebench.config import load_suite
 from placebench.geometry.pose import Pose
-from placebench.perception.depth_camera import DepthCamera
 from placebench.perception.multiview import MultiviewConfig, MultiviewModeller, ScanResult
+from placebench.pipeline.robot_interface import RobotInterface
 from placebench.robot.driver import RobotDriver
 from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
 from placebench.sim.simulation import Simulation
@@ -59,7 +59,7 @@ def scan_held_object(
     driver = RobotDriver(sim)
     side = scene.truth.side
     assert side is not None
-    result = MultiviewModeller(config).run(driver, DepthCamera(scene.model), side, rng)
+    result = MultiviewModeller(config).run(RobotInterface(sim, driver), side, rng)
     m, d = scene.model, sim.data
     bid = m.body(HELD_BODY).id
     tool = driver.arm(side).tool_pose()

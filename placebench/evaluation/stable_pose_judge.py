@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
-from placebench.constants import SETTLE
+from placebench.constants import PLACING, SETTLE
 from placebench.geometry.pose import quat_angle
 from placebench.scene.ground_truth import (
     StablePoseTruth,
@@ -25,7 +25,7 @@ from placebench.scene.ground_truth import (
 from placebench.scene.physical_object import PhysicalObject
 
 #: Largest rotation between the set-down and the settled pose for a stable pose, radians.
-MAX_DRIFT = math.radians(10.0)
+MAX_DRIFT = PLACING.stable_pose_drift
 #: A predicted face matches a ground-truth stable face within this angle, radians.
 FACE_MATCH = math.radians(10.0)
 

@@ -13,12 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from placebench.constants import PLACING
 from placebench.geometry.hull import points_in_polygon
 from placebench.perception.surface import Surface
 from placebench.scene.scene_builder import SceneTruth
 
 #: Largest height error of a detected surface, metres.
-HEIGHT_TOLERANCE = 0.01
+HEIGHT_TOLERANCE = PLACING.surface_height
 
 
 @dataclass(frozen=True)

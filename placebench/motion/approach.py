@@ -11,7 +11,7 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,7 +21,9 @@ from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_planner import drive_along, plan_base_path
 from placebench.perception.surface import Surface
 from placebench.pipeline.registry import Registry
-from placebench.robot.driver import RobotDriver
+
+if TYPE_CHECKING:
+    from placebench.pipeline.robot_interface import RobotInterface
 
 #: Distance from the closest surface point to the base centre at the goal, metres.
 STANDOFF = 0.45
@@ -54,11 +56,11 @@ class Approacher(abc.ABC):
     name: ClassVar[str] = ""
 
     @abc.abstractmethod
-    def run(self, driver: RobotDriver, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+    def run(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
         """Drives to a pose from which the surface can be worked on.
 
         Args:
-            driver: The robot.
+            robot: The robot.
             surface: The found surface.
             seen: Every point the robot has seen (world frame), for obstacle avoidance.
         """
@@ -87,9 +89,9 @@ class ClosestPointApproach(Approacher):
 
     name = "closest-point"
 
-    def run(self, driver: RobotDriver, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+    def run(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
         """Plans, drives (avoiding seen obstacles) and looks at the surface."""
-        here = driver.base.pose()
+        here = robot.base.pose()
         goal = approach_goal(surface, here)
         skipped = here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5)
         if not skipped:
@@ -98,9 +100,9 @@ class ClosestPointApproach(Approacher):
             above = (seen[:, 2] > 0.05) & (seen[:, 2] < 2.0)
             obstacles = seen[above][:, :2] if len(seen) else np.zeros((0, 2))
             path = plan_base_path(here, goal, obstacles, robot_radius=min(0.45, STANDOFF - 0.05))
-            drive_along(driver, path)
-        driver.head.look_at(surface.centroid)
-        now = driver.base.pose()
+            drive_along(robot.base, path)
+        robot.head.look_at(surface.centroid)
+        now = robot.base.pose()
         err = now.distance_to(goal)
         yaw = abs(now.yaw_error_to(goal))
         return ApproachResult(goal, err < 0.02 and yaw < math.radians(2.0), err, yaw, skipped)

@@ -12,11 +12,11 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.ndimage import binary_dilation
+from scipy.spatial import cKDTree
 
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import PlanarPose
-from placebench.robot.driver import RobotDriver
+from placebench.robot.base import Base
 
 #: Radius of the PR2's footprint with its arms folded, metres.
 ROBOT_RADIUS = 0.45
@@ -52,22 +52,23 @@ def plan_base_path(
     hi = np.maximum([start.x, start.y], [goal.x, goal.y]) + margin
     shape = np.ceil((hi - lo) / resolution).astype(int) + 1
     occ = np.zeros(shape, dtype=bool)
-    if len(pts):
-        idx = np.floor((pts - lo) / resolution).astype(int)
-        ok = np.all((idx >= 0) & (idx < shape), axis=1)
-        occ[idx[ok, 0], idx[ok, 1]] = True
-        r = math.ceil(robot_radius / resolution)
-        yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
-        occ = binary_dilation(occ, structure=(xx**2 + yy**2) <= r * r)
+    tree = cKDTree(pts) if len(pts) else None
+    if tree is not None:
+        # A cell is blocked when its centre is within the robot's radius of a point (exactly, so a
+        # goal at the radius is not lost to grid rounding).
+        ij = np.indices(tuple(int(n) for n in shape)).reshape(2, -1).T
+        dist, _ = tree.query(lo + ij * resolution, distance_upper_bound=robot_radius)
+        occ = np.isfinite(dist).reshape(shape)
 
     def cell(x: float, y: float) -> tuple[int, int]:
         return round((x - lo[0]) / resolution), round((y - lo[1]) / resolution)
 
     s, g = cell(start.x, start.y), cell(goal.x, goal.y)
-    if occ[g]:
+    if tree is not None and float(tree.query([goal.x, goal.y])[0]) < robot_radius:
         raise BasePathError(
             f"the base goal ({goal.x:.2f}, {goal.y:.2f}) is within {robot_radius} m of an obstacle"
         )
+    occ[g] = False  # the goal itself is free (its cell centre may be a little closer)
     occ[s] = False  # the robot is where it is
     moves = [(dx, dy, math.hypot(dx, dy)) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
     dist = {s: 0.0}
@@ -119,11 +120,11 @@ def plan_base_path(
     return out or [goal]
 
 
-def drive_along(driver: RobotDriver, path: list[PlanarPose]) -> bool:
-    """Drives through the waypoints; returns whether the last was reached."""
+def drive_along(base: Base, path: list[PlanarPose]) -> bool:
+    """Drives the base through the waypoints; returns whether the last was reached."""
     result = None
     for waypoint in path:
-        result = driver.base.go_to(waypoint)
+        result = base.go_to(waypoint)
         if not result.reached:
             return False
     return result is None or result.reached

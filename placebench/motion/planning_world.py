@@ -29,6 +29,8 @@ from placebench.robot.sensors import JointStates
 
 #: Group and contact bits of obstacles in the planning model.
 OBSTACLE_GROUP = 1
+#: Body (and geom) name of the held object attached to the palm.
+ATTACHED_BODY = "attached_object"
 
 
 @dataclass(frozen=True)
@@ -132,17 +134,21 @@ class PlanningWorld:
                 group=OBSTACLE_GROUP,
             )
         if attached is not None:
+            # The held object rides in its own body at the tool frame; it touches the fingers
+            # that hold it by design, so it is excluded from the whole gripper.
             palm = spec.body(self.names.palm_body)
             asset = spec.add_mesh(name="attached_object")
             asset.uservert = np.asarray(attached.vertices).reshape(-1).tolist()
-            palm.add_geom(
-                name="attached_object",
+            holder = palm.add_body(name=ATTACHED_BODY, pos=list(spec.site(self.names.tool_frame).pos))
+            holder.add_geom(
+                name=ATTACHED_BODY,
                 type=mujoco.mjtGeom.mjGEOM_MESH,
                 meshname="attached_object",
-                pos=[0.18, 0.0, 0.0],
                 group=3,
                 density=0.0,
             )
+            for body in (self.names.palm_body, *self.names.finger_bodies):
+                spec.add_exclude(bodyname1=ATTACHED_BODY, bodyname2=body)
         self.model = compile_spec(spec)
         self.data = mujoco.MjData(self.model)
         m = self.model

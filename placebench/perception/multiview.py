@@ -10,20 +10,21 @@ from __future__ import annotations
 import abc
 import logging
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.point_cloud import statistical_outlier_mask, voxel_downsample_indices
-from placebench.perception.depth_camera import DepthCamera
-from placebench.perception.object_model import ObjectModel, ObjectModelError
+from placebench.perception.depth_camera import DepthMode
+from placebench.perception.object_model import ObjectDroppedError, ObjectModel, ObjectModelError
 from placebench.perception.self_filter import DEFAULT_PADDING, RobotSelfModel, self_filter_mask
 from placebench.perception.view_poses import SHOW_POSITION, scan_views
 from placebench.pipeline.registry import Registry
-from placebench.robot.driver import RobotDriver
 from placebench.robot.names import Side
+
+if TYPE_CHECKING:
+    from placebench.pipeline.robot_interface import RobotInterface
 
 logger = logging.getLogger(__name__)
 
@@ -77,9 +78,7 @@ class ObjectModeller(abc.ABC):
     name: ClassVar[str] = ""
 
     @abc.abstractmethod
-    def run(
-        self, driver: RobotDriver, camera: DepthCamera, side: Side, rng: np.random.Generator
-    ) -> ScanResult:
+    def run(self, robot: RobotInterface, side: Side, rng: np.random.Generator) -> ScanResult:
         """Scans the object held by ``side``'s gripper.
 
         Raises:
@@ -100,15 +99,12 @@ class MultiviewModeller(ObjectModeller):
         self.config = config or MultiviewConfig()
         self._robot = RobotSelfModel()
 
-    def run(
-        self, driver: RobotDriver, camera: DepthCamera, side: Side, rng: np.random.Generator
-    ) -> ScanResult:
+    def run(self, robot: RobotInterface, side: Side, rng: np.random.Generator) -> ScanResult:
         """Scans the held object (see the module docstring)."""
         cfg = self.config
-        sim = driver.sim
-        t0 = sim.time
-        self._robot.update(driver.sensors.joint_states())
-        arm = driver.arm(side)
+        t0 = robot.time
+        self._robot.update(robot.joint_states())
+        arm = robot.arm(side)
         views = scan_views(
             self._robot,
             side,
@@ -125,16 +121,15 @@ class MultiviewModeller(ObjectModeller):
         for view in views:
             arm.move_to(view.joints, speed_scale=cfg.speed_scale)
             tool = arm.tool_pose()
-            driver.head.look_at(tool.position)
-            sim.run_for(0.2)  # let the arm and head come to rest
-            mujoco.mj_camlight(sim.model, sim.data)
-            frame = camera.capture(sim.data, rng)
+            robot.head.look_at(tool.position)
+            robot.wait(0.2)  # let the arm and head come to rest
+            frame = robot.capture(rng, DepthMode.NEAR)
             pts, pix = frame.world_points()
             ids = frame.truth_geom_ids.reshape(-1)[pix]
             tool = arm.tool_pose()
             box = np.all(np.abs(pts - tool.position) <= cfg.crop / 2.0, axis=1)
             pts, ids = pts[box], ids[box]
-            self._robot.update(driver.sensors.joint_states())
+            self._robot.update(robot.joint_states())
             keep = self_filter_mask(self._robot, pts, cfg.padding)
             pts, ids = pts[keep], ids[keep]
             if len(pts) == 0:
@@ -143,8 +138,8 @@ class MultiviewModeller(ObjectModeller):
             sel = voxel_downsample_indices(pts, cfg.view_voxel)
             merged.append(tool.inverse().transform_points(pts[sel]))
             labels.append(ids[sel])
-            if not driver.gripper(side).state().in_contact:
-                raise ObjectModelError(
+            if not robot.gripper(side).state().in_contact:
+                raise ObjectDroppedError(
                     f"the {side.value} gripper lost contact with the object during view {view.name} "
                     "(dropped in transit)"
                 )
@@ -157,4 +152,4 @@ class MultiviewModeller(ObjectModeller):
         keep = statistical_outlier_mask(points, k=12, std_ratio=2.5)
         points, ids = points[keep], ids[keep]
         model = ObjectModel.from_points(points, side, views=len(views))
-        return ScanResult(model, ids.astype(np.int32), sim.time - t0)
+        return ScanResult(model, ids.astype(np.int32), robot.time - t0)

@@ -18,6 +18,10 @@ class ObjectModelError(PlacebenchError):
     """No usable model could be built (too few points, degenerate cloud)."""
 
 
+class ObjectDroppedError(ObjectModelError):
+    """The gripper lost the object while it was being scanned (failure ``dropped_in_transit``)."""
+
+
 @dataclass(frozen=True)
 class ObjectModel:
     """The modelled held object, in the tool frame of the gripper holding it.

@@ -17,9 +17,8 @@ import abc
 import logging
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
-import mujoco
 import numpy as np
 import trimesh
 from numpy.typing import NDArray
@@ -29,13 +28,20 @@ from placebench.geometry.clustering import euclidean_clusters
 from placebench.geometry.errors import DegenerateGeometryError
 from placebench.geometry.hull import convex_hull_2d, points_in_polygon
 from placebench.geometry.point_cloud import voxel_downsample
+from placebench.geometry.pose import PlanarPose
 from placebench.geometry.ransac import Plane, ransac_plane
-from placebench.perception.depth_camera import DepthCamera
+from placebench.perception.depth_camera import DepthMode
 from placebench.perception.self_filter import RobotSelfModel, self_filter_mask
 from placebench.pipeline.registry import Registry
-from placebench.robot.driver import RobotDriver
+from placebench.robot.names import Side
+
+if TYPE_CHECKING:
+    from placebench.pipeline.robot_interface import RobotInterface
 
 logger = logging.getLogger(__name__)
+
+#: Points this close to a gripper's tool frame belong to what it holds, metres.
+HAND_RADIUS = 0.25
 
 
 class SurfaceNotFoundError(PlacebenchError):
@@ -148,9 +154,7 @@ class SurfaceFinder(abc.ABC):
     name: ClassVar[str] = ""
 
     @abc.abstractmethod
-    def run(
-        self, driver: RobotDriver, camera: DepthCamera, footprint_area: float, rng: np.random.Generator
-    ) -> Surface:
+    def run(self, robot: RobotInterface, footprint_area: float, rng: np.random.Generator) -> Surface:
         """Finds a surface with room for an object of ``footprint_area`` m^2.
 
         Raises:
@@ -162,14 +166,16 @@ FIND_SURFACE = Registry[SurfaceFinder]("find_surface", SurfaceFinder)  # type: i
 
 
 def _capture(
-    driver: RobotDriver, camera: DepthCamera, robot: RobotSelfModel, rng: np.random.Generator, voxel: float
+    robot: RobotInterface, self_model: RobotSelfModel, rng: np.random.Generator, voxel: float
 ) -> NDArray[np.float64]:
-    sim = driver.sim
-    mujoco.mj_camlight(sim.model, sim.data)
-    frame = camera.capture(sim.data, rng)
+    frame = robot.capture(rng, DepthMode.NORMAL)
     pts, _ = frame.world_points()
-    robot.update(driver.sensors.joint_states())
-    pts = pts[self_filter_mask(robot, pts)]
+    self_model.update(robot.joint_states())
+    pts = pts[self_filter_mask(self_model, pts)]
+    # Whatever is in a hand is the robot's own (the held object is not a surface or an obstacle).
+    for side in Side:
+        tool = robot.arm(side).tool_pose().position
+        pts = pts[np.linalg.norm(pts - tool, axis=1) > HAND_RADIUS]
     return voxel_downsample(pts, voxel) if len(pts) else pts
 
 
@@ -251,31 +257,25 @@ class RansacSurfaceFinder(SurfaceFinder):
         found.sort(key=lambda s: (-s.free_space.free_area, float(np.linalg.norm(s.centroid[:2]))))
         return found
 
-    def _sweep(
-        self, driver: RobotDriver, camera: DepthCamera, rng: np.random.Generator
-    ) -> NDArray[np.float64]:
+    def _sweep(self, robot: RobotInterface, rng: np.random.Generator) -> NDArray[np.float64]:
         cfg = self.config
         clouds = []
         for tilt in cfg.tilts:
             for pan in cfg.pans:
-                driver.head.move_to(pan, tilt)
-                clouds.append(_capture(driver, camera, self._robot, rng, cfg.voxel))
+                robot.head.move_to(pan, tilt)
+                clouds.append(_capture(robot, self._robot, rng, cfg.voxel))
         cloud = np.vstack([c for c in clouds if len(c)]) if any(len(c) for c in clouds) else np.zeros((0, 3))
         return voxel_downsample(cloud, cfg.voxel) if len(cloud) else cloud
 
-    def run(
-        self, driver: RobotDriver, camera: DepthCamera, footprint_area: float, rng: np.random.Generator
-    ) -> Surface:
+    def run(self, robot: RobotInterface, footprint_area: float, rng: np.random.Generator) -> Surface:
         """Sweeps, selects and refines (see the module docstring)."""
         cfg = self.config
-        cloud = self._sweep(driver, camera, rng)
+        cloud = self._sweep(robot, rng)
         found = self.candidates(cloud, footprint_area, rng)
         if not found and cfg.turn_around:
-            pose = driver.base.pose()
-            from placebench.geometry.pose import PlanarPose
-
-            driver.base.go_to(PlanarPose(pose.x, pose.y, pose.yaw + math.pi))
-            cloud = np.vstack([cloud, self._sweep(driver, camera, rng)])
+            pose = robot.base.pose()
+            robot.base.go_to(PlanarPose(pose.x, pose.y, pose.yaw + math.pi))
+            cloud = np.vstack([cloud, self._sweep(robot, rng)])
             found = self.candidates(cloud, footprint_area, rng)
         if not found:
             raise SurfaceNotFoundError(
@@ -284,8 +284,8 @@ class RansacSurfaceFinder(SurfaceFinder):
             )
         chosen = found[0]
         for _ in range(cfg.refinements):
-            driver.head.look_at(chosen.centroid)
-            view = _capture(driver, camera, self._robot, rng, cfg.voxel)
+            robot.head.look_at(chosen.centroid)
+            view = _capture(robot, self._robot, rng, cfg.voxel)
             merged = voxel_downsample(np.vstack([cloud, view]), cfg.voxel) if len(view) else cloud
             again = self.candidates(merged, footprint_area, rng)
             same = [

@@ -1,0 +1,1 @@
+"""Environment interfaces (dm_env) to the placing task."""

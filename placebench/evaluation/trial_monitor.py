@@ -1,0 +1,69 @@
+"""The judge's eyes during a trial: robot-scene contacts and the held object's pose history.
+
+A :class:`TrialMonitor` runs as a controller that writes nothing: at every control tick it records
+which scene bodies the robot touches (the floor under the base excepted, the held object excepted)
+and the held object's pose. It reads ground truth and belongs to the judge only.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.robot.names import BASE_BODY
+from placebench.sim.controller import Controller
+from placebench.sim.simulation import Simulation
+
+
+class TrialMonitor(Controller):
+    """Records robot contacts with the scene and the held object's trajectory.
+
+    Args:
+        model: The trial's model.
+        held_body: Name of the held object's body.
+    """
+
+    def __init__(self, model: mujoco.MjModel, held_body: str) -> None:
+        self._model = model
+        root = model.body(BASE_BODY).id
+        self._robot = np.asarray(model.body_rootid == root)
+        self._held = model.body(held_body).id
+        self.collisions: Counter[str] = Counter()
+        self.first_collision_time: float | None = None
+        self._times: list[float] = []
+        self._pos: list[NDArray[np.float64]] = []
+        self._quat: list[NDArray[np.float64]] = []
+        self.watch_collisions = True
+
+    def update(self, sim: Simulation) -> None:
+        """Records the current state (writes no command)."""
+        d = sim.data
+        self._times.append(float(d.time))
+        self._pos.append(d.xpos[self._held].copy())
+        self._quat.append(d.xquat[self._held].copy())
+        if not self.watch_collisions or d.ncon == 0:
+            return
+        m = self._model
+        b1 = m.geom_bodyid[d.contact.geom1[: d.ncon]]
+        b2 = m.geom_bodyid[d.contact.geom2[: d.ncon]]
+        r1, r2 = self._robot[b1], self._robot[b2]
+        other = np.where(r1 & ~r2, b2, np.where(r2 & ~r1, b1, -1))
+        hit = other[(other > 0) & (other != self._held)]  # body 0 is the world (the floor)
+        for body in np.unique(hit):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(body)) or f"body{body}"
+            self.collisions[name] += 1
+            if self.first_collision_time is None:
+                self.first_collision_time = float(d.time)
+
+    def poses_between(
+        self, t0: float, t1: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The held object's recorded (times (N,), positions (N, 3), quaternions (N, 4)) in [t0, t1]."""
+        t = np.asarray(self._times)
+        sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+        if not np.any(sel):
+            return np.zeros(0), np.zeros((0, 3)), np.zeros((0, 4))
+        return t[sel], np.asarray(self._pos)[sel], np.asarray(self._quat)[sel]

@@ -1,0 +1,68 @@
+"""The pipeline's stages and the named reasons a trial can fail for.
+
+Every failed trial carries a :class:`Stage` and a :class:`FailureReason`; the runner stores both
+as strings (the enum values), so they are stable column values across versions.
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+
+from placebench.exceptions import PlacebenchError
+
+
+class Stage(Enum):
+    """The pipeline's stages (the thesis's modules), in order, and the judge."""
+
+    PREPARE = "prepare"
+    MODEL_OBJECT = "model_object"
+    STABLE_POSE = "stable_pose"
+    FIND_SURFACE = "find_surface"
+    APPROACH = "approach"
+    PLACE = "place"
+    JUDGE = "judge"
+
+
+class FailureReason(Enum):
+    """Why a trial failed.
+
+    Pipeline-side reasons end the pipeline at their stage; judge-side reasons are the verdict on
+    a released object; ``error`` and ``timeout`` are a stage's crash or overrun, recorded, never
+    raised.
+    """
+
+    SCENE_GENERATION_FAILED = "scene_generation_failed"
+    NOT_HOLDING = "not_holding"
+    MODEL_FAILED = "model_failed"
+    DROPPED_IN_TRANSIT = "dropped_in_transit"
+    NO_STABLE_POSE = "no_stable_pose"
+    SURFACE_NOT_FOUND = "surface_not_found"
+    APPROACH_FAILED = "approach_failed"
+    NO_SITE = "no_site"
+    IK_FAILED = "ik_failed"
+    PLAN_FAILED = "plan_failed"
+    EXECUTION_FAILED = "execution_failed"
+    COLLISION = "collision"
+    NOT_RELEASED = "not_released"
+    UNSTABLE_AFTER_RELEASE = "unstable_after_release"
+    FELL_OFF = "fell_off"
+    WRONG_SURFACE = "wrong_surface"
+    ON_CLUTTER = "on_clutter"
+    WRONG_POSE = "wrong_pose"
+    CLUTTER_DISTURBED = "clutter_disturbed"
+    ERROR = "error"
+    TIMEOUT = "timeout"
+
+
+class StageError(PlacebenchError):
+    """A stage ended the trial with a named failure (caught by the pipeline, never escapes it).
+
+    Args:
+        reason: The named reason.
+        message: What happened, for the trial's record.
+    """
+
+    def __init__(self, reason: FailureReason, message: str) -> None:
+        super().__init__(message)
+        self.reason = reason
+        self.message = message

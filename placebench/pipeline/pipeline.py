@@ -1,0 +1,294 @@
+"""The placing pipeline: stages 0-5 of ../shared/design.md run in order through plug-ins.
+
+Each stage is timed (wall and simulated seconds) and ends either with its product or with a named
+:class:`~placebench.pipeline.failure.FailureReason`, which ends the pipeline. An exception inside a
+stage (a bug in a plug-in, a diverging simulation) is caught and recorded as ``error`` with the
+stage it happened in: a failing trial is data, never a crash.
+"""
+
+from __future__ import annotations
+
+import inspect
+import logging
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.geometry.errors import DegenerateGeometryError
+from placebench.geometry.hull import convex_hull_2d, polygon_area
+from placebench.motion.approach import Approacher, ApproachResult
+from placebench.motion.base_planner import BasePathError
+from placebench.perception.multiview import ObjectModeller, ScanResult
+from placebench.perception.object_model import ObjectDroppedError, ObjectModel, ObjectModelError
+from placebench.perception.surface import Surface, SurfaceFinder, SurfaceNotFoundError
+from placebench.pipeline.algorithms import REGISTRIES, Algorithms
+from placebench.pipeline.failure import FailureReason, Stage, StageError
+from placebench.pipeline.robot_interface import RobotInterface
+from placebench.placing.placer import Placer, PlaceResult
+from placebench.robot.names import Side
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, StablePoseError
+
+logger = logging.getLogger(__name__)
+
+#: Called after each stage that succeeded (the judge snapshots ground truth there).
+StageObserver = Callable[[Stage], None]
+
+
+@dataclass(frozen=True)
+class StageRecord:
+    """One stage's run.
+
+    Attributes:
+        stage: The stage.
+        algorithm: The implementation's name ("" for the fixed stages).
+        wall_time: Wall seconds.
+        sim_time: Simulated seconds.
+        success: Whether it produced its output.
+        failure: Why not (None on success).
+        message: What happened.
+    """
+
+    stage: Stage
+    algorithm: str
+    wall_time: float
+    sim_time: float
+    success: bool
+    failure: FailureReason | None = None
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class PipelineResult:
+    """Everything the pipeline produced, and where it stopped.
+
+    Attributes:
+        records: The stages run, in order.
+        scan: Module 1's scan (None if it failed).
+        poses: Module 2's ranked candidates.
+        surface: Module 3's surface.
+        approach: Module 4's result.
+        place: Module 5's result.
+    """
+
+    records: tuple[StageRecord, ...]
+    scan: ScanResult | None = None
+    poses: tuple[StablePose, ...] = ()
+    surface: Surface | None = None
+    approach: ApproachResult | None = None
+    place: PlaceResult | None = None
+
+    @property
+    def pose(self) -> StablePose | None:
+        """The stable pose used (the best-ranked candidate)."""
+        return self.poses[0] if self.poses else None
+
+    @property
+    def failed(self) -> StageRecord | None:
+        """The record of the stage that failed (None if every stage succeeded)."""
+        return next((r for r in self.records if not r.success), None)
+
+    @property
+    def released(self) -> bool:
+        """Whether the object was set down and let go."""
+        return self.place is not None and self.place.released
+
+
+def footprint_area(model: ObjectModel, pose: StablePose) -> float:
+    """Area of the modelled object's shadow on its support plane, m^2 (0 if degenerate)."""
+    local = pose.support_in_tool.inverse().transform_points(model.points)[:, :2]
+    try:
+        return float(polygon_area(convex_hull_2d(local)))
+    except DegenerateGeometryError:
+        return 0.0
+
+
+def _construct(stage: str, name: str, **options: Any) -> Any:
+    """An instance of ``name`` for ``stage``, passing the options its constructor accepts."""
+    cls = REGISTRIES[stage].get(name)
+    accepted = inspect.signature(cls.__init__).parameters
+    return cls(**{k: v for k, v in options.items() if k in accepted})
+
+
+class Pipeline:
+    """The thesis's program (``place2``): Modules 0-5 with the chosen plug-ins.
+
+    Args:
+        algorithms: The implementation of each plug-in point.
+    """
+
+    def __init__(self, algorithms: Algorithms | None = None) -> None:
+        self.algorithms = (algorithms or Algorithms()).validate()
+        a = self.algorithms
+        self.model_object: ObjectModeller = _construct("model_object", a.model_object)
+        self.stable_pose: StablePoseAlgorithm = _construct("stable_pose", a.stable_pose)
+        self.find_surface: SurfaceFinder = _construct("find_surface", a.find_surface)
+        self.approach: Approacher = _construct("approach", a.approach)
+        self.place: Placer = _construct("place", a.place, site=a.site, planner=a.planner)
+
+    def run(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        rng: np.random.Generator,
+        observer: StageObserver | None = None,
+    ) -> PipelineResult:
+        """Runs every stage until one fails.
+
+        Args:
+            robot: The robot (the only thing the stages see).
+            side: The gripper holding the object (the robot knows what it holds).
+            rng: The trial's generator.
+            observer: Called after each successful stage.
+        """
+        records: list[StageRecord] = []
+        products: dict[str, Any] = {}
+        a = self.algorithms
+
+        def stage(which: Stage, name: str, body: Callable[[], Any]) -> Any:
+            wall0, sim0 = time.perf_counter(), robot.time
+            failure: FailureReason | None = None
+            message = ""
+            value = None
+            try:
+                value = body()
+            except StageError as exc:
+                failure, message = exc.reason, exc.message
+            except Exception as exc:  # a plug-in's bug is recorded, not raised
+                failure = FailureReason.ERROR
+                message = (
+                    f"{type(exc).__name__}: {exc} | "
+                    + "".join(traceback.format_exception(exc, limit=-3)).replace("\n", " ")[-600:]
+                )
+                logger.debug("stage %s raised", which.value, exc_info=True)
+            records.append(
+                StageRecord(
+                    which,
+                    name,
+                    time.perf_counter() - wall0,
+                    robot.time - sim0,
+                    failure is None,
+                    failure,
+                    message,
+                )
+            )
+            if failure is None and observer is not None:
+                observer(which)
+            return value if failure is None else None
+
+        def result() -> PipelineResult:
+            return PipelineResult(tuple(records), **products)
+
+        # Stage 0: the robot holds the object, torso up, the other arm aside (the start keyframe).
+        q_carry = stage(Stage.PREPARE, "", lambda: self._prepare(robot, side))
+        if q_carry is None:
+            return result()
+        # Stage 1.
+        scan = stage(Stage.MODEL_OBJECT, a.model_object, lambda: self._model(robot, side, rng, q_carry))
+        if scan is None:
+            return result()
+        products["scan"] = scan
+        # Stage 2.
+        poses = stage(Stage.STABLE_POSE, a.stable_pose, lambda: self._stable_pose(robot, side, scan.model))
+        if poses is None:
+            return result()
+        products["poses"] = tuple(poses)
+        # Stage 3.
+        area = footprint_area(scan.model, poses[0])
+        surface = stage(Stage.FIND_SURFACE, a.find_surface, lambda: self._find_surface(robot, area, rng))
+        if surface is None:
+            return result()
+        products["surface"] = surface
+        # Stage 4.
+        seen = getattr(self.find_surface, "last_cloud", None)
+        seen_cloud: NDArray[np.float64] = np.zeros((0, 3)) if seen is None else seen
+        approach = stage(Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, seen_cloud))
+        if approach is None:
+            return result()
+        products["approach"] = approach
+        # Stage 5.
+        holder: list[PlaceResult] = []
+        stage(
+            Stage.PLACE, a.place, lambda: self._place(robot, side, surface, poses[0], scan.model, rng, holder)
+        )
+        if holder:
+            products["place"] = holder[0]
+        return result()
+
+    # -- the stages -------------------------------------------------------------------------------
+
+    @staticmethod
+    def _prepare(robot: RobotInterface, side: Side) -> NDArray[np.float64]:
+        if not robot.gripper(side).state().in_contact:
+            raise StageError(
+                FailureReason.NOT_HOLDING, f"the {side.value} gripper holds nothing at the start"
+            )
+        return robot.arm(side).joint_positions()
+
+    def _model(
+        self, robot: RobotInterface, side: Side, rng: np.random.Generator, q_carry: NDArray[np.float64]
+    ) -> ScanResult:
+        try:
+            scan = self.model_object.run(robot, side, rng)
+        except ObjectDroppedError as exc:
+            raise StageError(FailureReason.DROPPED_IN_TRANSIT, str(exc)) from None
+        except ObjectModelError as exc:
+            raise StageError(FailureReason.MODEL_FAILED, str(exc)) from None
+        robot.arm(side).move_to(q_carry)  # back to carrying, close to the body
+        if not robot.gripper(side).state().in_contact:
+            raise StageError(FailureReason.DROPPED_IN_TRANSIT, "the object slipped out after the scan")
+        return scan
+
+    def _stable_pose(self, robot: RobotInterface, side: Side, model: ObjectModel) -> list[StablePose]:
+        gripper = GripperModel.for_gap(robot.gripper(side).gap())
+        try:
+            poses = self.stable_pose.compute(model, gripper)
+        except (StablePoseError, DegenerateGeometryError) as exc:
+            raise StageError(FailureReason.NO_STABLE_POSE, str(exc)) from None
+        if not poses:
+            raise StageError(
+                FailureReason.NO_STABLE_POSE,
+                f"{self.algorithms.stable_pose} found no stable pose the gripper spares",
+            )
+        return poses
+
+    def _find_surface(self, robot: RobotInterface, area: float, rng: np.random.Generator) -> Surface:
+        try:
+            return self.find_surface.run(robot, area, rng)
+        except SurfaceNotFoundError as exc:
+            raise StageError(FailureReason.SURFACE_NOT_FOUND, str(exc)) from None
+
+    def _approach(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+        try:
+            result = self.approach.run(robot, surface, seen)
+        except BasePathError as exc:
+            raise StageError(FailureReason.APPROACH_FAILED, str(exc)) from None
+        if not result.reached:
+            raise StageError(
+                FailureReason.APPROACH_FAILED,
+                f"the base stopped {result.position_error:.3f} m / {np.degrees(result.yaw_error):.1f} deg "
+                "from its goal",
+            )
+        return result
+
+    def _place(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        pose: StablePose,
+        model: ObjectModel,
+        rng: np.random.Generator,
+        holder: list[PlaceResult],
+    ) -> PlaceResult:
+        result = self.place.run(robot, side, surface, pose, model, rng)
+        holder.append(result)
+        if not result.released:
+            assert result.failure is not None
+            raise StageError(result.failure, result.message)
+        return result

@@ -1,0 +1,19 @@
+"""Module 5, ``place``: from a stable pose and a surface to the object set down.
+
+Importing this package registers the built-in site selections (``any-reachable``) in :data:`SITE`
+and the placer (``thesis``) in :data:`PLACE`.
+"""
+
+from placebench.placing.placer import PLACE, Placer, PlaceResult, ThesisPlacer
+from placebench.placing.site_selection import SITE, AnyReachable, PlacementSite, SiteSelector
+
+__all__ = [
+    "PLACE",
+    "SITE",
+    "AnyReachable",
+    "PlaceResult",
+    "PlacementSite",
+    "Placer",
+    "SiteSelector",
+    "ThesisPlacer",
+]

@@ -1,0 +1,455 @@
+"""The plug-in point ``place`` and the thesis's placer (Algorithms 11 and 12).
+
+``thesis`` turns the stable pose into gripper poses at the sites its ``site`` selection offers
+(10 roll angles each), and for each candidate in order: solves IK for the release pose and for a
+pre-place pose above it, checks the straight descent between them, plans to the pre-place pose,
+moves there, descends along the surface normal to the planned release height (stopping early
+when the arm is blocked, i.e. the object touched), opens the gripper, retreats back along the
+gripper's approach axis (the thesis's Ill. 35), lifts and moves the arm aside. It stops at the
+first candidate that gets executed; when none does it reports why each failed.
+
+The placer's world model is the robot's own: the found surface as a slab, a fresh self-filtered
+depth view of the surface's surroundings as voxel obstacles (minus the held object's points) and
+the object model attached to the gripper.
+"""
+
+from __future__ import annotations
+
+import abc
+import logging
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from placebench.geometry.pose import Pose
+from placebench.motion.ik import ArmIK
+from placebench.motion.planning_world import PlanningWorld, voxel_obstacles
+from placebench.motion.rrt import PLANNER, Planner, PlannerConfig
+from placebench.perception.depth_camera import DepthMode
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.self_filter import RobotSelfModel, self_filter_mask
+from placebench.perception.surface import Surface
+from placebench.pipeline.failure import FailureReason
+from placebench.pipeline.registry import Registry
+from placebench.placing.gripper_poses import DEFAULT_ROLLS, order_rolls, placement_tool_pose, roll_angles
+from placebench.placing.site_selection import SITE, PlacementSite, SiteSelector
+from placebench.robot.limits import GRIPPER_GAP_RANGE
+from placebench.robot.names import ArmNames, Side
+from placebench.stable_pose.stable_pose import StablePose
+
+if TYPE_CHECKING:
+    from placebench.pipeline.robot_interface import RobotInterface
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class PlaceConfig:
+    """Parameters of the thesis's placer.
+
+    Attributes:
+        rolls: Roll angles per site (the thesis: 10).
+        release_height: Height of the object's support face above the surface at release, metres.
+        pre_place_height: Height of the pre-place pose above the release pose, metres.
+        descent_steps: IK waypoints of the straight descent.
+        retreat: Distance to back out along the gripper's approach axis after release, metres.
+        lift: Height to lift the gripper after the retreat, metres.
+        max_candidates: IK queries at most (sites x rolls), before giving up.
+        max_plans: Planner queries at most.
+        ik_restarts: Random IK restarts per candidate.
+        speed_scale: Fraction of the joint velocity limits for transfers.
+        descent_speed: Fraction of the joint velocity limits for the descent and retreat.
+        obstacle_voxel: Voxel size of the sensed obstacles, metres.
+        object_margin: Points this close to the modelled held object are its own, metres.
+        release_wait: Seconds to wait with the fingers open before retreating.
+    """
+
+    rolls: int = DEFAULT_ROLLS
+    release_height: float = 0.004
+    pre_place_height: float = 0.10
+    descent_steps: int = 4
+    retreat: float = 0.10
+    lift: float = 0.10
+    max_candidates: int = 60
+    max_plans: int = 6
+    ik_restarts: int = 4
+    speed_scale: float = 0.5
+    descent_speed: float = 0.15
+    obstacle_voxel: float = 0.03
+    object_margin: float = 0.03
+    release_wait: float = 0.3
+
+
+@dataclass(frozen=True)
+class PlaceResult:
+    """Outcome of the place stage.
+
+    Attributes:
+        released: Whether the object was set down and let go.
+        site: The site used (None if none).
+        roll: The roll angle used, radians.
+        tool_pose: The planned tool pose at release, world frame (None if not released).
+        release_time: Simulated time the fingers opened, seconds.
+        candidates: Candidates (site x roll) tried.
+        failures: Count of each candidate failure reason.
+        failure: The stage's failure reason (None when released).
+        message: What happened.
+        descent_blocked: Whether the descent stopped early (the object touched).
+    """
+
+    released: bool
+    site: PlacementSite | None
+    roll: float | None
+    tool_pose: Pose | None
+    release_time: float | None
+    candidates: int
+    failures: dict[str, int] = field(default_factory=dict)
+    failure: FailureReason | None = None
+    message: str = ""
+    descent_blocked: bool = False
+
+
+class Placer(abc.ABC):
+    """Plug-in point ``place``: set the held object down on the surface in the stable pose."""
+
+    name: ClassVar[str] = ""
+
+    @abc.abstractmethod
+    def run(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        pose: StablePose,
+        model: ObjectModel,
+        rng: np.random.Generator,
+    ) -> PlaceResult:
+        """Places the object held by ``side`` (the base already stands at the surface).
+
+        Args:
+            robot: The robot.
+            side: The gripper holding the object.
+            surface: The found surface.
+            pose: The stable pose to set the object down in (tool frame).
+            model: The modelled object (tool frame).
+            rng: The trial's generator (IK restarts, planner).
+        """
+
+
+PLACE = Registry[Placer]("place", Placer)  # type: ignore[type-abstract]
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    site: PlacementSite
+    roll: float
+    release: Pose
+    q_release: NDArray[np.float64]
+    q_pre: NDArray[np.float64]
+
+
+@PLACE.register("thesis", "the thesis's Algorithms 11-12: sites x 10 rolls, IK, plan, descend, release")
+class ThesisPlacer(Placer):
+    """The thesis's placer (see the module docstring).
+
+    Args:
+        site: The site selection (default ``any-reachable``), an instance or a registered name.
+        planner: The arm planner (default ``rrt-connect``), an instance or a registered name.
+        config: Placer parameters.
+    """
+
+    name = "thesis"
+
+    def __init__(
+        self,
+        site: SiteSelector | str = "any-reachable",
+        planner: Planner | str = "rrt-connect",
+        config: PlaceConfig | None = None,
+    ) -> None:
+        self.site = SITE.create(site) if isinstance(site, str) else site
+        self.planner = PLANNER.get(planner)(PlannerConfig()) if isinstance(planner, str) else planner
+        self.config = config or PlaceConfig()
+        self._self_model = RobotSelfModel()
+
+    # -- the robot's world model --------------------------------------------------------------
+
+    def sensed_obstacles(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        model: ObjectModel,
+        rng: np.random.Generator,
+    ) -> NDArray[np.float64]:
+        """A fresh self-filtered view of the surface, minus the surface itself and the held object.
+
+        Returns:
+            Obstacle points, shape (N, 3), world frame.
+        """
+        robot.head.look_at(surface.centroid)
+        frame = robot.capture(rng, DepthMode.NORMAL)
+        pts, _ = frame.world_points()
+        self._self_model.update(robot.joint_states())
+        pts = pts[self_filter_mask(self._self_model, pts)]
+        if len(pts) == 0:
+            return pts
+        height = surface.plane.distances(pts)
+        pts = pts[(pts[:, 2] > 0.05) & (np.abs(height) > 0.015)]
+        # The held object's own points: near the modelled object at the current tool pose.
+        tool = robot.arm(side).tool_pose()
+        local = tool.inverse().transform_points(pts)
+        hull = model.hull
+        inside = np.max(local @ hull.normals.T + hull.offsets, axis=1) < self.config.object_margin
+        return pts[~inside]
+
+    def planning_world(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        obstacles: NDArray[np.float64],
+        attached: ObjectModel | None,
+        placed: Pose | None = None,
+    ) -> PlanningWorld:
+        """The planning world: surface slab, voxel obstacles, attached (or placed) object."""
+        boxes = voxel_obstacles(obstacles, self.config.obstacle_voxel)
+        meshes = [surface.collision_mesh()]
+        if placed is not None and attached is not None:
+            verts = placed.transform_points(np.asarray(attached.collision_mesh.vertices))
+            meshes.append(trimesh.Trimesh(verts).convex_hull)
+            attached = None
+        mesh_attached = attached.collision_mesh if attached is not None else None
+        return PlanningWorld(robot.joint_states(), side, boxes, meshes, mesh_attached)
+
+    # -- candidates -----------------------------------------------------------------------------
+
+    def candidates(
+        self,
+        world: PlanningWorld,
+        ik: ArmIK,
+        q_now: NDArray[np.float64],
+        surface: Surface,
+        pose: StablePose,
+        model: ObjectModel,
+        rng: np.random.Generator,
+        failures: Counter[str],
+    ) -> list[_Candidate]:
+        """Feasible candidates in order (IK for release and pre-place, straight descent free)."""
+        cfg = self.config
+        names = ArmNames.of(world.side)
+        world.tool_pose(q_now)  # kinematics current
+        shoulder = world.data.xpos[world.model.body(names.joints[0].replace("_joint", "_link")).id].copy()
+        sites = self.site.select(surface, pose, model, shoulder)
+        found: list[_Candidate] = []
+        tried = 0
+        for site in sites:
+            rolls = order_rolls(
+                pose, site.position, site.normal, site.rolls or roll_angles(cfg.rolls), shoulder
+            )
+            for roll in rolls:
+                if tried >= cfg.max_candidates:
+                    return found
+                tried += 1
+                release = placement_tool_pose(pose, site.position, site.normal, roll, cfg.release_height)
+                sol = ik.solve(release, q_now, rng)
+                if not sol.success:
+                    failures[FailureReason.IK_FAILED.value] += 1
+                    continue
+                pre = Pose.from_matrix(
+                    release.position + cfg.pre_place_height * site.normal, release.rotation
+                )
+                sol_pre = ik.solve(pre, sol.q, rng)
+                if not sol_pre.success:
+                    failures[FailureReason.IK_FAILED.value] += 1
+                    continue
+                if not world.segment_free(sol_pre.q, sol.q, self.planner.config.resolution):
+                    failures[FailureReason.PLAN_FAILED.value] += 1
+                    continue
+                found.append(_Candidate(site, roll, release, sol.q, sol_pre.q))
+                if len(found) >= cfg.max_plans:
+                    return found
+                break  # one roll per site is enough: the next site is a different choice
+        return found
+
+    def descent_path(self, ik: ArmIK, candidate: _Candidate, rng: np.random.Generator) -> NDArray[np.float64]:
+        """Joint waypoints of a straight descent from the pre-place to the release pose."""
+        steps = max(1, self.config.descent_steps)
+        path = [candidate.q_pre]
+        q = candidate.q_pre
+        top = candidate.release.position + self.config.pre_place_height * candidate.site.normal
+        for k in range(1, steps):
+            p = top + (candidate.release.position - top) * (k / steps)
+            sol = ik.solve(Pose.from_matrix(p, candidate.release.rotation), q, rng)
+            if sol.success:
+                q = sol.q
+                path.append(q)
+        path.append(candidate.q_release)
+        return np.stack(path)
+
+    # -- the stage ------------------------------------------------------------------------------
+
+    def run(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        pose: StablePose,
+        model: ObjectModel,
+        rng: np.random.Generator,
+    ) -> PlaceResult:
+        """See the module docstring."""
+        cfg = self.config
+        arm = robot.arm(side)
+        q_carry = arm.joint_positions()
+        obstacles = self.sensed_obstacles(robot, side, surface, model, rng)
+        world = self.planning_world(robot, side, surface, obstacles, model)
+        ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
+        failures: Counter[str] = Counter()
+        found = self.candidates(world, ik, q_carry, surface, pose, model, rng, failures)
+        tried = int(sum(failures.values())) + len(found)
+        if not found:
+            if tried == 0:
+                return PlaceResult(
+                    False,
+                    None,
+                    None,
+                    None,
+                    None,
+                    0,
+                    {},
+                    FailureReason.NO_SITE,
+                    f"{self.site.name}: no reachable site on the surface",
+                )
+            reason = (
+                FailureReason.PLAN_FAILED
+                if failures[FailureReason.PLAN_FAILED.value]
+                else FailureReason.IK_FAILED
+            )
+            return PlaceResult(
+                False,
+                None,
+                None,
+                None,
+                None,
+                tried,
+                dict(failures),
+                reason,
+                f"no candidate passed IK and the descent check ({dict(failures)})",
+            )
+        for candidate in found:
+            plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), candidate.q_pre, rng)
+            if not plan.success:
+                failures[FailureReason.PLAN_FAILED.value] += 1
+                continue
+            return self._execute(
+                robot,
+                side,
+                surface,
+                model,
+                candidate,
+                plan.path,
+                q_carry,
+                obstacles,
+                ik,
+                rng,
+                tried,
+                failures,
+            )
+        return PlaceResult(
+            False,
+            None,
+            None,
+            None,
+            None,
+            tried,
+            dict(failures),
+            FailureReason.PLAN_FAILED,
+            f"no plan to any of {len(found)} pre-place poses ({dict(failures)})",
+        )
+
+    def _execute(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        model: ObjectModel,
+        candidate: _Candidate,
+        path: NDArray[np.float64],
+        q_carry: NDArray[np.float64],
+        obstacles: NDArray[np.float64],
+        ik: ArmIK,
+        rng: np.random.Generator,
+        tried: int,
+        failures: Counter[str],
+    ) -> PlaceResult:
+        cfg = self.config
+        gripper = robot.gripper(side)
+
+        def failed(reason: FailureReason, message: str) -> PlaceResult:
+            return PlaceResult(
+                False, candidate.site, candidate.roll, None, None, tried, dict(failures), reason, message
+            )
+
+        transfer = robot.follow_path(side, path, cfg.speed_scale)
+        if not gripper.state().in_contact:
+            return failed(FailureReason.DROPPED_IN_TRANSIT, "the gripper lost the object on the way")
+        if not transfer.reached:
+            return failed(
+                FailureReason.EXECUTION_FAILED,
+                f"the arm did not reach the pre-place pose (error {transfer.final_error:.3f} rad)",
+            )
+        descent = robot.follow_path(side, self.descent_path(ik, candidate, rng), cfg.descent_speed)
+        blocked = not descent.reached  # the object (or the hand) touched before the planned height
+        robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
+        gripper.open(min(gripper.gap() + 0.04, GRIPPER_GAP_RANGE[1]), timeout=1.0)
+        release_time = robot.time
+        robot.wait(cfg.release_wait)
+        self._retreat(robot, side, surface, model, candidate, q_carry, obstacles, ik, rng)
+        return PlaceResult(
+            True,
+            candidate.site,
+            candidate.roll,
+            candidate.release,
+            release_time,
+            tried,
+            dict(failures),
+            None,
+            "released",
+            blocked,
+        )
+
+    def _retreat(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        model: ObjectModel,
+        candidate: _Candidate,
+        q_carry: NDArray[np.float64],
+        obstacles: NDArray[np.float64],
+        ik: ArmIK,
+        rng: np.random.Generator,
+    ) -> None:
+        """Backs out along the approach axis, lifts, and moves the arm aside (best effort)."""
+        cfg = self.config
+        arm = robot.arm(side)
+        here = arm.tool_pose()
+        back = Pose.from_matrix(here.position - cfg.retreat * here.rotation[:, 0], here.rotation)
+        sol = ik.solve(back, arm.joints.clip(arm.joint_positions()), rng)
+        if sol.success:
+            robot.follow_path(side, [arm.joint_positions(), sol.q], cfg.descent_speed)
+        here = arm.tool_pose()
+        up = Pose.from_matrix(here.position + cfg.lift * candidate.site.normal, here.rotation)
+        sol = ik.solve(up, arm.joints.clip(arm.joint_positions()), rng)
+        if sol.success:
+            robot.follow_path(side, [arm.joint_positions(), sol.q], cfg.speed_scale)
+        world = self.planning_world(robot, side, surface, obstacles, model, placed=candidate.release)
+        plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), q_carry, rng)
+        if plan.success:
+            robot.follow_path(side, plan.path, cfg.speed_scale)
+        else:
+            logger.debug("no plan back to the carry pose: the arm stays above the surface")

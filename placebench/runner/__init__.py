@@ -1,0 +1,1 @@
+"""The trial runner: one trial, and suites of them across workers."""

@@ -1,0 +1,61 @@
+"""Plug-ins that construct failure scenarios for the pipeline tests (one failure each)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.geometry.pose import Pose
+from placebench.motion.approach import Approacher, ApproachResult
+from placebench.perception.multiview import MultiviewModeller, ScanResult
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.surface import Surface
+from placebench.pipeline.robot_interface import RobotInterface
+from placebench.robot.names import Side
+from placebench.stable_pose import GripperModel, StablePose, StablePoseAlgorithm
+from placebench.stable_pose.thesis import ThesisStablePose
+
+
+class StayPut(Approacher):
+    """Never drives: a table across the room stays out of the arm's reach."""
+
+    name = "stay-put"
+
+    def run(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+        return ApproachResult(robot.base.pose(), True, 0.0, 0.0, True)
+
+
+class ClumsyModeller(MultiviewModeller):
+    """Scans, then lets go of the object."""
+
+    name = "clumsy"
+
+    def run(self, robot: RobotInterface, side: Side, rng: np.random.Generator) -> ScanResult:
+        result = super().run(robot, side, rng)
+        robot.gripper(side).open()
+        robot.wait(0.5)
+        return result
+
+
+class ToppledPose(StablePoseAlgorithm):
+    """The thesis's best pose with its support plane tilted by 40 deg: the object topples."""
+
+    name = "toppled"
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        best = ThesisStablePose().compute(model, gripper)[0]
+        tilt = Pose.from_arrays(np.zeros(3), [math.cos(math.radians(20)), math.sin(math.radians(20)), 0, 0])
+        support = best.support_in_tool @ tilt
+        normal = support.rotation[:, 2]
+        return [StablePose(normal, best.offset, best.polygon, best.com, 1.0, support)]
+
+
+class BrokenPose(StablePoseAlgorithm):
+    """A plug-in with a bug."""
+
+    name = "broken"
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        raise RuntimeError("this plug-in has a bug")
