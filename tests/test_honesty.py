@@ -19,13 +19,30 @@ import pytest
 import placebench.motion.approach as approach
 import placebench.perception.multiview as multiview
 import placebench.perception.surface as surface
+import placebench.pipeline.pipeline as pipeline
+import placebench.placing.gripper_poses as gripper_poses
+import placebench.placing.placer as placer
+import placebench.placing.site_selection as site_selection
 import placebench.stable_pose.bbox as bbox
 import placebench.stable_pose.quasi_static as quasi_static
 import placebench.stable_pose.ransac_plane as ransac_plane
 import placebench.stable_pose.stable_pose as stable_pose
 import placebench.stable_pose.thesis as thesis
 
-STAGES = [multiview, surface, approach, thesis, quasi_static, ransac_plane, bbox, stable_pose]
+STAGES = [
+    multiview,
+    surface,
+    approach,
+    thesis,
+    quasi_static,
+    ransac_plane,
+    bbox,
+    stable_pose,
+    site_selection,
+    gripper_poses,
+    placer,
+    pipeline,
+]
 FORBIDDEN_MODULES = (
     "placebench.scene.scene_builder",
     "placebench.scene.ground_truth",
@@ -35,7 +52,20 @@ FORBIDDEN_MODULES = (
     "placebench.evaluation",
 )
 #: Simulator fields that hold other bodies' true poses.
-FORBIDDEN_ATTRIBUTES = {"xpos", "xquat", "xmat", "xipos", "geom_xpos", "geom_xmat", "body_pos", "truth"}
+FORBIDDEN_ATTRIBUTES = {
+    "xpos",
+    "xquat",
+    "xmat",
+    "xipos",
+    "geom_xpos",
+    "geom_xmat",
+    "body_pos",
+    "truth",
+    "touched_bodies",  # the gripper's simulator-side contact list
+    "oracle",  # PlanningWorld.oracle reads the true scene
+    "sim",
+    "_sim",
+}
 
 
 @pytest.mark.parametrize("module", STAGES, ids=lambda m: m.__name__)

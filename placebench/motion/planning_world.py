@@ -212,6 +212,12 @@ class PlanningWorld:
         mujoco.mj_kinematics(self.model, self.data)
         return Pose.from_matrix(self.data.site_xpos[self.tool_site], self.data.site_xmat[self.tool_site])
 
+    def shoulder_position(self, q: ArrayLike) -> NDArray[np.float64]:
+        """World position of the moving arm's shoulder (its first joint's link) at ``q``, shape (3,)."""
+        self.tool_pose(q)
+        link = self.names.joints[0].replace("_joint", "_link")
+        return self.data.xpos[self.model.body(link).id].copy()
+
     def in_collision(self, q: ArrayLike, margin: float = 0.0) -> bool:
         """Whether configuration ``q`` touches an obstacle or the robot itself (or leaves limits)."""
         qq = np.asarray(q, dtype=float)

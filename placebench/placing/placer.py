@@ -38,7 +38,7 @@ from placebench.pipeline.registry import Registry
 from placebench.placing.gripper_poses import DEFAULT_ROLLS, order_rolls, placement_tool_pose, roll_angles
 from placebench.placing.site_selection import SITE, PlacementSite, SiteSelector
 from placebench.robot.limits import GRIPPER_GAP_RANGE
-from placebench.robot.names import ArmNames, Side
+from placebench.robot.names import Side
 from placebench.stable_pose.stable_pose import StablePose
 
 if TYPE_CHECKING:
@@ -240,9 +240,7 @@ class ThesisPlacer(Placer):
     ) -> list[_Candidate]:
         """Feasible candidates in order (IK for release and pre-place, straight descent free)."""
         cfg = self.config
-        names = ArmNames.of(world.side)
-        world.tool_pose(q_now)  # kinematics current
-        shoulder = world.data.xpos[world.model.body(names.joints[0].replace("_joint", "_link")).id].copy()
+        shoulder = world.shoulder_position(q_now)
         sites = self.site.select(surface, pose, model, shoulder)
         found: list[_Candidate] = []
         tried = 0

@@ -7,7 +7,6 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from placebench.geometry.pose import Pose
 from placebench.motion.approach import Approacher, ApproachResult
 from placebench.perception.multiview import MultiviewModeller, ScanResult
 from placebench.perception.object_model import ObjectModel
@@ -15,6 +14,7 @@ from placebench.perception.surface import Surface
 from placebench.pipeline.robot_interface import RobotInterface
 from placebench.robot.names import Side
 from placebench.stable_pose import GripperModel, StablePose, StablePoseAlgorithm
+from placebench.stable_pose.stable_pose import support_frame
 from placebench.stable_pose.thesis import ThesisStablePose
 
 
@@ -40,16 +40,18 @@ class ClumsyModeller(MultiviewModeller):
 
 
 class ToppledPose(StablePoseAlgorithm):
-    """The thesis's best pose with its support plane tilted by 40 deg: the object topples."""
+    """The thesis's best face tilted by 35 deg: the object is set down on an edge and topples."""
 
     name = "toppled"
 
     def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
         best = ThesisStablePose().compute(model, gripper)[0]
-        tilt = Pose.from_arrays(np.zeros(3), [math.cos(math.radians(20)), math.sin(math.radians(20)), 0, 0])
-        support = best.support_in_tool @ tilt
-        normal = support.rotation[:, 2]
-        return [StablePose(normal, best.offset, best.polygon, best.com, 1.0, support)]
+        axis = best.support_in_tool.rotation[:, 0]  # in the support plane
+        tilt = math.radians(35.0)
+        n = math.cos(tilt) * best.normal + math.sin(tilt) * np.cross(axis, best.normal)
+        offset = -float((model.points @ n).min())  # the plane touches the lowest point (an edge)
+        frame = support_frame(n, offset, best.com)
+        return [StablePose(n, offset, best.polygon, best.com, 1.0, frame)]
 
 
 class BrokenPose(StablePoseAlgorithm):
