@@ -191,6 +191,47 @@ def _stable_pose(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.evaluation.acceptance import acceptance_table
+    from placebench.runner.executor import ExecutorKind
+    from placebench.runner.isolation import TrialLimits
+    from placebench.runner.suite_runner import Progress, RunOptions, format_progress, run_suite
+    from placebench.runner.trial import ImagePolicy
+
+    out = Path(args.out) if args.out else Path("results") / f"{args.suite}-{time.strftime('%Y%m%d-%H%M%S')}"
+    options = RunOptions(
+        suite=args.suite,
+        out=out,
+        trials=args.trials,
+        master_seed=args.seed,
+        workers=args.workers,
+        algorithms=tuple(args.algo),
+        overrides=tuple(args.set),
+        objects_dir=args.objects,
+        resume=args.resume,
+        limits=TrialLimits(args.time_limit, int(args.memory_limit * 1024**3) if args.memory_limit else None),
+        images=ImagePolicy.parse(args.images),
+        executor=ExecutorKind.parse(args.executor),
+    )
+    interactive = sys.stderr.isatty()
+
+    def progress(p: Progress) -> None:
+        if args.quiet:
+            return
+        line = format_progress(p)
+        if interactive:
+            print(f"\r{line}", end="" if p.done < p.total else "\n", file=sys.stderr, flush=True)
+        elif p.last is not None or p.done == 0:
+            print(line, file=sys.stderr, flush=True)
+
+    result = run_suite(options, progress)
+    print(acceptance_table(result.summary))
+    print(f"wrote {result.out}/trials.parquet, summary.json, config.toml ({result.ran} trials run now)")
+    return 0
+
+
 def _version(_: argparse.Namespace) -> int:
     print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
     return 0
@@ -247,6 +288,35 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--seed", type=int, default=0, help="master seed")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     sp.set_defaults(func=_stable_pose)
+    run = sub.add_parser("run", help="run a suite of placing trials and judge them")
+    run.add_argument("--suite", required=True, help="suite name (see 'placebench list suites')")
+    run.add_argument("--trials", type=int, default=None, help="number of trials (default: the suite's)")
+    run.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
+    run.add_argument("--workers", type=int, default=None, help="trials in parallel (default: the cores)")
+    run.add_argument(
+        "--algo",
+        action="append",
+        default=[],
+        metavar="STAGE=NAME[,NAME...]",
+        help="choose a plug-in; several names for one stage run each on the same trials",
+    )
+    run.add_argument("--objects", default=None, help="directory of user meshes to hold instead")
+    run.add_argument("--out", default=None, help="output directory (default: results/SUITE-DATE-TIME)")
+    run.add_argument("--resume", action="store_true", help="run only the trials missing in --out")
+    run.add_argument("--time-limit", type=float, default=600.0, help="wall seconds per trial (default 600)")
+    run.add_argument(
+        "--memory-limit",
+        type=float,
+        default=8.0,
+        help="GiB of address space per trial, 0 for none (default 8)",
+    )
+    run.add_argument("--images", default="none", help="start/end PNGs: none, failures or all (needs OpenGL)")
+    run.add_argument("--executor", default="local", help="where trials run: local")
+    run.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a suite setting"
+    )
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress bar (for CI logs)")
+    run.set_defaults(func=_run)
     version = sub.add_parser("version", help="print versions")
     version.set_defaults(func=_version)
     return parser

@@ -6,6 +6,7 @@ Unknown keys and bad values are errors that name the file, the key and what is v
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import tomllib
@@ -338,3 +339,30 @@ def load_suite_file(path: Path, overrides: Sequence[str] = ()) -> SuiteConfig:
 def with_trials(cfg: SuiteConfig, trials: int) -> SuiteConfig:
     """A copy with another trial count."""
     return replace(cfg, trials=trials)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, Enum):
+        return json.dumps(value.value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value) if math.isfinite(float(value)) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise ConfigError(f"cannot write {value!r} as TOML")
+
+
+def suite_to_toml(cfg: SuiteConfig) -> str:
+    """The fully resolved suite as TOML (``load_suite_file`` reads it back to an equal suite)."""
+    lines = [f"# suite {cfg.name}, fully resolved"]
+    for key in ("description", "trials", "seed", "mode"):
+        lines.append(f"{key} = {_toml_value(getattr(cfg, key))}")
+    for section in _SECTIONS:
+        lines.append(f"\n[{section}]")
+        value = getattr(cfg, section)
+        for f in fields(value):
+            lines.append(f"{f.name} = {_toml_value(getattr(value, f.name))}")
+    return "\n".join(lines) + "\n"

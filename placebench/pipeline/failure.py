@@ -21,6 +21,8 @@ class Stage(Enum):
     APPROACH = "approach"
     PLACE = "place"
     JUDGE = "judge"
+    #: The trial's process as a whole: a crash, a hang or exhausted memory, stage unknown.
+    TRIAL = "trial"
 
 
 class FailureReason(Enum):

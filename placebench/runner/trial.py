@@ -15,9 +15,14 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
 from typing import Any
 
-from placebench.config import SuiteConfig
+import mujoco
+
+from placebench.choices import parse_choice
+from placebench.config import SceneMode, SuiteConfig
 from placebench.constants import BENCHMARK_VERSION
 from placebench.evaluation.placing_judge import PlacingVerdict, judge_placing
 from placebench.evaluation.stable_pose_judge import judge_resting
@@ -47,6 +52,19 @@ logger = logging.getLogger(__name__)
 SUCCESS, FAILURE, ERROR = "success", "failure", "error"
 
 
+class ImagePolicy(Enum):
+    """Which trials get a start and an end PNG (``--images``)."""
+
+    NONE = "none"
+    FAILURES = "failures"
+    ALL = "all"
+
+    @staticmethod
+    def parse(value: str | ImagePolicy) -> ImagePolicy:
+        """Parses a user-given name (listing the valid ones if unknown)."""
+        return parse_choice(ImagePolicy, value, "--images value")
+
+
 @dataclass(frozen=True)
 class TrialSpec:
     """What a worker needs to run one trial (picklable).
@@ -57,6 +75,9 @@ class TrialSpec:
         master_seed: The run's master seed.
         algorithms: The plug-ins.
         objects_dir: A user mesh directory replacing the suite's held objects.
+        group: Index of the algorithm combination in the run.
+        images: Which trials get start/end PNGs.
+        image_dir: Where they go.
     """
 
     suite: SuiteConfig
@@ -64,6 +85,9 @@ class TrialSpec:
     master_seed: int
     algorithms: Algorithms = field(default_factory=Algorithms)
     objects_dir: str | None = None
+    group: int = 0
+    images: ImagePolicy = ImagePolicy.NONE
+    image_dir: str | None = None
 
 
 @dataclass(frozen=True)
@@ -87,6 +111,7 @@ def base_row(spec: TrialSpec) -> dict[str, Any]:
     """The identifying columns every row starts with."""
     row: dict[str, Any] = {
         "suite": spec.suite.name,
+        "group": spec.group,
         "trial": spec.trial,
         "master_seed": spec.master_seed,
         "seed": trial_seed(spec.master_seed, spec.suite.name, spec.trial),
@@ -97,14 +122,21 @@ def base_row(spec: TrialSpec) -> dict[str, Any]:
 
 
 def error_row(spec: TrialSpec, stage: Stage, reason: FailureReason, message: str) -> dict[str, Any]:
-    """The row of a trial that could not run to its verdict (crash, timeout, no scene)."""
-    return {
+    """The row of a trial that could not run to its verdict (crash, timeout, no scene).
+
+    A crash or a timeout counts as a placing failure; a scene that could not be generated is no
+    trial of the pipeline at all (no ``placing`` value).
+    """
+    row = {
         **base_row(spec),
         "outcome": ERROR if reason in (FailureReason.ERROR, FailureReason.TIMEOUT) else FAILURE,
         "failure_stage": stage.value,
         "failure_reason": reason.value,
         "message": message[:1000],
     }
+    if reason is not FailureReason.SCENE_GENERATION_FAILED:
+        row["placing"] = False
+    return row
 
 
 def _pose_columns(prefix: str, pose: Pose) -> dict[str, float]:
@@ -125,6 +157,8 @@ def run_trial(spec: TrialSpec) -> TrialResult:
     """
     wall0 = time.perf_counter()
     row = base_row(spec)
+    if spec.suite.mode is SceneMode.ROBOT_FREE:
+        return _robot_free_trial(spec, row, wall0)
     try:
         scene = generate_scene(spec.suite, spec.trial, spec.master_seed, spec.objects_dir)
     except SceneGenerationError as exc:
@@ -242,8 +276,102 @@ def run_trial(spec: TrialSpec) -> TrialResult:
         if place is not None:
             row["candidates"] = place.candidates
     row["sim_total"] = sim.time
+    if spec.images is ImagePolicy.ALL or (
+        spec.images is ImagePolicy.FAILURES and row.get("outcome") != SUCCESS
+    ):
+        row.update(_save_images(spec, scene, sim))
     row["time_total"] = time.perf_counter() - wall0
     return TrialResult(row, scene, result, verdict)
+
+
+def _save_images(spec: TrialSpec, scene: TrialScene, sim: Simulation) -> dict[str, str]:
+    """Start and end overview PNGs of a trial (needs an OpenGL context, e.g. ``MUJOCO_GL=egl``)."""
+    from placebench.scene.render import render_overview, save_png
+
+    out = Path(spec.image_dir or "images")
+    stem = f"g{spec.group:03d}-t{spec.trial:06d}"
+    paths = {"image_start": str(out / f"{stem}-start.png"), "image_end": str(out / f"{stem}-end.png")}
+    try:
+        start = mujoco.MjData(scene.model)
+        mujoco.mj_resetDataKeyframe(scene.model, start, scene.model.key(START_KEYFRAME).id)
+        mujoco.mj_forward(scene.model, start)
+        out.mkdir(parents=True, exist_ok=True)
+        save_png(render_overview(scene.model, start), paths["image_start"])
+        save_png(render_overview(scene.model, sim.data), paths["image_end"])
+    except Exception as exc:  # no GL context: the trial's result stands without its pictures
+        logger.warning("trial %d: no images (%s)", spec.trial, exc)
+        return {"image_error": str(exc)[:200]}
+    return paths
+
+
+def _robot_free_trial(spec: TrialSpec, row: dict[str, Any], wall0: float) -> TrialResult:
+    """A trial of a robot-free suite (``stable-pose``): predict on a perfect model, set down, judge."""
+    from placebench.evaluation.stable_pose_benchmark import perfect_input
+    from placebench.scene.grasp_sampler import GraspSamplingError
+    from placebench.stable_pose.stable_pose import STABLE_POSE
+
+    try:
+        scene = generate_scene(spec.suite, spec.trial, spec.master_seed, spec.objects_dir)
+    except SceneGenerationError as exc:
+        return TrialResult(error_row(spec, Stage.PREPARE, FailureReason.SCENE_GENERATION_FAILED, str(exc)))
+    truth, obj = scene.truth, scene.held
+    assert obj is not None
+    row.update(
+        {"object": truth.held_object, "object_class": truth.object_class.value if truth.object_class else ""}
+    )
+    rng = stream_rng(spec.master_seed, spec.suite.name, spec.trial, Stream.PIPELINE)
+    try:
+        model_input = perfect_input(obj, rng)
+    except GraspSamplingError as exc:
+        return TrialResult(
+            {**row, **error_row(spec, Stage.PREPARE, FailureReason.SCENE_GENERATION_FAILED, str(exc))}
+        )
+    algorithm = STABLE_POSE.create(spec.algorithms.stable_pose)
+    if isinstance(algorithm, OracleStablePose):
+        algorithm.bind(OracleTruth(obj.mesh, model_input.object_in_tool, obj.com, stable_poses(obj)))
+    t = time.perf_counter()
+    try:
+        poses = algorithm.compute(model_input.model, model_input.gripper)
+    except Exception as exc:
+        return TrialResult(
+            {**row, **error_row(spec, Stage.STABLE_POSE, FailureReason.ERROR, f"{type(exc).__name__}: {exc}")}
+        )
+    row["time_stable_pose"] = time.perf_counter() - t
+    if not poses:
+        row.update(
+            {
+                "stable_pose": False,
+                "outcome": FAILURE,
+                "failure_stage": Stage.STABLE_POSE.value,
+                "failure_reason": FailureReason.NO_STABLE_POSE.value,
+                "message": "no stable pose",
+            }
+        )
+    else:
+        outward = model_input.object_in_tool.rotation.T @ (-poses[0].normal)
+        row.update({f"support_normal_{a}": float(v) for a, v in zip("xyz", outward, strict=True)})
+        verdict = judge_resting(
+            obj, outward, stream_rng(spec.master_seed, spec.suite.name, spec.trial, Stream.JUDGE)
+        )
+        ok = verdict.success
+        row.update(
+            {
+                "stable_pose": ok,
+                "stable_pose_drift_deg": math.degrees(verdict.drift),
+                "outcome": SUCCESS if ok else FAILURE,
+                "failure_stage": "" if ok else Stage.STABLE_POSE.value,
+                "failure_reason": ""
+                if ok
+                else (
+                    FailureReason.WRONG_POSE.value
+                    if verdict.settled
+                    else FailureReason.UNSTABLE_AFTER_RELEASE.value
+                ),
+                "message": "",
+            }
+        )
+    row["time_total"] = time.perf_counter() - wall0
+    return TrialResult(row, scene)
 
 
 def _verdict_message(verdict: PlacingVerdict) -> str:

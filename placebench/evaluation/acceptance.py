@@ -1,0 +1,126 @@
+"""The acceptance metrics of a run: rates with Wilson intervals against the thesis's targets.
+
+``summarize`` turns a trials table (one row per trial, see :func:`placebench.runner.trial.run_trial`)
+into the ``summary.json`` of ../shared/design.md: one group per combination of algorithms, each
+metric with successes, trials, rate, ci_low, ci_high, target (None where the thesis set none)
+and met. A metric is computed over the rows where its stage ran (the column is not missing); a
+metric no row exercises is absent.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import pandas as pd
+
+from placebench.constants import BENCHMARK_VERSION
+from placebench.evaluation.statistics import wilson
+from placebench.pipeline.algorithms import Algorithms
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One acceptance metric.
+
+    Attributes:
+        name: Its name in summary.json.
+        column: The trials-table column of per-trial success.
+        target: The thesis's target rate (None where it set none).
+        object_class: Restrict to rows of this object class ("" for all).
+        label: Human-readable name.
+    """
+
+    name: str
+    column: str
+    target: float | None
+    object_class: str = ""
+    label: str = ""
+
+
+#: The metrics, in the order of the thesis's acceptance criteria.
+METRICS: tuple[Metric, ...] = (
+    Metric("surface_detection", "surface_detection", 1.0, label="surface found"),
+    Metric("object_model", "object_model", 1.0, label="object model obtained"),
+    Metric("stable_pose", "stable_pose", 0.70, label="stable pose right"),
+    Metric("base_approach", "base_approach", None, label="base approach"),
+    Metric("placing", "placing", None, label="placing (all)"),
+    Metric("placing_simple", "placing", 0.80, "simple", "placing simple"),
+    Metric("placing_complex", "placing", 0.50, "complex", "placing complex"),
+)
+
+
+def algorithm_columns(table: pd.DataFrame) -> list[str]:
+    """The ``algo_<stage>`` columns of a trials table."""
+    return [c for c in table.columns if c.startswith("algo_")]
+
+
+def rate_entry(successes: int, trials: int, target: float | None) -> dict[str, Any]:
+    """One metric's summary entry."""
+    r = wilson(successes, trials)
+    met = None if target is None or trials == 0 else bool(r.rate >= target - 1e-12)
+    return {
+        "successes": successes,
+        "trials": trials,
+        "rate": None if math.isnan(r.rate) else r.rate,
+        "ci_low": None if math.isnan(r.ci_low) else r.ci_low,
+        "ci_high": None if math.isnan(r.ci_high) else r.ci_high,
+        "target": target,
+        "met": met,
+    }
+
+
+def metrics_of(frame: pd.DataFrame) -> dict[str, dict[str, Any]]:
+    """Every exercised metric of one group of rows."""
+    out: dict[str, dict[str, Any]] = {}
+    for m in METRICS:
+        if m.column not in frame:
+            continue
+        rows = frame if not m.object_class else frame[frame.get("object_class") == m.object_class]
+        values = rows[m.column].dropna()
+        if len(values) == 0:
+            continue
+        out[m.name] = rate_entry(int(values.astype(bool).sum()), len(values), m.target)
+    return out
+
+
+def summarize(table: pd.DataFrame, suite: str) -> dict[str, Any]:
+    """The summary.json of a run (see the module docstring)."""
+    groups: list[dict[str, Any]] = []
+    cols = algorithm_columns(table)
+    if len(table) and cols:
+        for key, frame in table.groupby(cols, sort=False, dropna=False):
+            names = key if isinstance(key, tuple) else (key,)
+            algorithms = {c.removeprefix("algo_"): str(v) for c, v in zip(cols, names, strict=True)}
+            outcomes = frame["outcome"].value_counts().to_dict() if "outcome" in frame else {}
+            groups.append(
+                {
+                    "algorithms": algorithms,
+                    "metrics": metrics_of(frame),
+                    "trials": len(frame),
+                    "outcomes": {str(k): int(v) for k, v in outcomes.items()},
+                }
+            )
+    return {"benchmark_version": BENCHMARK_VERSION, "suite": suite, "groups": groups}
+
+
+def acceptance_table(summary: dict[str, Any]) -> str:
+    """The terminal table: every metric per group, with its target and whether it is met."""
+    lines: list[str] = []
+    labels = {m.name: m.label for m in METRICS}
+    for group in summary["groups"]:
+        defaults = Algorithms().as_dict()
+        chosen = [f"{k}={v}" for k, v in group["algorithms"].items() if defaults.get(k) != v]
+        lines.append(f"algorithms: {', '.join(chosen) or 'the thesis defaults'}")
+        lines.append(f"  {'metric':24s} {'successes':>11s} {'rate':>7s} {'95% CI':>17s} {'target':>7s}  met")
+        for name, m in group["metrics"].items():
+            rate = "-" if m["rate"] is None else f"{m['rate']:.1%}"
+            ci = "-" if m["ci_low"] is None else f"[{m['ci_low']:.1%}, {m['ci_high']:.1%}]"
+            target = "-" if m["target"] is None else f"{m['target']:.0%}"
+            met = "-" if m["met"] is None else ("yes" if m["met"] else "NO")
+            lines.append(
+                f"  {labels.get(name, name):24s} {m['successes']:5d}/{m['trials']:<5d} {rate:>7s} {ci:>17s} "
+                f"{target:>7s}  {met}"
+            )
+    return "\n".join(lines)

@@ -1,0 +1,127 @@
+"""Running one trial in its own process, with a wall-time and a memory limit.
+
+A trial that segfaults, hangs or exhausts its memory must not take the suite with it. Each trial
+runs in a fresh child process forked from a clean, single-threaded fork server that has the
+package imported already (cheap to start, no locks inherited from the runner's threads). The child
+sets its address-space limit, runs :func:`~placebench.runner.trial.run_trial` and sends the row
+back through a pipe. The parent waits at most the wall-time limit; a child that is still running
+is killed, one that dies without a row is recorded with the signal that killed it.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import resource
+import signal
+import time
+import traceback
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from typing import Any
+
+from placebench.pipeline.failure import FailureReason, Stage
+from placebench.runner.trial import TrialSpec, error_row, run_trial
+
+logger = logging.getLogger(__name__)
+
+#: Modules the fork server imports once, so each trial's process starts warm.
+PRELOAD = ["placebench.runner.trial", "placebench.pipeline.pipeline"]
+
+
+@dataclass(frozen=True)
+class TrialLimits:
+    """Per-trial resource limits.
+
+    Attributes:
+        time_limit: Wall seconds before the trial is killed (``timeout``).
+        memory_limit: Address-space limit of the trial's process, bytes (None: unlimited).
+    """
+
+    time_limit: float = 600.0
+    memory_limit: int | None = 8 * 1024**3
+
+
+_CONTEXT: Any = None
+
+
+def _context() -> Any:
+    global _CONTEXT
+    if _CONTEXT is None:
+        methods = mp.get_all_start_methods()
+        if "forkserver" in methods:
+            server = mp.get_context("forkserver")
+            server.set_forkserver_preload(PRELOAD)
+            _CONTEXT = server
+        else:  # pragma: no cover - platforms without fork
+            _CONTEXT = mp.get_context("spawn")
+    return _CONTEXT
+
+
+def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None) -> None:
+    if memory_limit is not None:
+        resource.setrlimit(resource.RLIMIT_AS, (memory_limit, memory_limit))
+    try:
+        row = run_trial(spec).row
+    except MemoryError:
+        limit = f"{memory_limit / 1024**3:.1f} GiB" if memory_limit else "the machine's memory"
+        row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, f"out of memory (limit {limit})")
+    except BaseException as exc:  # anything else the trial let through is its error, with the trace
+        text = "".join(traceback.format_exception(exc, limit=-4)).replace("\n", " | ")
+        row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, f"{type(exc).__name__}: {exc} | {text}")
+    conn.send(row)
+    conn.close()
+
+
+def _signal_name(code: int) -> str:
+    try:
+        return signal.Signals(-code).name
+    except ValueError:
+        return f"signal {-code}"
+
+
+def run_isolated(spec: TrialSpec, limits: TrialLimits) -> dict[str, Any]:
+    """Runs one trial in a child process; always returns a row (an error row if it died).
+
+    Args:
+        spec: The trial.
+        limits: Its wall-time and memory limits.
+    """
+    ctx = _context()
+    wall0 = time.perf_counter()
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(spec, child, limits.memory_limit), daemon=True)
+    proc.start()
+    child.close()
+    row: dict[str, Any] | None = None
+    try:
+        if parent.poll(limits.time_limit):
+            try:
+                row = parent.recv()
+            except EOFError:  # died before sending (segfault, kill)
+                row = None
+        else:
+            proc.kill()
+            proc.join(5.0)
+            row = error_row(
+                spec,
+                Stage.TRIAL,
+                FailureReason.TIMEOUT,
+                f"killed after the {limits.time_limit:.0f} s time limit",
+            )
+    finally:
+        parent.close()
+    proc.join(10.0)
+    if proc.is_alive():  # sent its row but does not exit: make sure it goes
+        proc.kill()
+        proc.join(5.0)
+    if row is None:
+        code = proc.exitcode if proc.exitcode is not None else 0
+        what = f"crashed ({_signal_name(code)})" if code < 0 else f"exited with status {code}"
+        if code == -signal.SIGKILL:
+            what += "; killed from outside, possibly for memory"
+        row = error_row(
+            spec, Stage.TRIAL, FailureReason.ERROR, f"the trial's process {what} without a result"
+        )
+    row.setdefault("time_total", time.perf_counter() - wall0)
+    return row
