@@ -289,7 +289,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     sp.set_defaults(func=_stable_pose)
     run = sub.add_parser("run", help="run a suite of placing trials and judge them")
-    run.add_argument("--suite", required=True, help="suite name (see 'placebench list suites')")
+    run.add_argument(
+        "--suite", default="basic", help="suite name (default basic; see 'placebench list suites')"
+    )
     run.add_argument("--trials", type=int, default=None, help="number of trials (default: the suite's)")
     run.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
     run.add_argument("--workers", type=int, default=None, help="trials in parallel (default: the cores)")

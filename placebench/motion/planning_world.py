@@ -81,6 +81,8 @@ class PlanningWorld:
         self.names = ArmNames.of(side)
         spec = mujoco.MjSpec.from_file(str(pr2_xml()))
         values = dict(zip(states.names, states.positions, strict=True))
+        #: The moving arm's finger gap (from its finger joints), metres.
+        self.finger_gap = float(sum(values.get(j, 0.0) for j in self.names.finger_joints))
         # Freeze every joint but the arm's: bake its value into its body's pose.
         for joint in list(spec.joints):
             if joint.name in self.names.joints:

@@ -107,10 +107,24 @@ class RobotInterface:
         mujoco.mj_camlight(self._sim.model, self._sim.data)
         return camera.capture(self._sim.data, rng)
 
-    def follow_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> TrackingResult:
-        """Times a joint path (shape (N, 7)) within the velocity limits and follows it."""
+    def _timed(self, side: Side, path: ArrayLike, speed_scale: float) -> JointTrajectory:
         arm = self.arm(side)
         waypoints = np.array(path, dtype=float).reshape(-1, len(arm.joints))
         waypoints[0] = arm.joints.clip(arm.joint_positions())
-        trajectory = JointTrajectory.through(waypoints, arm.joints.velocity_limits, speed_scale)
-        return arm.follow(trajectory)
+        return JointTrajectory.through(waypoints, arm.joints.velocity_limits, speed_scale)
+
+    def follow_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> TrackingResult:
+        """Times a joint path (shape (N, 7)) within the velocity limits and follows it."""
+        return self.arm(side).follow(self._timed(side, path, speed_scale))
+
+    def start_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> float:
+        """Starts following a joint path and returns at once; returns its duration, seconds."""
+        trajectory = self._timed(side, path, speed_scale)
+        self.arm(side).follow(trajectory, wait=False)
+        return trajectory.duration
+
+    def hold_arm(self, side: Side) -> None:
+        """Stops the arm where it is."""
+        arm = self.arm(side)
+        here = arm.joints.clip(arm.joint_positions())
+        arm.follow(JointTrajectory.through(here[None, :], arm.joints.velocity_limits), wait=False)

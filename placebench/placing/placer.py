@@ -39,6 +39,7 @@ from placebench.placing.gripper_poses import DEFAULT_ROLLS, order_rolls, placeme
 from placebench.placing.site_selection import SITE, PlacementSite, SiteSelector
 from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
+from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose
 
 if TYPE_CHECKING:
@@ -54,9 +55,12 @@ class PlaceConfig:
     Attributes:
         rolls: Roll angles per site (the thesis: 10).
         release_height: Height of the object's support face above the surface at release, metres.
+        finger_clearance: Least height of the gripper above the surface at release (the release
+            is raised when the object is held so low that its fingers would come closer), metres.
         pre_place_height: Height of the pre-place pose above the release pose, metres.
         descent_steps: IK waypoints of the straight descent.
         retreat: Distance to back out along the gripper's approach axis after release, metres.
+        retreat_rise: Height gained while backing out, metres.
         lift: Height to lift the gripper after the retreat, metres.
         max_candidates: IK queries at most (sites x rolls), before giving up.
         max_plans: Planner queries at most.
@@ -66,13 +70,17 @@ class PlaceConfig:
         obstacle_voxel: Voxel size of the sensed obstacles, metres.
         object_margin: Points this close to the modelled held object are its own, metres.
         release_wait: Seconds to wait with the fingers open before retreating.
+        contact_imbalance: Change of the difference between the pads' normal forces that means
+            the object touched, newtons.
     """
 
     rolls: int = DEFAULT_ROLLS
     release_height: float = 0.004
+    finger_clearance: float = 0.01
     pre_place_height: float = 0.10
     descent_steps: int = 4
     retreat: float = 0.10
+    retreat_rise: float = 0.03
     lift: float = 0.10
     max_candidates: int = 60
     max_plans: int = 6
@@ -82,6 +90,7 @@ class PlaceConfig:
     obstacle_voxel: float = 0.03
     object_margin: float = 0.03
     release_wait: float = 0.3
+    contact_imbalance: float = 6.0
 
 
 @dataclass(frozen=True)
@@ -241,6 +250,7 @@ class ThesisPlacer(Placer):
         """Feasible candidates in order (IK for release and pre-place, straight descent free)."""
         cfg = self.config
         shoulder = world.shoulder_position(q_now)
+        lift = self.release_lift(pose, GripperModel.for_gap(world.finger_gap))
         sites = self.site.select(surface, pose, model, shoulder)
         found: list[_Candidate] = []
         tried = 0
@@ -252,7 +262,7 @@ class ThesisPlacer(Placer):
                 if tried >= cfg.max_candidates:
                     return found
                 tried += 1
-                release = placement_tool_pose(pose, site.position, site.normal, roll, cfg.release_height)
+                release = placement_tool_pose(pose, site.position, site.normal, roll, lift)
                 sol = ik.solve(release, q_now, rng)
                 if not sol.success:
                     failures[FailureReason.IK_FAILED.value] += 1
@@ -272,6 +282,36 @@ class ThesisPlacer(Placer):
                     return found
                 break  # one roll per site is enough: the next site is a different choice
         return found
+
+    def release_lift(self, pose: StablePose, gripper: GripperModel) -> float:
+        """Height of the support face above the surface at release, metres.
+
+        The configured release height, raised where the gripper would come closer to the surface
+        than the finger clearance (an object held near its support face).
+        """
+        corners = gripper.corners()
+        if len(corners) == 0:
+            return self.config.release_height
+        lowest = float(np.min(corners @ pose.normal + pose.offset))  # gripper height above the face
+        return max(self.config.release_height, self.config.finger_clearance - lowest)
+
+    def guarded_descent(self, robot: RobotInterface, side: Side, path: NDArray[np.float64]) -> bool:
+        """Descends along ``path``, stopping when the object touches; returns whether it touched.
+
+        Contact is read from the gripper's pads: an object that meets the surface is pushed up in
+        the grip and turns in it, which unbalances the two pads' normal forces.
+        """
+        gripper = robot.gripper(side)
+        f0 = np.asarray(gripper.pad_forces())
+        duration = robot.start_path(side, path, self.config.descent_speed)
+        end = robot.time + duration + 0.5
+        while robot.time < end:
+            robot.wait(0.01)
+            f = np.asarray(gripper.pad_forces())
+            if abs((f[0] - f[1]) - (f0[0] - f0[1])) > self.config.contact_imbalance:
+                robot.hold_arm(side)
+                return True
+        return False
 
     def descent_path(self, ik: ArmIK, candidate: _Candidate, rng: np.random.Generator) -> NDArray[np.float64]:
         """Joint waypoints of a straight descent from the pre-place to the release pose."""
@@ -400,8 +440,7 @@ class ThesisPlacer(Placer):
                 FailureReason.EXECUTION_FAILED,
                 f"the arm did not reach the pre-place pose (error {transfer.final_error:.3f} rad)",
             )
-        descent = robot.follow_path(side, self.descent_path(ik, candidate, rng), cfg.descent_speed)
-        blocked = not descent.reached  # the object (or the hand) touched before the planned height
+        blocked = self.guarded_descent(robot, side, self.descent_path(ik, candidate, rng))
         robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
         gripper.open(min(gripper.gap() + 0.04, GRIPPER_GAP_RANGE[1]), timeout=1.0)
         release_time = robot.time
@@ -436,10 +475,17 @@ class ThesisPlacer(Placer):
         cfg = self.config
         arm = robot.arm(side)
         here = arm.tool_pose()
-        back = Pose.from_matrix(here.position - cfg.retreat * here.rotation[:, 0], here.rotation)
-        sol = ik.solve(back, arm.joints.clip(arm.joint_positions()), rng)
-        if sol.success:
-            robot.follow_path(side, [arm.joint_positions(), sol.q], cfg.descent_speed)
+        # Back out along the approach axis, rising a little so the fingers never brush the surface.
+        away = -cfg.retreat * here.rotation[:, 0] + cfg.retreat_rise * candidate.site.normal
+        path = [arm.joints.clip(arm.joint_positions())]
+        for k in range(1, cfg.descent_steps + 1):
+            target = Pose.from_matrix(here.position + away * (k / cfg.descent_steps), here.rotation)
+            sol = ik.solve(target, path[-1], rng)
+            if not sol.success:
+                break
+            path.append(sol.q)
+        if len(path) > 1:
+            robot.follow_path(side, path, cfg.descent_speed)
         here = arm.tool_pose()
         up = Pose.from_matrix(here.position + cfg.lift * candidate.site.normal, here.rotation)
         sol = ik.solve(up, arm.joints.clip(arm.joint_positions()), rng)
