@@ -232,6 +232,50 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.pipeline.algorithms import AlgorithmSpecError, parse_choice
+    from placebench.report.compare import compare_table, format_comparisons
+    from placebench.runner.suite_runner import RunOptions, run_suite
+    from placebench.runner.trial import ImagePolicy
+
+    compared = [c for c in args.algo if "," in c]
+    if len(compared) != 1:
+        raise AlgorithmSpecError(
+            "compare needs exactly one --algo STAGE=A,B[,C...] with the alternatives to compare "
+            f"(got {args.algo or 'none'}); other stages may be fixed with STAGE=NAME"
+        )
+    stage, _ = parse_choice(compared[0])
+    out = Path(args.out) if args.out else Path("results") / f"compare-{args.suite}-{stage}"
+    options = RunOptions(
+        suite=args.suite,
+        out=out,
+        trials=args.trials,
+        master_seed=args.seed,
+        workers=args.workers,
+        algorithms=tuple(args.algo),
+        overrides=tuple(args.set),
+        resume=(out / "run.json").is_file(),  # the same command again reads what is there
+        images=ImagePolicy.NONE,
+    )
+
+    def progress(p: object) -> None:
+        if not args.quiet:
+            from placebench.runner.suite_runner import Progress, format_progress
+
+            assert isinstance(p, Progress)
+            print(format_progress(p), file=sys.stderr, flush=True)
+
+    result = run_suite(options, progress)
+    rows = compare_table(result.table, stage, args.metric, args.by)
+    text = format_comparisons(rows, args.by, args.metric)
+    print(text)
+    (out / "comparison.txt").write_text(text + "\n")
+    print(f"wrote {out}/trials.parquet, summary.json, comparison.txt")
+    return 0
+
+
 def _version(_: argparse.Namespace) -> int:
     print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
     return 0
@@ -319,6 +363,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar (for CI logs)")
     run.set_defaults(func=_run)
+    cmp = sub.add_parser("compare", help="run (or read) the same trials for several algorithms; paired stats")
+    cmp.add_argument("--suite", default="basic", help="suite name (default basic)")
+    cmp.add_argument(
+        "--algo",
+        action="append",
+        default=[],
+        metavar="STAGE=A,B[,C...]",
+        help="the alternatives to compare (once); other stages may be fixed with STAGE=NAME",
+    )
+    cmp.add_argument("--trials", type=int, default=None, help="number of trials (default: the suite's)")
+    cmp.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
+    cmp.add_argument("--workers", type=int, default=None, help="trials in parallel (default: the cores)")
+    cmp.add_argument("--out", default=None, help="output directory (default: results/compare-SUITE-STAGE)")
+    cmp.add_argument("--by", default=None, help="also break down by a trials column, e.g. clutter_level")
+    cmp.add_argument("--metric", default="placing", help="per-trial success column (default placing)")
+    cmp.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a suite setting"
+    )
+    cmp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    cmp.set_defaults(func=_compare)
     version = sub.add_parser("version", help="print versions")
     version.set_defaults(func=_version)
     return parser

@@ -9,6 +9,7 @@ import pytest
 
 from placebench.config import load_suite
 from placebench.evaluation.surface_metrics import centroid_reach, judge_surface
+from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.approach import APPROACH, approach_goal
 from placebench.perception.surface import FIND_SURFACE, RansacSurfaceFinder, SurfaceNotFoundError
@@ -17,7 +18,7 @@ from placebench.robot.driver import RobotDriver
 from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
 from placebench.sim.simulation import Simulation
 
-FOOTPRINT = 0.01  # m^2
+FOOTPRINT = Footprint.disk(0.01)  # 100 cm^2
 
 
 def search(overrides: list[str], trial: int, start: PlanarPose | None = None):
@@ -88,7 +89,7 @@ def test_two_tables_at_one_height_are_two_candidates() -> None:
     )
     assert len(scene.truth.surfaces) == 2
     assert judge_surface(found, scene.truth).success
-    candidates = finder.candidates(finder.last_cloud, FOOTPRINT, np.random.default_rng(0))
+    candidates = finder.candidates(finder.last_cloud, FOOTPRINT.area, np.random.default_rng(0))
     matched = {judge_surface(c, scene.truth).matched for c in candidates} - {None}
     assert len(matched) == 2  # two regions, not one merged plane
 

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.clustering import euclidean_clusters
 from placebench.geometry.errors import DegenerateGeometryError
+from placebench.geometry.footprint import Footprint
 from placebench.geometry.hull import convex_hull_2d, points_in_polygon
 from placebench.geometry.point_cloud import voxel_downsample
 from placebench.geometry.pose import PlanarPose
@@ -46,6 +47,10 @@ HAND_RADIUS = 0.25
 
 class SurfaceNotFoundError(PlacebenchError):
     """No qualifying placement surface after the full sweep (failure ``surface_not_found``)."""
+
+
+class NoRoomError(SurfaceNotFoundError):
+    """Surfaces were found, but none has room for the object's footprint (failure ``no_room``)."""
 
 
 @dataclass(frozen=True)
@@ -154,8 +159,8 @@ class SurfaceFinder(abc.ABC):
     name: ClassVar[str] = ""
 
     @abc.abstractmethod
-    def run(self, robot: RobotInterface, footprint_area: float, rng: np.random.Generator) -> Surface:
-        """Finds a surface with room for an object of ``footprint_area`` m^2.
+    def run(self, robot: RobotInterface, footprint: Footprint, rng: np.random.Generator) -> Surface:
+        """Finds a surface with room for the object's ``footprint`` (in its chosen stable pose).
 
         Raises:
             SurfaceNotFoundError: If nothing qualifies after the full sweep.
@@ -267,9 +272,18 @@ class RansacSurfaceFinder(SurfaceFinder):
         cloud = np.vstack([c for c in clouds if len(c)]) if any(len(c) for c in clouds) else np.zeros((0, 3))
         return voxel_downsample(cloud, cfg.voxel) if len(cloud) else cloud
 
-    def run(self, robot: RobotInterface, footprint_area: float, rng: np.random.Generator) -> Surface:
+    def choose(self, found: list[Surface], footprint: Footprint) -> Surface:
+        """The candidate to take (the thesis: the best-ranked).
+
+        Raises:
+            NoRoomError: If a variant finds none of the candidates suitable.
+        """
+        return found[0]
+
+    def run(self, robot: RobotInterface, footprint: Footprint, rng: np.random.Generator) -> Surface:
         """Sweeps, selects and refines (see the module docstring)."""
         cfg = self.config
+        footprint_area = footprint.area
         cloud = self._sweep(robot, rng)
         found = self.candidates(cloud, footprint_area, rng)
         if not found and cfg.turn_around:
@@ -282,7 +296,7 @@ class RansacSurfaceFinder(SurfaceFinder):
                 f"no horizontal surface between {cfg.min_height} and {cfg.max_height} m with "
                 f"{footprint_area:.3f} m^2 free was found in the sweep"
             )
-        chosen = found[0]
+        chosen = self.choose(found, footprint)
         for _ in range(cfg.refinements):
             robot.head.look_at(chosen.centroid)
             view = _capture(robot, self._robot, rng, cfg.voxel)

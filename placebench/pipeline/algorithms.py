@@ -16,6 +16,7 @@ from placebench.motion.approach import APPROACH
 from placebench.motion.rrt import PLANNER
 from placebench.perception.multiview import MODEL_OBJECT
 from placebench.perception.surface import FIND_SURFACE
+from placebench.perception.surface_freespace import RansacFreespaceFinder  # noqa: F401 (registers)
 from placebench.pipeline.registry import Registry
 from placebench.placing import PLACE, SITE
 from placebench.stable_pose import STABLE_POSE

@@ -41,6 +41,7 @@ class FailureReason(Enum):
     SURFACE_NOT_FOUND = "surface_not_found"
     APPROACH_FAILED = "approach_failed"
     NO_SITE = "no_site"
+    NO_ROOM = "no_room"
     IK_FAILED = "ik_failed"
     PLAN_FAILED = "plan_failed"
     EXECUTION_FAILED = "execution_failed"

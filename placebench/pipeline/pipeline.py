@@ -20,15 +20,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.errors import DegenerateGeometryError
+from placebench.geometry.footprint import Footprint
 from placebench.geometry.hull import convex_hull_2d, polygon_area
 from placebench.motion.approach import Approacher, ApproachResult
 from placebench.motion.base_planner import BasePathError
 from placebench.perception.multiview import ObjectModeller, ScanResult
 from placebench.perception.object_model import ObjectDroppedError, ObjectModel, ObjectModelError
-from placebench.perception.surface import Surface, SurfaceFinder, SurfaceNotFoundError
+from placebench.perception.surface import NoRoomError, Surface, SurfaceFinder, SurfaceNotFoundError
 from placebench.pipeline.algorithms import REGISTRIES, Algorithms
 from placebench.pipeline.failure import FailureReason, Stage, StageError
 from placebench.pipeline.robot_interface import RobotInterface
+from placebench.placing.clearance import FINGER_MARGIN, object_footprint
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.robot.names import Side
 from placebench.stable_pose.gripper_model import GripperModel
@@ -199,8 +201,8 @@ class Pipeline:
             return result()
         products["poses"] = tuple(poses)
         # Stage 3.
-        area = footprint_area(scan.model, poses[0])
-        surface = stage(Stage.FIND_SURFACE, a.find_surface, lambda: self._find_surface(robot, area, rng))
+        footprint = self._footprint(scan.model, poses[0])
+        surface = stage(Stage.FIND_SURFACE, a.find_surface, lambda: self._find_surface(robot, footprint, rng))
         if surface is None:
             return result()
         products["surface"] = surface
@@ -257,9 +259,18 @@ class Pipeline:
             )
         return poses
 
-    def _find_surface(self, robot: RobotInterface, area: float, rng: np.random.Generator) -> Surface:
+    @staticmethod
+    def _footprint(model: ObjectModel, pose: StablePose) -> Footprint:
         try:
-            return self.find_surface.run(robot, area, rng)
+            return object_footprint(model, pose)
+        except DegenerateGeometryError:  # a flat shadow: only its area matters, and it is ~0
+            return Footprint.disk(max(footprint_area(model, pose), 1e-6), FINGER_MARGIN)
+
+    def _find_surface(self, robot: RobotInterface, footprint: Footprint, rng: np.random.Generator) -> Surface:
+        try:
+            return self.find_surface.run(robot, footprint, rng)
+        except NoRoomError as exc:
+            raise StageError(FailureReason.NO_ROOM, str(exc)) from None
         except SurfaceNotFoundError as exc:
             raise StageError(FailureReason.SURFACE_NOT_FOUND, str(exc)) from None
 

@@ -1,9 +1,10 @@
 """Module 5, ``place``: from a stable pose and a surface to the object set down.
 
-Importing this package registers the built-in site selections (``any-reachable``) in :data:`SITE`
-and the placer (``thesis``) in :data:`PLACE`.
+Importing this package registers the built-in site selections (``any-reachable``, ``clearance``)
+in :data:`SITE` and the placer (``thesis``) in :data:`PLACE`.
 """
 
+from placebench.placing.clearance import Clearance
 from placebench.placing.placer import PLACE, Placer, PlaceResult, ThesisPlacer
 from placebench.placing.site_selection import SITE, AnyReachable, PlacementSite, SiteSelector
 
@@ -11,6 +12,7 @@ __all__ = [
     "PLACE",
     "SITE",
     "AnyReachable",
+    "Clearance",
     "PlaceResult",
     "PlacementSite",
     "Placer",

@@ -16,6 +16,7 @@ the object model attached to the gripper.
 from __future__ import annotations
 
 import abc
+import itertools
 import logging
 from collections import Counter
 from dataclasses import dataclass, field
@@ -313,6 +314,27 @@ class ThesisPlacer(Placer):
                 return True
         return False
 
+    def _straight_path(
+        self,
+        q0: NDArray[np.float64],
+        start: Pose,
+        moves: tuple[NDArray[np.float64], ...],
+        ik: ArmIK,
+        rng: np.random.Generator,
+    ) -> list[NDArray[np.float64]]:
+        """Joint waypoints moving the tool in straight steps by each of ``moves`` in turn."""
+        path = [q0]
+        position = start.position.copy()
+        for move in moves:
+            for k in range(1, self.config.descent_steps + 1):
+                target = Pose.from_matrix(position + move * (k / self.config.descent_steps), start.rotation)
+                sol = ik.solve(target, path[-1], rng)
+                if not sol.success:
+                    return path
+                path.append(sol.q)
+            position = position + move
+        return path
+
     def descent_path(self, ik: ArmIK, candidate: _Candidate, rng: np.random.Generator) -> NDArray[np.float64]:
         """Joint waypoints of a straight descent from the pre-place to the release pose."""
         steps = max(1, self.config.descent_steps)
@@ -359,8 +381,9 @@ class ThesisPlacer(Placer):
                     None,
                     0,
                     {},
-                    FailureReason.NO_SITE,
-                    f"{self.site.name}: no reachable site on the surface",
+                    self.site.empty_reason,
+                    f"{self.site.name}: no reachable site on the surface"
+                    + (" has room for the object" if self.site.empty_reason is FailureReason.NO_ROOM else ""),
                 )
             reason = (
                 FailureReason.PLAN_FAILED
@@ -474,23 +497,22 @@ class ThesisPlacer(Placer):
         """Backs out along the approach axis, lifts, and moves the arm aside (best effort)."""
         cfg = self.config
         arm = robot.arm(side)
+        # The fingers still surround the object just placed: check the way out against the rest.
+        around = self.planning_world(robot, side, surface, obstacles, None)
         here = arm.tool_pose()
-        # Back out along the approach axis, rising a little so the fingers never brush the surface.
+        # Back out along the approach axis, rising a little so the fingers never brush the surface;
+        # if that would brush something seen (or the object just placed), rise straight up first.
         away = -cfg.retreat * here.rotation[:, 0] + cfg.retreat_rise * candidate.site.normal
-        path = [arm.joints.clip(arm.joint_positions())]
-        for k in range(1, cfg.descent_steps + 1):
-            target = Pose.from_matrix(here.position + away * (k / cfg.descent_steps), here.rotation)
-            sol = ik.solve(target, path[-1], rng)
-            if not sol.success:
+        up = cfg.lift * candidate.site.normal
+        for moves in ((away, up), (up, away)):
+            path = self._straight_path(arm.joints.clip(arm.joint_positions()), here, moves, ik, rng)
+            free = all(
+                around.segment_free(a, b, self.planner.config.resolution) for a, b in itertools.pairwise(path)
+            )
+            if len(path) > 1 and free:
                 break
-            path.append(sol.q)
         if len(path) > 1:
             robot.follow_path(side, path, cfg.descent_speed)
-        here = arm.tool_pose()
-        up = Pose.from_matrix(here.position + cfg.lift * candidate.site.normal, here.rotation)
-        sol = ik.solve(up, arm.joints.clip(arm.joint_positions()), rng)
-        if sol.success:
-            robot.follow_path(side, [arm.joint_positions(), sol.q], cfg.speed_scale)
         world = self.planning_world(robot, side, surface, obstacles, model, placed=candidate.release)
         plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), q_carry, rng)
         if plan.success:

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
+from placebench.pipeline.failure import FailureReason
 from placebench.pipeline.registry import Registry
 from placebench.stable_pose.stable_pose import StablePose
 
@@ -49,9 +50,15 @@ class PlacementSite:
 
 
 class SiteSelector(abc.ABC):
-    """Plug-in point ``site``: rank the places on a surface where the object may go."""
+    """Plug-in point ``site``: rank the places on a surface where the object may go.
+
+    Attributes:
+        name: The registered name.
+        empty_reason: The failure when :meth:`select` offers nothing.
+    """
 
     name: ClassVar[str] = ""
+    empty_reason: ClassVar[FailureReason] = FailureReason.NO_SITE
 
     @abc.abstractmethod
     def select(

@@ -1,0 +1,109 @@
+"""Site selection ``clearance``: places where the object's footprint fits between the clutter.
+
+Beyond the thesis (its future work: clutter-aware placement, keeping off edges). The footprint is
+the modelled object's shadow on its support plane in the chosen stable pose, grown by
+:data:`FINGER_MARGIN` for the fingers beside it. For each of the roll angles, the free-space map is
+eroded by the footprint turned by that roll: a cell remains where the footprint centred there
+touches only free cells, so it touches no clutter, no unseen cell and does not cross the
+surface's edge (everything off the map is blocked). Candidate cells (a fit at one roll at least,
+within reach) are ranked by clearance (the distance from the cell to the nearest blocked cell,
+in 1 cm steps), then by the number of rolls that fit, then by closeness to the arm's preferred
+reach; each site carries the rolls that fit there, so the placer tries no other.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from placebench.geometry.errors import DegenerateGeometryError
+from placebench.geometry.footprint import Footprint
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.surface import Surface
+from placebench.pipeline.failure import FailureReason
+from placebench.placing.gripper_poses import roll_angles
+from placebench.placing.site_selection import (
+    MAX_SITE_REACH,
+    MAX_SITES,
+    SITE,
+    SITE_SPACING,
+    PlacementSite,
+    SiteSelector,
+    surface_point,
+    thin_out,
+)
+from placebench.stable_pose.stable_pose import StablePose
+
+#: Room kept around the object's shadow for the fingers holding it, metres.
+FINGER_MARGIN = 0.02
+#: The horizontal shoulder-to-site distance preferred among equally clear sites, metres.
+PREFERRED_REACH = 0.6
+
+
+def object_footprint(model: ObjectModel, pose: StablePose, margin: float = FINGER_MARGIN) -> Footprint:
+    """The modelled object's footprint in ``pose`` (support frame), grown by ``margin``.
+
+    Raises:
+        DegenerateGeometryError: If the model's shadow spans no area.
+    """
+    local = pose.support_in_tool.inverse().transform_points(model.points)
+    return Footprint.of_points(local[:, :2], margin)
+
+
+def fitting_cells(
+    free: NDArray[np.bool_], resolution: float, footprint: Footprint, rolls: tuple[float, ...]
+) -> NDArray[np.bool_]:
+    """For each roll, where the footprint fits, shape (len(rolls), NX, NY)."""
+    return np.stack([footprint.fits(free, resolution, r) for r in rolls])
+
+
+@SITE.register("clearance", "footprint fits between clutter, away from edges, most clearance first")
+class Clearance(SiteSelector):
+    """Clutter- and edge-aware site selection (see the module docstring).
+
+    Args:
+        margin: Room kept around the object's shadow, metres.
+        rolls: Number of roll angles considered.
+    """
+
+    name = "clearance"
+    empty_reason = FailureReason.NO_ROOM
+
+    def __init__(self, margin: float = FINGER_MARGIN, rolls: int = 10) -> None:
+        self.margin = margin
+        self.rolls = roll_angles(rolls)
+
+    def select(
+        self, surface: Surface, pose: StablePose, model: ObjectModel, shoulder: NDArray[np.float64]
+    ) -> list[PlacementSite]:
+        """See the module docstring."""
+        fs = surface.free_space
+        try:
+            footprint = object_footprint(model, pose, self.margin)
+        except DegenerateGeometryError:
+            return []
+        fits = fitting_cells(fs.free, fs.resolution, footprint, self.rolls)
+        any_fit = fits.any(axis=0)
+        if not any_fit.any():
+            return []
+        clearance = ndimage.distance_transform_edt(np.pad(fs.free, 1))[1:-1, 1:-1] * fs.resolution
+        ij = np.argwhere(any_fit)
+        xy = fs.origin + (ij + 0.5) * fs.resolution
+        reach = np.linalg.norm(xy - shoulder[:2], axis=1)
+        ok = reach < MAX_SITE_REACH
+        ij, xy, reach = ij[ok], xy[ok], reach[ok]
+        if len(ij) == 0:
+            return []
+        clear = clearance[ij[:, 0], ij[:, 1]]
+        count = fits[:, ij[:, 0], ij[:, 1]].sum(axis=0)
+        order = np.lexsort((np.abs(reach - PREFERRED_REACH), -count, -np.floor(clear / 0.01)))
+        ij, xy, clear = ij[order], xy[order], clear[order]
+        keep = thin_out(xy, SITE_SPACING, MAX_SITES)
+        points = surface_point(surface, xy[keep])
+        up = surface.plane.normal
+        sites = []
+        for k, p in zip(keep, points, strict=True):
+            rolls = tuple(r for r, f in zip(self.rolls, fits[:, ij[k, 0], ij[k, 1]], strict=True) if f)
+            sites.append(PlacementSite(p, up.copy(), float(clear[k]), rolls))
+        return sites

@@ -1,0 +1,1 @@
+"""Reports on results: paired algorithm comparisons (and, later, HTML reports and trends)."""

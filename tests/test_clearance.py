@@ -1,0 +1,122 @@
+"""Clutter-aware placement: footprints, the ``clearance`` site selection and ``ransac-freespace``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from placebench.geometry.footprint import Footprint
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.surface import FIND_SURFACE, NoRoomError
+from placebench.perception.surface_freespace import RansacFreespaceFinder
+from placebench.placing import SITE
+from placebench.placing.clearance import FINGER_MARGIN, Clearance, object_footprint
+from placebench.robot.names import Side
+from placebench.stable_pose import GripperModel
+from placebench.stable_pose.stable_pose import StablePose
+from placebench.stable_pose.thesis import ThesisStablePose
+from tests.test_placing import table
+
+CELL = 0.02
+SHOULDER = np.array([0.9, 0.0, 1.1])  # over the middle of the test table: everything is in reach
+
+
+def cube(edge: float = 0.04) -> tuple[ObjectModel, StablePose]:
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-edge / 2, edge / 2, size=(2000, 3))
+    axis = rng.integers(0, 3, size=len(pts))
+    pts[np.arange(len(pts)), axis] = np.sign(rng.uniform(-1, 1, len(pts))) * edge / 2
+    model = ObjectModel.from_points(pts + np.array([0.04, 0.0, 0.0]), Side.RIGHT)
+    return model, ThesisStablePose().compute(model, GripperModel.none())[0]
+
+
+def test_a_footprint_rasterizes_its_grown_outline() -> None:
+    f = Footprint(np.array([[-0.05, -0.01], [0.05, -0.01], [0.05, 0.01], [-0.05, 0.01]]), 0.0)
+    k = f.kernel(CELL, 0.0)
+    assert k.shape[0] % 2 == 1
+    assert k.sum(axis=0).max() > k.sum(axis=1).max()  # long in x (the first index)
+    turned = f.kernel(CELL, math.pi / 2)
+    assert turned.sum(axis=1).max() > turned.sum(axis=0).max()
+    grown = Footprint(f.polygon, 0.02).kernel(CELL, 0.0)
+    assert grown.sum() > k.sum()
+    assert f.area == pytest.approx(0.002)
+    assert Footprint.disk(0.01).area == pytest.approx(0.01, rel=0.02)
+
+
+def test_the_cube_footprint_is_its_face_plus_the_finger_margin() -> None:
+    model, pose = cube()
+    f = object_footprint(model, pose)
+    assert f.margin == FINGER_MARGIN
+    assert f.area == pytest.approx(0.04 * 0.04, rel=0.1)
+
+
+def _corridor(gap_cells: int) -> np.ndarray:
+    """A 40 x 40 cell table, full but for a corridor ``gap_cells`` wide along x."""
+    free = np.zeros((40, 40), dtype=bool)
+    lo = 20 - gap_cells // 2
+    free[:, lo : lo + gap_cells] = True
+    return free
+
+
+def test_a_gap_just_wider_than_the_footprint_is_used() -> None:
+    model, pose = cube()  # 4 cm, grown by 2 cm: 8 cm; its kernel spans 5 cells (10 cm) across
+    sites = SITE.create("clearance").select(table(_corridor(6)), pose, model, SHOULDER)
+    assert sites
+    y = np.array([s.position[1] for s in sites])
+    surface = table(_corridor(6))
+    lo = surface.free_space.origin[1] + 17 * CELL
+    assert np.all((y > lo) & (y < lo + 6 * CELL))  # inside the corridor
+    assert all(s.rolls for s in sites)
+
+
+def test_a_gap_just_narrower_than_the_footprint_is_rejected() -> None:
+    model, pose = cube()
+    assert SITE.create("clearance").select(table(_corridor(4)), pose, model, SHOULDER) == []
+    assert Clearance.empty_reason.value == "no_room"
+    # The thesis's choice takes the corridor anyway: the footprint is not its concern.
+    assert SITE.create("any-reachable").select(table(_corridor(4)), pose, model, SHOULDER)
+
+
+def test_no_site_is_within_the_margin_of_an_edge() -> None:
+    model, pose = cube(0.06)
+    surface = table()
+    fs = surface.free_space
+    lo, hi = fs.origin, fs.origin + np.array(fs.free.shape) * CELL
+    footprint = object_footprint(model, pose)
+    sites = Clearance().select(surface, pose, model, SHOULDER)
+    assert sites
+    for site in sites:
+        for roll in site.rolls or ():
+            corners = site.position[:2] + footprint.rotated(roll)
+            assert np.all(corners - footprint.margin >= lo - 1e-9)
+            assert np.all(corners + footprint.margin <= hi + 1e-9)
+    # Most clearance first: the first site is the table's middle.
+    assert np.linalg.norm(sites[0].position[:2] - surface.centroid[:2]) < 0.05
+
+
+def test_clutter_is_kept_clear_of() -> None:
+    model, pose = cube()
+    free = np.ones((40, 40), dtype=bool)
+    free[18:22, 18:22] = False  # a box in the middle
+    sites = Clearance().select(table(free), pose, model, SHOULDER)
+    centre = table(free).free_space.origin + 20 * CELL
+    footprint = object_footprint(model, pose)
+    assert sites
+    for site in sites:
+        gap = np.max(np.abs(site.position[:2] - centre)) - 2 * CELL  # distance to the box's side
+        assert gap >= footprint.radius * 0.5  # never up against it
+
+
+def test_a_full_table_makes_the_robot_choose_the_second() -> None:
+    model, pose = cube()
+    footprint = object_footprint(model, pose)
+    full = table(_corridor(3))
+    clear = table(origin=(0.0, 1.0))
+    finder = FIND_SURFACE.create("ransac-freespace")
+    assert isinstance(finder, RansacFreespaceFinder)
+    assert finder.choose([full, clear], footprint) is clear
+    with pytest.raises(NoRoomError, match="none with room"):
+        finder.choose([full, full], footprint)
+    assert FIND_SURFACE.create("ransac").choose([full, clear], footprint) is full  # the thesis's
