@@ -276,6 +276,36 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.report.html_report import write_report
+
+    page, changes = write_report(
+        [Path(d) for d in args.results], Path(args.out), Path(args.baseline) if args.baseline else None
+    )
+    regressions = [c for c in changes if c.regression]
+    for c in regressions:
+        print(f"REGRESSION {c.describe()}")
+    print(f"wrote {page} and {Path(args.out) / 'regressions.txt'} ({len(regressions)} regressions)")
+    return 1 if regressions and args.fail_on_regression else 0
+
+
+def _nightly(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.report.nightly import load_nightly, run_nightly
+
+    cfg = load_nightly(Path(args.config))
+    page, changes = run_nightly(cfg)
+    regressions = [c for c in changes if c.regression]
+    for c in regressions:
+        print(f"REGRESSION {c.describe()}")
+    print(f"wrote {page} ({len(regressions)} regressions against the previous night)")
+    fail = cfg.fail_on_regression or args.fail_on_regression
+    return 1 if regressions and fail else 0
+
+
 def _version(_: argparse.Namespace) -> int:
     print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
     return 0
@@ -383,6 +413,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cmp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     cmp.set_defaults(func=_compare)
+    rep = sub.add_parser("report", help="write a self-contained HTML report of result directories")
+    rep.add_argument("results", nargs="+", help="result directories, oldest first")
+    rep.add_argument("--out", required=True, help="report directory (index.html, regressions.txt)")
+    rep.add_argument("--baseline", default=None, help="compare against this result directory")
+    rep.add_argument("--fail-on-regression", action="store_true", help="exit 1 if a metric regressed")
+    rep.set_defaults(func=_report)
+    nightly = sub.add_parser("nightly", help="run the suites of a nightly config, index, report with trends")
+    nightly.add_argument("--config", required=True, help="nightly TOML (see placebench.report.nightly)")
+    nightly.add_argument("--fail-on-regression", action="store_true", help="exit 1 if a metric regressed")
+    nightly.set_defaults(func=_nightly)
     version = sub.add_parser("version", help="print versions")
     version.set_defaults(func=_version)
     return parser

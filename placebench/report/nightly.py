@@ -1,0 +1,128 @@
+"""``placebench nightly --config FILE``: run the listed suites, index the night, report with trends.
+
+The configuration (TOML)::
+
+    results = "results"          # where nights go (results/<date>-<revision>/)
+    workers = 2                  # optional, default: the cores
+    fail_on_regression = true    # exit 1 when a metric dropped significantly against last night
+    [[suites]]
+    name = "basic"
+    trials = 20                  # optional, default: the suite's
+    seed = 0                     # optional
+    algo = ["stable_pose=thesis,bbox"]   # optional
+
+Each night's suites go to ``results/<date>-<revision>/<suite>/``; ``results/index.json`` lists the
+nights in order; the night's report (``results/<date>-<revision>/report/index.html``) shows the
+trends over every indexed night and the regressions against the previous one. Cron or CI runs it
+as one command.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from placebench.config import ConfigError
+from placebench.report.html_report import write_report
+from placebench.report.regression import Change
+from placebench.runner.results import atomic_write
+from placebench.runner.suite_runner import Progress, RunOptions, git_revision, run_suite
+
+
+@dataclass(frozen=True)
+class NightlySuite:
+    """One suite of the night."""
+
+    name: str
+    trials: int | None = None
+    seed: int | None = None
+    algo: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class NightlyConfig:
+    """The nightly configuration (see the module docstring)."""
+
+    results: Path
+    suites: tuple[NightlySuite, ...]
+    workers: int | None = None
+    fail_on_regression: bool = False
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def load_nightly(path: Path) -> NightlyConfig:
+    """Reads a nightly configuration.
+
+    Raises:
+        ConfigError: Naming the file and the problem.
+    """
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read the nightly configuration: {exc}") from None
+    known = {"results", "workers", "fail_on_regression", "suites"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ConfigError(f"{path}: unknown key(s) {unknown}; valid keys: {', '.join(sorted(known))}")
+    suites = data.get("suites")
+    if not isinstance(suites, list) or not suites:
+        raise ConfigError(f"{path}: needs at least one [[suites]] table with a name")
+    parsed = []
+    for i, s in enumerate(suites):
+        bad = sorted(set(s) - {"name", "trials", "seed", "algo"})
+        if bad or "name" not in s:
+            raise ConfigError(
+                f"{path}: [[suites]] #{i + 1} needs name and may set trials, seed, algo; got {sorted(s)}"
+            )
+        parsed.append(NightlySuite(str(s["name"]), s.get("trials"), s.get("seed"), tuple(s.get("algo", ()))))
+    return NightlyConfig(
+        Path(data.get("results", "results")),
+        tuple(parsed),
+        data.get("workers"),
+        bool(data.get("fail_on_regression")),
+    )
+
+
+def run_nightly(
+    cfg: NightlyConfig, today: dt.date | None = None, progress: Callable[[Progress], None] | None = None
+) -> tuple[Path, list[Change]]:
+    """Runs the night; returns the report's path and the changes against the previous night."""
+    day = (today or dt.datetime.now(dt.UTC).date()).isoformat()
+    revision = git_revision() or "norev"
+    night = f"{day}-{revision}"
+    root = cfg.results
+    out = root / night
+    for suite in cfg.suites:
+        target = out / suite.name
+        run_suite(
+            RunOptions(
+                suite.name,
+                target,
+                trials=suite.trials,
+                master_seed=suite.seed,
+                workers=cfg.workers,
+                algorithms=suite.algo,
+                resume=(target / "run.json").is_file(),
+            ),
+            progress,
+        )
+    index_path = root / "index.json"
+    index = json.loads(index_path.read_text()) if index_path.is_file() else {"nights": []}
+    index["nights"] = [n for n in index["nights"] if n["night"] != night]
+    index["nights"].append(
+        {"night": night, "date": day, "revision": revision, "suites": [s.name for s in cfg.suites]}
+    )
+    index["nights"].sort(key=lambda n: (n["date"], n["night"]))
+    atomic_write(index_path, json.dumps(index, indent=1).encode())
+    dirs = [
+        root / n["night"] / s.name
+        for s in cfg.suites
+        for n in index["nights"]
+        if (root / n["night"] / s.name / "summary.json").is_file()
+    ]
+    return write_report(dirs, out / "report")

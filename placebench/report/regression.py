@@ -1,0 +1,85 @@
+"""Regression detection between two runs of a suite.
+
+A metric regresses when its drop is larger than its intervals allow: the 95 % interval of the
+difference of the two independent rates (Newcombe's hybrid score interval, built from the two
+Wilson intervals) lies entirely below zero. A change inside the noise of the trial counts is not
+flagged, whatever its sign.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from placebench.evaluation.statistics import wilson
+
+
+@dataclass(frozen=True)
+class Change:
+    """A metric's change from a baseline run to a new run.
+
+    Attributes:
+        suite: The suite.
+        algorithms: The algorithm group, as ``stage=name`` text.
+        metric: The metric.
+        baseline: The baseline's rate.
+        current: The new rate.
+        ci_low: Lower end of the difference's 95 % interval (current - baseline).
+        ci_high: Upper end.
+        regression: Whether it is a significant drop.
+    """
+
+    suite: str
+    algorithms: str
+    metric: str
+    baseline: float
+    current: float
+    ci_low: float
+    ci_high: float
+    regression: bool
+
+    def describe(self) -> str:
+        """One line of text."""
+        return (
+            f"{self.suite} [{self.algorithms}] {self.metric}: {self.baseline:.1%} -> {self.current:.1%} "
+            f"(difference {self.current - self.baseline:+.1%}, "
+            f"95% CI [{self.ci_low:+.1%}, {self.ci_high:+.1%}])"
+        )
+
+
+def newcombe(s1: int, n1: int, s2: int, n2: int) -> tuple[float, float]:
+    """95 % interval of p1 - p2 for independent proportions (Newcombe's method 10)."""
+    a, b = wilson(s1, n1), wilson(s2, n2)
+    d = a.rate - b.rate
+    low = d - math.sqrt((a.rate - a.ci_low) ** 2 + (b.ci_high - b.rate) ** 2)
+    high = d + math.sqrt((a.ci_high - a.rate) ** 2 + (b.rate - b.ci_low) ** 2)
+    return low, high
+
+
+def _groups(summary: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    return {
+        ", ".join(f"{k}={v}" for k, v in sorted(g["algorithms"].items())): g["metrics"]
+        for g in summary["groups"]
+    }
+
+
+def changes(baseline: dict[str, Any], current: dict[str, Any]) -> list[Change]:
+    """Every metric present in both summaries, with its change."""
+    out = []
+    base = _groups(baseline)
+    for key, metrics in _groups(current).items():
+        if key not in base:
+            continue
+        for name, m in metrics.items():
+            b = base[key].get(name)
+            if not b or not m["trials"] or not b["trials"]:
+                continue
+            low, high = newcombe(m["successes"], m["trials"], b["successes"], b["trials"])
+            out.append(Change(current["suite"], key, name, b["rate"], m["rate"], low, high, bool(high < 0.0)))
+    return out
+
+
+def regressions(baseline: dict[str, Any], current: dict[str, Any]) -> list[Change]:
+    """The significant drops."""
+    return [c for c in changes(baseline, current) if c.regression]
