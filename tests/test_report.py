@@ -183,7 +183,8 @@ def test_nightly_runs_indexes_and_reports_with_trends(tmp_path: Path) -> None:
     assert [n["date"] for n in index["nights"]] == ["2026-12-01", "2026-12-02"]
     assert page.is_file()
     assert "trend stable_pose" in page.read_text()
-    assert changes and not any(c.regression for c in changes)  # the same seeds: the same numbers
+    assert changes
+    assert not any(c.regression for c in changes)  # the same seeds: the same numbers
 
 
 def test_nightly_config_errors_are_clear(tmp_path: Path) -> None:
