@@ -6,9 +6,11 @@ trials per minute; the ratio of the two is the parallel speed-up (goal >= 1.8 wi
 From the 1-worker rows, each stage's share of a trial's wall time; the peer figure is the share
 that raw physics stepping would take: the trial's simulated duration stepped with one
 ``mujoco.mj_step(model, data, nstep=N)`` call on the trial's own model, timed in this process.
-Prints one JSON line as its last line.
+With Ray installed (``pip install 'placebench[ray]'``), the same trials also run on a local Ray
+instance with 2 CPUs, and ``ray_vs_local_2w`` is its throughput over the local pool's (goal: within
+10 %). Prints one JSON line as its last line.
 
-Usage: python benchmarks/bench_runner.py [--trials 4] [--suites basic,clutter]
+Usage: python benchmarks/bench_runner.py [--trials 4] [--suites basic,clutter] [--no-ray]
 """
 
 from __future__ import annotations
@@ -42,17 +44,38 @@ def raw_physics_seconds(suite: str, trial: int, sim_seconds: float) -> float:
     return time.perf_counter() - t
 
 
-def bench_suite(suite: str, trials: int) -> dict[str, Any]:
+def _timed_run(options: RunOptions) -> tuple[float, Any]:
+    t = time.perf_counter()
+    result = run_suite(options)
+    return time.perf_counter() - t, result.table
+
+
+def bench_suite(suite: str, trials: int, ray: bool) -> dict[str, Any]:
     out: dict[str, Any] = {}
     tables = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as tmp:
-            t = time.perf_counter()
-            result = run_suite(RunOptions(suite, Path(tmp) / "run", trials=trials, workers=workers))
-            wall = time.perf_counter() - t
-        tables[workers] = result.table
+            wall, tables[workers] = _timed_run(
+                RunOptions(suite, Path(tmp) / "run", trials=trials, workers=workers)
+            )
         out[f"trials_per_min_{workers}w"] = round(60.0 * trials / wall, 2)
     out["speedup_2w"] = round(out["trials_per_min_2w"] / out["trials_per_min_1w"], 3)
+    if ray:
+        from placebench.runner.executor import ExecutorKind
+
+        with tempfile.TemporaryDirectory() as tmp:
+            options = RunOptions(
+                suite, Path(tmp) / "run", trials=trials, workers=2, executor=ExecutorKind.RAY
+            )
+            wall, ray_table = _timed_run(options)
+        out["trials_per_min_ray_2cpu"] = round(60.0 * trials / wall, 2)
+        out["ray_vs_local_2w"] = round(out["trials_per_min_ray_2cpu"] / out["trials_per_min_2w"], 3)
+        out["identical_ray_local"] = bool(
+            np.array_equal(
+                ray_table.sort_values("trial")["outcome"].to_numpy(),
+                tables[2].sort_values("trial")["outcome"].to_numpy(),
+            )
+        )
     table = tables[1]
     total = float(table["time_total"].sum())
     out["trial_wall_s_mean"] = round(total / len(table), 2)
@@ -66,7 +89,8 @@ def bench_suite(suite: str, trials: int) -> dict[str, Any]:
     out["placing_rate"] = round(float(table["placing"].fillna(False).astype(bool).mean()), 3)
     out["identical_1w_2w"] = bool(
         np.array_equal(
-            tables[1].sort_values("trial")["outcome"].to_numpy(), tables[2].sort_values("trial")["outcome"].to_numpy()
+            tables[1].sort_values("trial")["outcome"].to_numpy(),
+            tables[2].sort_values("trial")["outcome"].to_numpy(),
         )
     )
     return out
@@ -76,7 +100,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=4, help="trials per suite and worker count")
     parser.add_argument("--suites", default="basic,clutter")
+    parser.add_argument("--no-ray", action="store_true", help="skip the Ray executor")
     args = parser.parse_args()
+    import importlib.util
+
+    ray = not args.no_ray and importlib.util.find_spec("ray") is not None
+    if ray:
+        import ray as ray_module
+
+        # One local instance for every suite, started before timing (its start-up is not a trial's).
+        ray_module.init(num_cpus=2, log_to_driver=False, include_dashboard=False)
     figures: dict[str, Any] = {
         "benchmark": "runner",
         "trials": args.trials,
@@ -84,7 +117,7 @@ def main() -> None:
         "mujoco": mujoco.__version__,
     }
     for suite in args.suites.split(","):
-        figures[suite] = bench_suite(suite, args.trials)
+        figures[suite] = bench_suite(suite, args.trials, ray)
         print(f"{suite}: {figures[suite]}", flush=True)
     print(json.dumps(figures))
 

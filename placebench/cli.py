@@ -214,6 +214,7 @@ def _run(args: argparse.Namespace) -> int:
         limits=TrialLimits(args.time_limit, int(args.memory_limit * 1024**3) if args.memory_limit else None),
         images=ImagePolicy.parse(args.images),
         executor=ExecutorKind.parse(args.executor),
+        address=args.address,
     )
     interactive = sys.stderr.isatty()
 
@@ -237,6 +238,7 @@ def _compare(args: argparse.Namespace) -> int:
 
     from placebench.pipeline.algorithms import AlgorithmSpecError, parse_choice
     from placebench.report.compare import compare_table, format_comparisons
+    from placebench.runner.executor import ExecutorKind
     from placebench.runner.suite_runner import RunOptions, run_suite
     from placebench.runner.trial import ImagePolicy
 
@@ -258,6 +260,8 @@ def _compare(args: argparse.Namespace) -> int:
         overrides=tuple(args.set),
         resume=(out / "run.json").is_file(),  # the same command again reads what is there
         images=ImagePolicy.NONE,
+        executor=ExecutorKind.parse(args.executor),
+        address=args.address,
     )
 
     def progress(p: object) -> None:
@@ -295,9 +299,10 @@ def _nightly(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.report.nightly import load_nightly, run_nightly
+    from placebench.runner.executor import ExecutorKind
 
     cfg = load_nightly(Path(args.config))
-    page, changes = run_nightly(cfg)
+    page, changes = run_nightly(cfg, executor=ExecutorKind.parse(args.executor), address=args.address)
     regressions = [c for c in changes if c.regression]
     for c in regressions:
         print(f"REGRESSION {c.describe()}")
@@ -387,7 +392,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="GiB of address space per trial, 0 for none (default 8)",
     )
     run.add_argument("--images", default="none", help="start/end PNGs: none, failures or all (needs OpenGL)")
-    run.add_argument("--executor", default="local", help="where trials run: local")
+    run.add_argument("--executor", default="local", help="where trials run: local or ray")
+    run.add_argument(
+        "--address", default=None, help="Ray cluster address (auto, HOST:PORT); default: local Ray"
+    )
     run.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a suite setting"
     )
@@ -411,6 +419,10 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a suite setting"
     )
+    cmp.add_argument("--executor", default="local", help="where trials run: local or ray")
+    cmp.add_argument(
+        "--address", default=None, help="Ray cluster address (auto, HOST:PORT); default: local Ray"
+    )
     cmp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     cmp.set_defaults(func=_compare)
     rep = sub.add_parser("report", help="write a self-contained HTML report of result directories")
@@ -422,6 +434,8 @@ def build_parser() -> argparse.ArgumentParser:
     nightly = sub.add_parser("nightly", help="run the suites of a nightly config, index, report with trends")
     nightly.add_argument("--config", required=True, help="nightly TOML (see placebench.report.nightly)")
     nightly.add_argument("--fail-on-regression", action="store_true", help="exit 1 if a metric regressed")
+    nightly.add_argument("--executor", default="local", help="where trials run: local or ray")
+    nightly.add_argument("--address", default=None, help="Ray cluster address (auto, HOST:PORT)")
     nightly.set_defaults(func=_nightly)
     version = sub.add_parser("version", help="print versions")
     version.set_defaults(func=_version)

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 import trimesh
 from numpy.typing import NDArray
+from scipy import ndimage
 
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.clustering import euclidean_clusters
@@ -200,8 +201,11 @@ def _free_space(
         sij = np.floor((standing[:, :2] - lo) / grid).astype(int)
         ok = np.all((sij >= 0) & (sij < shape), axis=1)
         occupied[sij[ok, 0], sij[ok, 1]] = True
-    # Only cells where the surface itself was seen are free: cells shadowed behind objects and
-    # cells under them are not.
+    # The region is the seen top with its speckle closed: a cell between seen cells that no
+    # downsampled point happened to land in, or any hole enclosed by the top, is part of it.
+    region = ndimage.binary_fill_holes(ndimage.binary_closing(region, structure=np.ones((3, 3))) | region)
+    # Free: on the region with nothing standing on it. Cells under objects are not; the shadow
+    # beyond the top's seen outline is not part of the region at all.
     free = region & ~occupied
     area = float(region.sum()) * grid * grid
     return FreeSpaceMap(lo, grid, free, region), area

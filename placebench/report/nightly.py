@@ -30,6 +30,7 @@ from typing import Any
 from placebench.config import ConfigError
 from placebench.report.html_report import write_report
 from placebench.report.regression import Change
+from placebench.runner.executor import ExecutorKind
 from placebench.runner.results import atomic_write
 from placebench.runner.suite_runner import Progress, RunOptions, git_revision, run_suite
 
@@ -89,7 +90,11 @@ def load_nightly(path: Path) -> NightlyConfig:
 
 
 def run_nightly(
-    cfg: NightlyConfig, today: dt.date | None = None, progress: Callable[[Progress], None] | None = None
+    cfg: NightlyConfig,
+    today: dt.date | None = None,
+    progress: Callable[[Progress], None] | None = None,
+    executor: ExecutorKind = ExecutorKind.LOCAL,
+    address: str | None = None,
 ) -> tuple[Path, list[Change]]:
     """Runs the night; returns the report's path and the changes against the previous night."""
     day = (today or dt.datetime.now(dt.UTC).date()).isoformat()
@@ -108,6 +113,8 @@ def run_nightly(
                 workers=cfg.workers,
                 algorithms=suite.algo,
                 resume=(target / "run.json").is_file(),
+                executor=executor,
+                address=address,
             ),
             progress,
         )

@@ -20,6 +20,7 @@ class ExecutorKind(Enum):
     """Where trials run."""
 
     LOCAL = "local"
+    RAY = "ray"
 
     @staticmethod
     def parse(value: str | ExecutorKind) -> ExecutorKind:
@@ -49,8 +50,33 @@ class LocalExecutor(ThreadPoolExecutor):
         self.workers = workers
 
 
-def make_executor(kind: ExecutorKind, workers: int) -> Executor:
-    """The executor of ``kind`` with ``workers`` parallel trials."""
-    if kind is ExecutorKind.LOCAL:
-        return LocalExecutor(workers)
-    raise AssertionError(kind)  # pragma: no cover - every kind is handled above
+def check_available(kind: ExecutorKind) -> None:
+    """Fails fast (before any file is written) when ``kind`` cannot run here.
+
+    Raises:
+        ExecutorUnavailableError: With the install command.
+    """
+    if kind is ExecutorKind.RAY:
+        from placebench.runner.ray_executor import INSTALL, ExecutorUnavailableError
+
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise ExecutorUnavailableError(
+                f"--executor ray needs Ray, which is not installed: {INSTALL}"
+            ) from None
+
+
+def make_executor(kind: ExecutorKind, workers: int | None, address: str | None = None) -> Executor:
+    """The executor of ``kind`` with ``workers`` parallel trials (its ``workers`` attribute).
+
+    Raises:
+        ExecutorUnavailableError: If the kind cannot run here (Ray missing, cluster unreachable).
+    """
+    if kind is ExecutorKind.RAY:
+        from placebench.runner.ray_executor import RayExecutor
+
+        return RayExecutor(workers, address)
+    if address is not None:
+        raise ValueError("--address is for --executor ray")
+    return LocalExecutor(workers or default_workers())

@@ -30,10 +30,11 @@ from placebench.config import ConfigError, SuiteConfig, load_suite, suite_to_tom
 from placebench.constants import BENCHMARK_VERSION
 from placebench.evaluation.acceptance import summarize
 from placebench.pipeline.algorithms import Algorithms, parse_choice
-from placebench.runner.executor import ExecutorKind, default_workers, make_executor
+from placebench.pipeline.failure import FailureReason, Stage
+from placebench.runner.executor import ExecutorKind, check_available, default_workers, make_executor
 from placebench.runner.isolation import TrialLimits, run_isolated
 from placebench.runner.results import ResultStore
-from placebench.runner.trial import SUCCESS, ImagePolicy, TrialSpec
+from placebench.runner.trial import SUCCESS, ImagePolicy, TrialSpec, error_row
 
 logger = logging.getLogger(__name__)
 
@@ -56,6 +57,7 @@ class RunOptions:
         limits: Per-trial time and memory limits.
         images: Which trials get start/end PNGs.
         executor: Where trials run.
+        address: The Ray cluster's address (``--executor ray``; None starts a local instance).
     """
 
     suite: str
@@ -70,6 +72,7 @@ class RunOptions:
     limits: TrialLimits = field(default_factory=TrialLimits)
     images: ImagePolicy = ImagePolicy.NONE
     executor: ExecutorKind = ExecutorKind.LOCAL
+    address: str | None = None
 
 
 @dataclass(frozen=True)
@@ -184,11 +187,14 @@ def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, Re
     cfg = replace(cfg, seed=seed)
     if options.objects_dir is not None and not Path(options.objects_dir).is_dir():
         raise ConfigError(f"--objects {options.objects_dir!r} is not a directory of meshes")
+    if options.address is not None and options.executor is not ExecutorKind.RAY:
+        raise ConfigError("--address is for --executor ray")
     if options.workers is not None and options.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {options.workers}")
     if options.limits.time_limit <= 0:
         raise ConfigError(f"--time-limit must be > 0 s, got {options.limits.time_limit}")
     groups = algorithm_groups(options.algorithms)
+    check_available(options.executor)
     store = ResultStore(options.out)
     identity = {
         "suite": cfg.name,
@@ -231,19 +237,30 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
     t0 = time.perf_counter()
     if progress:
         progress(Progress(finished, total, successes, errors, 0.0, None))
-    workers = options.workers or default_workers()
     ran = 0
     last_write = 0.0
-    with make_executor(options.executor, workers) as executor:
+    with make_executor(options.executor, options.workers, options.address) as executor:
+        workers = int(getattr(executor, "workers", options.workers or default_workers()))
         queue = list(reversed(pending))
-        running: set[Future[dict[str, Any]]] = set()
+        running: dict[Future[dict[str, Any]], TrialSpec] = {}
         try:
             while queue or running:
                 while queue and len(running) < workers:
-                    running.add(executor.submit(run_isolated, queue.pop(), options.limits))
-                complete, running = wait(running, return_when=FIRST_COMPLETED)
+                    spec = queue.pop()
+                    running[executor.submit(run_isolated, spec, options.limits)] = spec
+                complete, _ = wait(set(running), return_when=FIRST_COMPLETED)
                 for future in complete:
-                    row = {**future.result(), **stamp}
+                    spec = running.pop(future)
+                    try:
+                        result = future.result()
+                    except Exception as exc:  # the executor lost it (e.g. a node died, retries spent)
+                        result = error_row(
+                            spec,
+                            Stage.TRIAL,
+                            FailureReason.ERROR,
+                            f"the executor lost the trial: {exc!r}"[:1000],
+                        )
+                    row = {**result, **stamp}
                     store.add(row)
                     ran += 1
                     finished += 1

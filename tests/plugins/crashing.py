@@ -39,3 +39,28 @@ class Hog(StablePoseAlgorithm):
         hoard = bytearray(64 * 1024**3)
         del hoard
         return []
+
+
+class KillRayWorkerOnce(StablePoseAlgorithm):
+    """On its first attempt, kills the Ray worker running the trial (then works as ``thesis``).
+
+    The trial runs in a child of the fork server, a child of the Ray worker: the worker is its
+    grandparent. The marker file (``PLACEBENCH_KILL_MARKER``) records the attempts.
+    """
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        import os
+        import signal
+        from pathlib import Path
+
+        from placebench.stable_pose.thesis import ThesisStablePose
+
+        marker = Path(os.environ["PLACEBENCH_KILL_MARKER"])
+        attempts = int(marker.read_text()) if marker.exists() else 0
+        marker.write_text(str(attempts + 1))
+        if attempts == 0:
+            server = os.getppid()
+            worker = int(Path(f"/proc/{server}/stat").read_text().split(")")[-1].split()[1])
+            os.kill(worker, signal.SIGKILL)
+            time.sleep(30)  # the worker is gone; this process waits to be abandoned
+        return ThesisStablePose().compute(model, gripper)
