@@ -92,8 +92,10 @@ def test_no_site_is_within_the_margin_of_an_edge() -> None:
             corners = site.position[:2] + footprint.rotated(roll)
             assert np.all(corners - footprint.margin >= lo - 1e-9)
             assert np.all(corners + footprint.margin <= hi + 1e-9)
-    # Most clearance first: the first site is the table's middle.
-    assert np.linalg.norm(sites[0].position[:2] - surface.centroid[:2]) < 0.05
+    # Clear enough first, then the preferred reach: the first site is 6 cm from every edge at least.
+    first = sites[0].position[:2]
+    assert np.all(first - lo >= 0.06 - 1e-9)
+    assert np.all(hi - first >= 0.06 - 1e-9)
 
 
 def test_clutter_is_kept_clear_of() -> None:

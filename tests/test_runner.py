@@ -195,3 +195,19 @@ def test_progress_line_has_counts_and_eta() -> None:
 def test_unknown_suite_is_an_invalid_choice(tmp_path: Path) -> None:
     with pytest.raises(InvalidChoiceError):
         run_suite(RunOptions("nonsense", tmp_path))
+
+
+def test_images_of_chosen_trials_show_the_start_and_the_end(tmp_path: Path) -> None:
+    import numpy as np
+    from PIL import Image
+
+    from placebench.runner.trial import ImagePolicy
+
+    result = run_suite(RunOptions("basic", tmp_path, trials=1, workers=1, images=ImagePolicy.ALL))
+    row = result.table.iloc[0]
+    start, end = Path(row["image_start"]), Path(row["image_end"])
+    assert start.parent == tmp_path / "images"
+    for path in (start, end):
+        pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
+        assert pixels.std() > 5.0  # a rendered scene, not a blank frame
+    assert not np.array_equal(np.asarray(Image.open(start)), np.asarray(Image.open(end)))

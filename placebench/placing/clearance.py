@@ -6,9 +6,10 @@ the modelled object's shadow on its support plane in the chosen stable pose, gro
 eroded by the footprint turned by that roll: a cell remains where the footprint centred there
 touches only free cells, so it touches no clutter, no unseen cell and does not cross the
 surface's edge (everything off the map is blocked). Candidate cells (a fit at one roll at least,
-within reach) are ranked by clearance (the distance from the cell to the nearest blocked cell,
-in 1 cm steps), then by the number of rolls that fit, then by closeness to the arm's preferred
-reach; each site carries the rolls that fit there, so the placer tries no other.
+within reach) are ranked by clearance (the distance from the cell to the nearest blocked cell, in
+1 cm steps, counted up to :data:`CLEAR_ENOUGH`: more room than that buys nothing, while a longer
+reach costs accuracy), then by closeness to the arm's preferred reach, then by the number of rolls
+that fit; each site carries the rolls that fit there, so the placer tries no other.
 """
 
 from __future__ import annotations
@@ -39,6 +40,8 @@ from placebench.stable_pose.stable_pose import StablePose
 FINGER_MARGIN = 0.02
 #: The horizontal shoulder-to-site distance preferred among equally clear sites, metres.
 PREFERRED_REACH = 0.6
+#: Clearance beyond which sites count as equally clear, metres.
+CLEAR_ENOUGH = 0.06
 
 
 def object_footprint(model: ObjectModel, pose: StablePose, margin: float = FINGER_MARGIN) -> Footprint:
@@ -97,7 +100,8 @@ class Clearance(SiteSelector):
             return []
         clear = clearance[ij[:, 0], ij[:, 1]]
         count = fits[:, ij[:, 0], ij[:, 1]].sum(axis=0)
-        order = np.lexsort((np.abs(reach - PREFERRED_REACH), -count, -np.floor(clear / 0.01)))
+        enough = np.floor(np.minimum(clear, CLEAR_ENOUGH) / 0.01 + 1e-9)
+        order = np.lexsort((-count, np.round(np.abs(reach - PREFERRED_REACH), 2), -enough))
         ij, xy, clear = ij[order], xy[order], clear[order]
         keep = thin_out(xy, SITE_SPACING, MAX_SITES)
         points = surface_point(surface, xy[keep])
