@@ -21,12 +21,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def ray_session():  # type: ignore[no-untyped-def]
+def ray_session(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
     import ray
 
+    # The Ray workers inherit the environment of the instance: set what they need before it starts.
+    marker = tmp_path_factory.mktemp("ray") / "attempts"
     os.environ["PYTHONPATH"] = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
+    os.environ["PLACEBENCH_KILL_MARKER"] = str(marker)
     ray.init(num_cpus=2, log_to_driver=False, include_dashboard=False)
-    yield ray
+    yield marker
     ray.shutdown()
 
 
@@ -40,11 +43,8 @@ def test_ray_gives_the_local_trials_table(ray_session, tmp_path: Path) -> None: 
 
 
 @needs_ray
-def test_a_killed_ray_worker_is_retried_and_its_trial_appears_once(  # type: ignore[no-untyped-def]
-    ray_session, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    marker = tmp_path / "attempts"
-    os.environ["PLACEBENCH_KILL_MARKER"] = str(marker)  # inherited by the Ray workers' children
+def test_a_killed_ray_worker_is_retried_and_its_trial_appears_once(ray_session, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    marker = ray_session
     algo = "stable_pose=tests.plugins.crashing:KillRayWorkerOnce"
     result = run_suite(
         RunOptions(

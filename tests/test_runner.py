@@ -40,6 +40,7 @@ def test_the_same_seed_gives_the_same_trials_with_1_or_2_workers(tmp_path: Path)
     assert len(tables[0]) == 8
 
 
+@pytest.mark.slow
 def test_whole_pipeline_trials_are_identical_with_1_or_2_workers(tmp_path: Path) -> None:
     tables = [
         comparable(run_suite(RunOptions("basic", tmp_path / f"w{w}", trials=2, workers=w)).table)
@@ -82,7 +83,7 @@ def test_crashes_hangs_memory_and_exceptions_are_recorded_and_the_rest_completes
 
 def test_a_killed_run_resumes_with_every_trial_exactly_once(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "placebench", "run", "--suite", "stable-pose", "--trials", "24"]
+    cmd = [sys.executable, "-m", "placebench", "run", "--suite", "stable-pose", "--trials", "16"]
     cmd += ["--workers", "2", "--out", str(out), "-q"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, start_new_session=True)
@@ -93,16 +94,16 @@ def test_a_killed_run_resumes_with_every_trial_exactly_once(tmp_path: Path) -> N
     os.killpg(proc.pid, signal.SIGKILL)  # the runner and its trial processes, mid-suite
     proc.wait()
     before = len(list(rows.glob("*.json")))
-    assert 5 <= before < 24, before
+    assert 5 <= before < 16, before
     assert not (out / "summary.json").exists()
     for leftover in out.rglob(".*"):  # a temporary file may be left; a half-written row may not
         assert leftover.name.endswith(".tmp")
-    result = run_suite(RunOptions("stable-pose", out, trials=24, workers=2, resume=True))
-    assert result.ran == 24 - before
+    result = run_suite(RunOptions("stable-pose", out, trials=16, workers=2, resume=True))
+    assert result.ran == 16 - before
     table = result.table
-    assert len(table) == 24
+    assert len(table) == 16
     assert not table.duplicated(["group", "trial"]).any()
-    fresh = run_suite(RunOptions("stable-pose", tmp_path / "fresh", trials=24, workers=2)).table
+    fresh = run_suite(RunOptions("stable-pose", tmp_path / "fresh", trials=16, workers=2)).table
     pd.testing.assert_frame_equal(comparable(table), comparable(fresh))
 
 

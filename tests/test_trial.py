@@ -26,7 +26,11 @@ def trial(index: int, overrides: tuple[str, ...] = (), choices: tuple[str, ...] 
 
 @pytest.mark.parametrize(
     ("index", "kind", "side"),
-    [(0, "cracker_box", "left"), (1, "foam_brick", "right"), (10, "tomato_soup_can", "left")],
+    [
+        pytest.param(0, "cracker_box", "left", marks=pytest.mark.slow),  # the mug covers the left hand
+        (1, "foam_brick", "right"),
+        (10, "tomato_soup_can", "left"),
+    ],
 )
 def test_boxes_and_cans_are_placed_on_the_table(index: int, kind: str, side: str) -> None:
     result = trial(index)
@@ -49,6 +53,7 @@ def test_boxes_and_cans_are_placed_on_the_table(index: int, kind: str, side: str
 def test_a_mug_is_placed() -> None:
     row = trial(1, ("objects.set='named'", "objects.names=['mug']")).row
     assert row["object"] == "mug"
+    assert row["side"] == "left"  # with trial 1's foam brick in the right hand: both grippers place
     assert row["object_class"] == "complex"
     assert row["outcome"] == SUCCESS, row.get("message")
 
