@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import multiprocessing as mp
+import os
 import resource
 import signal
 import time
@@ -27,6 +28,14 @@ logger = logging.getLogger(__name__)
 
 #: Modules the fork server imports once, so each trial's process starts warm.
 PRELOAD = ["placebench.runner.trial", "placebench.pipeline.pipeline"]
+#: One thread per trial for the numeric libraries: K trials in parallel on K cores must not start
+#: K x cores BLAS/OpenMP threads and fight over the cores (Ray sets the same for its tasks).
+SINGLE_THREAD = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "NUMEXPR_NUM_THREADS": "1",
+}
 
 
 @dataclass(frozen=True)
@@ -49,6 +58,8 @@ def _context() -> Any:
     global _CONTEXT
     if _CONTEXT is None:
         methods = mp.get_all_start_methods()
+        for key, value in SINGLE_THREAD.items():  # inherited by the fork server, read at its import
+            os.environ.setdefault(key, value)
         if "forkserver" in methods:
             server = mp.get_context("forkserver")
             server.set_forkserver_preload(PRELOAD)
