@@ -17,13 +17,18 @@ import math
 import platform
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
 from placebench import __version__
 from placebench.exceptions import PlacebenchError
+
+if TYPE_CHECKING:
+    from placebench.report.regression import Change
+    from placebench.runner.suite_runner import Progress
 
 logger = logging.getLogger("placebench")
 
@@ -191,13 +196,39 @@ def _stable_pose(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress_printer(quiet: bool) -> Callable[[Progress], None] | None:
+    """The progress bar on stderr: redrawn in place on a terminal, a line per trial in a log."""
+    if quiet:
+        return None
+    from placebench.runner.suite_runner import format_progress
+
+    interactive = sys.stderr.isatty()
+
+    def progress(p: Progress) -> None:
+        line = format_progress(p)
+        if interactive:
+            print(f"\r{line}", end="" if p.done < p.total else "\n", file=sys.stderr, flush=True)
+        elif p.last is not None or p.done == 0:
+            print(line, file=sys.stderr, flush=True)
+
+    return progress
+
+
+def _print_regressions(changes: Sequence[Change]) -> int:
+    """Prints every regression; returns how many there are."""
+    regressions = [c for c in changes if c.regression]
+    for c in regressions:
+        print(f"REGRESSION {c.describe()}")
+    return len(regressions)
+
+
 def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.evaluation.acceptance import acceptance_table
     from placebench.runner.executor import ExecutorKind
     from placebench.runner.isolation import TrialLimits
-    from placebench.runner.suite_runner import Progress, RunOptions, format_progress, run_suite
+    from placebench.runner.suite_runner import RunOptions, run_suite
     from placebench.runner.trial import ImagePolicy
 
     out = Path(args.out) if args.out else Path("results") / f"{args.suite}-{time.strftime('%Y%m%d-%H%M%S')}"
@@ -216,18 +247,7 @@ def _run(args: argparse.Namespace) -> int:
         executor=ExecutorKind.parse(args.executor),
         address=args.address,
     )
-    interactive = sys.stderr.isatty()
-
-    def progress(p: Progress) -> None:
-        if args.quiet:
-            return
-        line = format_progress(p)
-        if interactive:
-            print(f"\r{line}", end="" if p.done < p.total else "\n", file=sys.stderr, flush=True)
-        elif p.last is not None or p.done == 0:
-            print(line, file=sys.stderr, flush=True)
-
-    result = run_suite(options, progress)
+    result = run_suite(options, _progress_printer(args.quiet))
     print(acceptance_table(result.summary))
     print(f"wrote {result.out}/trials.parquet, summary.json, config.toml ({result.ran} trials run now)")
     return 0
@@ -264,14 +284,7 @@ def _compare(args: argparse.Namespace) -> int:
         address=args.address,
     )
 
-    def progress(p: object) -> None:
-        if not args.quiet:
-            from placebench.runner.suite_runner import Progress, format_progress
-
-            assert isinstance(p, Progress)
-            print(format_progress(p), file=sys.stderr, flush=True)
-
-    result = run_suite(options, progress)
+    result = run_suite(options, _progress_printer(args.quiet))
     rows = compare_table(result.table, stage, args.metric, args.by)
     text = format_comparisons(rows, args.by, args.metric)
     print(text)
@@ -288,11 +301,9 @@ def _report(args: argparse.Namespace) -> int:
     page, changes = write_report(
         [Path(d) for d in args.results], Path(args.out), Path(args.baseline) if args.baseline else None
     )
-    regressions = [c for c in changes if c.regression]
-    for c in regressions:
-        print(f"REGRESSION {c.describe()}")
-    print(f"wrote {page} and {Path(args.out) / 'regressions.txt'} ({len(regressions)} regressions)")
-    return 1 if regressions and args.fail_on_regression else 0
+    count = _print_regressions(changes)
+    print(f"wrote {page} and {Path(args.out) / 'regressions.txt'} ({count} regressions)")
+    return 1 if count and args.fail_on_regression else 0
 
 
 def _nightly(args: argparse.Namespace) -> int:
@@ -303,12 +314,10 @@ def _nightly(args: argparse.Namespace) -> int:
 
     cfg = load_nightly(Path(args.config))
     page, changes = run_nightly(cfg, executor=ExecutorKind.parse(args.executor), address=args.address)
-    regressions = [c for c in changes if c.regression]
-    for c in regressions:
-        print(f"REGRESSION {c.describe()}")
-    print(f"wrote {page} ({len(regressions)} regressions against the previous night)")
+    count = _print_regressions(changes)
+    print(f"wrote {page} ({count} regressions against the previous night)")
     fail = cfg.fail_on_regression or args.fail_on_regression
-    return 1 if regressions and fail else 0
+    return 1 if count and fail else 0
 
 
 def _version(_: argparse.Namespace) -> int:

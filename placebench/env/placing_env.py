@@ -168,14 +168,9 @@ class PlacingEnv(dm_env.Environment):
         scene = self._ensure_scene()
         self.monitor.watch_collisions = False
         self.driver.base.stop()
-        # The judge's "surface the robot chose": whichever true surface the object is over.
-        surface = None
-        verdict = judge_placing(self.sim, scene.truth, self.monitor, release, intended, None)
-        for s in scene.truth.surfaces:
-            if s.body in verdict.resting_on:
-                surface = s.body
-        if surface is not None:
-            verdict = judge_placing(self.sim, scene.truth, self.monitor, release, intended, surface)
+        # A policy names no surface: resting on any true placement surface counts.
+        surfaces = [s.body for s in scene.truth.surfaces]
+        verdict = judge_placing(self.sim, scene.truth, self.monitor, release, intended, surfaces)
         self.verdict = verdict
         self._done = True
         return dm_env.termination(1.0 if verdict.success else 0.0, self._observe())

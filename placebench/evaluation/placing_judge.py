@@ -18,6 +18,7 @@ and the first violated one is the failure reason.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import mujoco
@@ -93,7 +94,7 @@ def judge_placing(
     monitor: TrialMonitor,
     release_time: float,
     intended: Pose,
-    surface_body: str | None,
+    surface_body: str | Collection[str] | None,
     tolerance: PlacingTolerance = PLACING,
     settle: SettleTolerance = SETTLE,
 ) -> PlacingVerdict:
@@ -109,7 +110,8 @@ def judge_placing(
         release_time: Simulated time the gripper opened, seconds.
         intended: The intended object pose at release (world).
         surface_body: Body of the true surface matched to the robot's chosen one (None if the
-            robot's surface is not a true placement surface).
+            robot's surface is not a true placement surface), or several bodies any of which
+            counts (a policy that chose no surface: every true surface).
         tolerance: The placing rule.
         settle: The settle rule.
     """
@@ -127,6 +129,7 @@ def judge_placing(
     moved = 0.0
     for item in truth.clutter:
         moved = max(moved, float(np.linalg.norm(d.xpos[m.body(item.body).id] - item.position)))
+    chosen = {surface_body} if isinstance(surface_body, str) else set(surface_body or ())
     rotation = quat_angle(intended.quaternion, final.quaternion)
     settled = _settled(monitor, end, settle)
     collisions = dict(monitor.collisions)
@@ -142,7 +145,7 @@ def judge_placing(
         failure = FailureReason.FELL_OFF
     elif clutter & set(names):
         failure = FailureReason.ON_CLUTTER
-    elif surface_body is None or surface_body not in names:
+    elif not chosen & set(names):
         failure = FailureReason.WRONG_SURFACE if surfaces & set(names) else FailureReason.FELL_OFF
     elif rotation >= tolerance.max_rotation:
         failure = FailureReason.WRONG_POSE

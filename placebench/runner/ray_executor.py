@@ -32,6 +32,21 @@ class ExecutorUnavailableError(PlacebenchError):
     """The chosen executor cannot run here (e.g. Ray is not installed)."""
 
 
+def import_ray() -> Any:
+    """The ``ray`` module.
+
+    Raises:
+        ExecutorUnavailableError: If Ray is not installed, with the install command.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise ExecutorUnavailableError(
+            f"--executor ray needs Ray, which is not installed: {INSTALL}"
+        ) from None
+    return ray
+
+
 def _call(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     return fn(*args, **kwargs)
 

@@ -104,18 +104,29 @@ class ResultStore:
             done.add((int(g[1:]), int(t[1:])))
         return done
 
-    def add(self, row: dict[str, Any]) -> None:
-        """Stores a finished trial's row (atomically)."""
+    def add(self, row: dict[str, Any]) -> dict[str, Any]:
+        """Stores a finished trial's row (atomically); returns it as stored (JSON values)."""
         data = json.dumps({k: _jsonable(v) for k, v in row.items()}, sort_keys=True).encode()
         atomic_write(self.rows_dir / self.row_name(int(row["group"]), int(row["trial"])), data)
+        stored: dict[str, Any] = json.loads(data)
+        return stored
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Every finished trial's row, as stored."""
+        return [json.loads(p.read_text()) for p in sorted(self.rows_dir.glob("g*-t*.json"))]
+
+    @staticmethod
+    def frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
+        """The trials table of stored rows, ordered by group and trial (whatever order they came in).
+
+        Ordering the rows before building the frame also fixes the column order (first seen), so
+        the same rows give the same table.
+        """
+        return pd.DataFrame(sorted(rows, key=lambda r: (int(r["group"]), int(r["trial"]))))
 
     def table(self) -> pd.DataFrame:
         """Every finished trial's row, ordered by group and trial."""
-        rows = [json.loads(p.read_text()) for p in sorted(self.rows_dir.glob("g*-t*.json"))]
-        frame = pd.DataFrame(rows)
-        if len(frame):
-            frame = frame.sort_values(["group", "trial"], kind="stable").reset_index(drop=True)
-        return frame
+        return self.frame(self.rows())
 
     def write_table(self, frame: pd.DataFrame) -> Path:
         """Writes ``trials.parquet`` atomically."""

@@ -230,9 +230,9 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
     ]
     total = cfg.trials * len(groups)
     stamp = versions()
-    table = store.table() if done else pd.DataFrame()
-    successes = int((table["outcome"] == SUCCESS).sum()) if len(table) else 0
-    errors = int((table["outcome"] == "error").sum()) if len(table) else 0
+    rows = store.rows() if done else []  # read once; new rows join in memory
+    successes = sum(r.get("outcome") == SUCCESS for r in rows)
+    errors = sum(r.get("outcome") == "error" for r in rows)
     finished = len(done)
     t0 = time.perf_counter()
     if progress:
@@ -260,8 +260,8 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
                             FailureReason.ERROR,
                             f"the executor lost the trial: {exc!r}"[:1000],
                         )
-                    row = {**result, **stamp}
-                    store.add(row)
+                    row = store.add({**result, **stamp})
+                    rows.append(row)
                     ran += 1
                     finished += 1
                     successes += row.get("outcome") == SUCCESS
@@ -271,13 +271,13 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
                     if progress:
                         progress(Progress(finished, total, successes, errors, elapsed, eta, row))
                 if time.perf_counter() - last_write > 5.0:  # keep trials.parquet current on long runs
-                    store.write_table(store.table())
+                    store.write_table(store.frame(rows))
                     last_write = time.perf_counter()
         except BaseException:
             for future in running:
                 future.cancel()
             raise
-    table = store.table()
+    table = store.frame(rows)
     store.write_table(table)
     summary = summarize(table, cfg.name)
     store.write_text("summary.json", json.dumps(summary, indent=1))
