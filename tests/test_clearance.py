@@ -14,7 +14,7 @@ from placebench.perception.surface_freespace import RansacFreespaceFinder
 from placebench.placing import SITE
 from placebench.placing.clearance import FINGER_MARGIN, Clearance, object_footprint
 from placebench.robot.names import Side
-from placebench.stable_pose import GripperModel
+from placebench.stable_pose import STABLE_POSE, GripperModel
 from placebench.stable_pose.stable_pose import StablePose
 from placebench.stable_pose.thesis import ThesisStablePose
 from tests.test_placing import table
@@ -122,3 +122,44 @@ def test_a_full_table_makes_the_robot_choose_the_second() -> None:
     with pytest.raises(NoRoomError, match="none with room"):
         finder.choose([full, full], footprint)
     assert FIND_SURFACE.create("ransac").choose([full, clear], footprint) is full  # the thesis's
+
+
+class _World:
+    """Just enough of a planning world for candidate generation: everything is free."""
+
+    finger_gap = 0.08
+
+    def shoulder_position(self, q: np.ndarray) -> np.ndarray:
+        return SHOULDER
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+        return True
+
+
+class _IK:
+    def solve(self, pose: object, q: np.ndarray, rng: np.random.Generator) -> object:
+        from types import SimpleNamespace
+
+        return SimpleNamespace(success=True, q=np.zeros(7))
+
+
+def test_a_pose_with_no_room_falls_back_on_the_next_ranked_one() -> None:
+    from collections import Counter
+
+    from placebench.placing import ThesisPlacer
+    from tests.test_placing import box_model
+
+    model = box_model()  # 6 x 10 x 16 cm
+    poses = STABLE_POSE.create("bbox").compute(model, GripperModel.none())  # every face
+    area = [object_footprint(model, p).area for p in poses]
+    big, small = poses[int(np.argmax(area))], poses[int(np.argmin(area))]
+    surface = table(_corridor(8))  # 16 cm: room for the 6 x 10 face, none for the 10 x 16 one
+    placer = ThesisPlacer(site="clearance")
+    assert placer.site.select(surface, big, model, SHOULDER) == []
+    args = (_World(), _IK(), np.zeros(7), surface)
+    failures: Counter[str] = Counter()
+    found = placer.ranked_candidates(*args, [big, small], model, np.random.default_rng(0), failures)  # type: ignore[arg-type]
+    assert found
+    assert {c.pose_rank for c in found} == {1}
+    # Without an alternative there is nothing to place: the failure is no room, not a topple.
+    assert placer.ranked_candidates(*args, [big], model, np.random.default_rng(0), Counter()) == []  # type: ignore[arg-type]

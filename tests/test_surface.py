@@ -11,8 +11,15 @@ from placebench.config import load_suite
 from placebench.evaluation.surface_metrics import centroid_reach, judge_surface
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
+from placebench.geometry.ransac import Plane
 from placebench.motion.approach import APPROACH, approach_goal
-from placebench.perception.surface import FIND_SURFACE, RansacSurfaceFinder, SurfaceNotFoundError
+from placebench.perception.surface import (
+    FIND_SURFACE,
+    FreeSpaceMap,
+    RansacSurfaceFinder,
+    SurfaceNotFoundError,
+    merge_fragments,
+)
 from placebench.pipeline.robot_interface import RobotInterface
 from placebench.robot.driver import RobotDriver
 from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
@@ -121,7 +128,7 @@ def test_approach_from_random_starts(trial: int) -> None:
         start,
     )
     assert found is not None
-    result = APPROACH.create("closest-point").run(robot, found, finder.last_cloud)
+    result = APPROACH.create("closest-point").run(robot, found, finder.last_cloud, None, rng)
     assert result.reached, result
     assert result.position_error < 0.02
     assert result.yaw_error < math.radians(2.0)
@@ -144,3 +151,40 @@ def test_approach_goal_faces_the_centroid_at_the_standoff() -> None:
 def test_registries() -> None:
     assert "ransac" in FIND_SURFACE.names()
     assert "closest-point" in APPROACH.names()
+
+
+def _plane_points(lo: tuple[float, float], hi: tuple[float, float], height: float = 0.7) -> np.ndarray:
+    xs, ys = np.meshgrid(np.arange(lo[0], hi[0], 0.02), np.arange(lo[1], hi[1], 0.02))
+    return np.column_stack([xs.ravel(), ys.ravel(), np.full(xs.size, height)])
+
+
+def test_fragments_of_one_top_are_joined_unless_the_floor_shows_between_them() -> None:
+    plane = Plane(np.array([0.0, 0.0, 1.0]), -0.7)
+    a, b = _plane_points((0.0, 0.0), (0.4, 0.5)), _plane_points((0.6, 0.0), (1.0, 0.5))
+    inliers = np.vstack([a, b])
+    clusters = [np.arange(len(a)), np.arange(len(a), len(inliers))]
+    # A 20 cm shadow across one table: nothing seen in the gap, or only what stands on the top.
+    standing = _plane_points((0.42, 0.1), (0.58, 0.2), 0.8)
+    assert len(merge_fragments(inliers, clusters, plane, np.vstack([inliers, standing]), 0.4)) == 1
+    # Two tables: the floor shows between them.
+    floor = _plane_points((0.42, -0.2), (0.58, 0.7), 0.0)
+    assert len(merge_fragments(inliers, clusters, plane, np.vstack([inliers, floor]), 0.4)) == 2
+    # Too far apart to be one top.
+    assert len(merge_fragments(inliers, clusters, plane, inliers, 0.1)) == 2
+
+
+def test_a_second_view_frees_what_it_sees_bare_and_keeps_what_stands() -> None:
+    plane = Plane(np.array([0.0, 0.0, 1.0]), -0.7)
+    free = np.zeros((10, 10), dtype=bool)
+    free[:, :5] = True  # the search saw the left half bare ...
+    occupied = np.zeros((10, 10), dtype=bool)
+    occupied[2, 2] = True  # ... and something standing at (2, 2)
+    fs = FreeSpaceMap(np.zeros(2), 0.02, free & ~occupied, np.ones((10, 10), dtype=bool), occupied)
+    view = np.vstack([_plane_points((0.0, 0.0), (0.2, 0.2)), [[0.13, 0.13, 0.8]]])  # bare but (6, 6)
+    again = fs.seen_again(plane, view)
+    assert again.free[7, 8]
+    assert not fs.free[7, 8]
+    assert not again.free[6, 6]
+    assert again.occupied is not None
+    assert again.occupied[6, 6]
+    assert not again.free[2, 2], "a view that sees the top there does not make clutter go away"

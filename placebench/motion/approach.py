@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_planner import drive_along, plan_base_path
 from placebench.perception.surface import Surface
@@ -41,6 +42,8 @@ class ApproachResult:
         position_error: Final distance to the goal, metres.
         yaw_error: Final heading error, radians.
         skipped: Whether the drive was skipped (already there).
+        surface: The surface as the approach left it, where it looked again on the way (its
+            free-space map updated; the place stage then works from it); None: unchanged.
     """
 
     goal: PlanarPose
@@ -48,6 +51,7 @@ class ApproachResult:
     position_error: float
     yaw_error: float
     skipped: bool
+    surface: Surface | None = None
 
 
 class Approacher(abc.ABC):
@@ -56,13 +60,23 @@ class Approacher(abc.ABC):
     name: ClassVar[str] = ""
 
     @abc.abstractmethod
-    def run(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+    def run(
+        self,
+        robot: RobotInterface,
+        surface: Surface,
+        seen: NDArray[np.float64],
+        footprint: Footprint | None,
+        rng: np.random.Generator,
+    ) -> ApproachResult:
         """Drives to a pose from which the surface can be worked on.
 
         Args:
             robot: The robot.
             surface: The found surface.
             seen: Every point the robot has seen (world frame), for obstacle avoidance.
+            footprint: The held object's footprint in its chosen stable pose, grown for the
+                fingers (support frame), for approaches that look for room; None if unknown.
+            rng: The trial's generator (sensor noise of any views taken on the way).
         """
 
 
@@ -89,8 +103,15 @@ class ClosestPointApproach(Approacher):
 
     name = "closest-point"
 
-    def run(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
-        """Plans, drives (avoiding seen obstacles) and looks at the surface."""
+    def run(
+        self,
+        robot: RobotInterface,
+        surface: Surface,
+        seen: NDArray[np.float64],
+        footprint: Footprint | None,
+        rng: np.random.Generator,
+    ) -> ApproachResult:
+        """Plans, drives (avoiding seen obstacles) and looks at the surface (takes no views)."""
         here = robot.base.pose()
         goal = approach_goal(surface, here)
         skipped = here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5)

@@ -14,15 +14,17 @@ objects standing on it. The choice is refined by looking at its centroid and sea
 from __future__ import annotations
 
 import abc
+import itertools
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 import trimesh
 from numpy.typing import NDArray
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.clustering import euclidean_clusters
@@ -44,6 +46,14 @@ logger = logging.getLogger(__name__)
 
 #: Points this close to a gripper's tool frame belong to what it holds, metres.
 HAND_RADIUS = 0.25
+#: Points within this distance of a surface's plane show its bare top, metres.
+SURFACE_BAND = 0.01
+#: Heights above a surface's plane at which a point shows something standing on it, metres.
+STANDING_BAND = (0.015, 0.4)
+#: Depth below a plane at which a point shows through a gap between two of its regions, metres.
+FRAGMENT_BELOW = 0.05
+#: Distance from the joining segment within which such a point counts, metres.
+FRAGMENT_CELL = 0.03
 
 
 class SurfaceNotFoundError(PlacebenchError):
@@ -61,14 +71,18 @@ class FreeSpaceMap:
     Attributes:
         origin: World (x, y) of cell (0, 0)'s corner, metres.
         resolution: Cell size, metres.
-        free: True where the surface is seen and nothing stands on it, shape (NX, NY).
-        region: True where the cell belongs to the surface region, shape (NX, NY).
+        free: True where the bare surface is seen and nothing stands on it, shape (NX, NY).
+        region: True where the cell belongs to the surface region (holes enclosed by the seen top
+            included, seen or not), shape (NX, NY).
+        occupied: True where something was seen standing on the surface, shape (NX, NY) (None:
+            not recorded, read as ``region & ~free``).
     """
 
     origin: NDArray[np.float64]
     resolution: float
     free: NDArray[np.bool_]
     region: NDArray[np.bool_]
+    occupied: NDArray[np.bool_] | None = None
 
     @property
     def free_area(self) -> float:
@@ -79,6 +93,21 @@ class FreeSpaceMap:
         """World (x, y) of the centres of the cells in ``mask``, shape (K, 2)."""
         ij = np.argwhere(mask)
         return self.origin + (ij + 0.5) * self.resolution
+
+    def seen_again(self, plane: Plane, cloud: NDArray[np.float64]) -> FreeSpaceMap:
+        """This map updated with another view of the surface (world frame points, shape (N, 3)).
+
+        A cell the new view sees bare becomes free and part of the region (within the grid's
+        extent: a view adds knowledge of the top, not more top); a cell where either view saw
+        something standing stays or becomes occupied (clutter does not move away by itself).
+        """
+        shape = self.free.shape
+        seen, standing = _classify_cells(plane, cloud, self.origin, self.resolution, shape)
+        occupied = (self.region & ~self.free if self.occupied is None else self.occupied) | standing
+        seen = _closed(seen)
+        region = np.asarray(ndimage.binary_fill_holes(self.region | seen), dtype=bool)
+        free = (self.free | seen) & ~occupied
+        return replace(self, free=free, region=region, occupied=occupied & region)
 
 
 @dataclass(frozen=True)
@@ -102,6 +131,17 @@ class Surface:
     centroid: NDArray[np.float64]
     free_space: FreeSpaceMap
     area: float
+
+    def survey_points(self) -> NDArray[np.float64]:
+        """Where to look to see the whole top, shape (3, 3) (world frame, on the surface).
+
+        The centroid, then the two ends of the outline's longest diagonal.
+        """
+        outline = self.polygon
+        far = np.linalg.norm(outline[:, None] - outline[None], axis=2)
+        i, j = np.unravel_index(int(np.argmax(far)), far.shape)
+        xy = np.stack([self.centroid[:2], outline[i], outline[j]])
+        return np.column_stack([xy, np.full(3, self.height)])
 
     def collision_mesh(self, thickness: float = 0.04) -> trimesh.Trimesh:
         """The surface as a slab for the planning world (the thesis's table collision object)."""
@@ -128,6 +168,8 @@ class SurfaceSearchConfig:
         refinements: Look-and-search-again rounds.
         grid: Free-space map cell size, metres.
         max_curvature: Largest |curvature| of a quadratic fit to a region, 1/m (flatness test).
+        max_fragment_gap: Widest gap between two regions of one plane that are joined into one
+            surface when nothing shows through it, metres (see :func:`merge_fragments`).
     """
 
     pans: tuple[float, ...] = (-1.6, -0.8, 0.0, 0.8, 1.6)
@@ -143,6 +185,7 @@ class SurfaceSearchConfig:
     refinements: int = 3
     grid: float = 0.02
     max_curvature: float = 0.3
+    max_fragment_gap: float = 0.4
 
 
 def _curvature(region: NDArray[np.float64]) -> float:
@@ -171,9 +214,10 @@ class SurfaceFinder(abc.ABC):
 FIND_SURFACE = Registry[SurfaceFinder]("find_surface", SurfaceFinder)  # type: ignore[type-abstract]
 
 
-def _capture(
+def capture_cloud(
     robot: RobotInterface, self_model: RobotSelfModel, rng: np.random.Generator, voxel: float
 ) -> NDArray[np.float64]:
+    """One head view in the world frame: self-filtered, without what the hands hold, downsampled."""
     frame = robot.capture(rng, DepthMode.NORMAL)
     pts, _ = frame.world_points()
     self_model.update(robot.joint_states())
@@ -185,30 +229,111 @@ def _capture(
     return voxel_downsample(pts, voxel) if len(pts) else pts
 
 
+def merge_fragments(
+    inliers: NDArray[np.float64],
+    clusters: list[NDArray[np.int_]],
+    plane: Plane,
+    cloud: NDArray[np.float64],
+    max_gap: float,
+) -> list[NDArray[np.int_]]:
+    """Joins the regions of one plane that are fragments of one top, cut apart by shadows.
+
+    A crowded table seen from afar breaks into several regions: what stands on it hides the top
+    behind it. Two regions are joined when they come within ``max_gap`` of each other and no point
+    of the cloud lies below the plane within a cell of the segment joining their closest points
+    (between two tables the floor shows through the gap; across one table it cannot).
+
+    Args:
+        inliers: The plane's inlier points, shape (N, 3).
+        clusters: Index arrays into ``inliers``, one per region.
+        plane: The plane (normal up).
+        cloud: Every point of the search, shape (M, 3).
+        max_gap: Widest gap joined, metres.
+
+    Returns:
+        The joined regions' index arrays.
+    """
+    if len(clusters) < 2:
+        return clusters
+    below = cloud[plane.distances(cloud) < -FRAGMENT_BELOW][:, :2] if len(cloud) else np.zeros((0, 2))
+    below_tree = cKDTree(below) if len(below) else None
+    parent = list(range(len(clusters)))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    trees = [cKDTree(inliers[c, :2]) for c in clusters]
+    for i, j in itertools.combinations(range(len(clusters)), 2):
+        if root(i) == root(j):
+            continue
+        dist, k = trees[j].query(inliers[clusters[i], :2])
+        a = int(np.argmin(dist))
+        if dist[a] > max_gap:
+            continue
+        p, q = inliers[clusters[i][a], :2], inliers[clusters[j][int(k[a])], :2]
+        steps = np.linspace(0.0, 1.0, max(2, int(np.ceil(dist[a] / 0.01)) + 1))
+        segment = p + steps[:, None] * (q - p)
+        shows = below_tree is not None and any(
+            below_tree.query_ball_point(segment, FRAGMENT_CELL, return_length=True)
+        )
+        if shows:
+            continue  # something below the plane shows through the gap: two separate tops
+        parent[root(j)] = root(i)
+    groups: dict[int, list[NDArray[np.int_]]] = {}
+    for i, c in enumerate(clusters):
+        groups.setdefault(root(i), []).append(c)
+    return [np.concatenate(g) for g in groups.values()]
+
+
+def _classify_cells(
+    plane: Plane,
+    cloud: NDArray[np.float64],
+    origin: NDArray[np.float64],
+    grid: float,
+    shape: tuple[int, ...],
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Cells of a grid where ``cloud`` shows the bare plane, and cells where it shows something on it."""
+    seen = np.zeros(shape, dtype=bool)
+    standing = np.zeros(shape, dtype=bool)
+    if len(cloud) == 0:
+        return seen, standing
+    above = plane.distances(cloud)
+    for mask, where in (
+        (np.abs(above) <= SURFACE_BAND, seen),
+        ((above > STANDING_BAND[0]) & (above < STANDING_BAND[1]), standing),
+    ):
+        ij = np.floor((cloud[mask, :2] - origin) / grid).astype(int)
+        ok = np.all((ij >= 0) & (ij < np.asarray(shape)), axis=1)
+        where[ij[ok, 0], ij[ok, 1]] = True
+    return seen, standing
+
+
+def _closed(cells: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Cells with their speckle closed (a cell between seen cells no downsampled point landed in)."""
+    return np.asarray(ndimage.binary_closing(cells, structure=np.ones((3, 3))) | cells, dtype=bool)
+
+
 def _free_space(
     plane: Plane, region_xy: NDArray[np.float64], cloud: NDArray[np.float64], grid: float
 ) -> tuple[FreeSpaceMap, float]:
     lo = region_xy.min(axis=0) - grid
     hi = region_xy.max(axis=0) + grid
-    shape = np.maximum(np.ceil((hi - lo) / grid).astype(int), 1)
-    region = np.zeros(shape, dtype=bool)
-    ij = np.clip(np.floor((region_xy - lo) / grid).astype(int), 0, shape - 1)
-    region[ij[:, 0], ij[:, 1]] = True
-    occupied = np.zeros(shape, dtype=bool)
-    above = plane.distances(cloud)
-    standing = cloud[(above > 0.015) & (above < 0.4)]
-    if len(standing):
-        sij = np.floor((standing[:, :2] - lo) / grid).astype(int)
-        ok = np.all((sij >= 0) & (sij < shape), axis=1)
-        occupied[sij[ok, 0], sij[ok, 1]] = True
-    # The region is the seen top with its speckle closed: a cell between seen cells that no
-    # downsampled point happened to land in, or any hole enclosed by the top, is part of it.
-    region = ndimage.binary_fill_holes(ndimage.binary_closing(region, structure=np.ones((3, 3))) | region)
-    # Free: on the region with nothing standing on it. Cells under objects are not; the shadow
-    # beyond the top's seen outline is not part of the region at all.
-    free = region & ~occupied
+    shape = tuple(int(n) for n in np.maximum(np.ceil((hi - lo) / grid).astype(int), 1))
+    seen = np.zeros(shape, dtype=bool)
+    ij = np.clip(np.floor((region_xy - lo) / grid).astype(int), 0, np.asarray(shape) - 1)
+    seen[ij[:, 0], ij[:, 1]] = True
+    _, occupied = _classify_cells(plane, cloud, lo, grid, shape)
+    # The region is the seen top with its speckle closed and every hole it encloses filled (what
+    # stands on the top, and the shadow behind it, is still the surface). Free is only what was
+    # seen bare: a hole's unseen shadow may hide the back of the thing that casts it.
+    seen = _closed(seen)
+    region = np.asarray(ndimage.binary_fill_holes(seen), dtype=bool)
+    free = seen & ~occupied
     area = float(region.sum()) * grid * grid
-    return FreeSpaceMap(lo, grid, free, region), area
+    return FreeSpaceMap(lo, grid, free, region, occupied & region), area
 
 
 @FIND_SURFACE.register("ransac", "the thesis's repeated RANSAC over a head sweep, regions and free space")
@@ -251,7 +376,8 @@ class RansacSurfaceFinder(SurfaceFinder):
             height = float(inliers[:, 2].mean())
             if tilt > cfg.max_tilt or not cfg.min_height <= height <= cfg.max_height:
                 continue
-            for idx in euclidean_clusters(inliers, cfg.cluster_tolerance, min_size=30):
+            clusters = euclidean_clusters(inliers, cfg.cluster_tolerance, min_size=30)
+            for idx in merge_fragments(inliers, clusters, plane, cloud, cfg.max_fragment_gap):
                 region = inliers[idx]
                 try:
                     outline = convex_hull_2d(region[:, :2])
@@ -272,7 +398,7 @@ class RansacSurfaceFinder(SurfaceFinder):
         for tilt in cfg.tilts:
             for pan in cfg.pans:
                 robot.head.move_to(pan, tilt)
-                clouds.append(_capture(robot, self._robot, rng, cfg.voxel))
+                clouds.append(capture_cloud(robot, self._robot, rng, cfg.voxel))
         cloud = np.vstack([c for c in clouds if len(c)]) if any(len(c) for c in clouds) else np.zeros((0, 3))
         return voxel_downsample(cloud, cfg.voxel) if len(cloud) else cloud
 
@@ -303,7 +429,7 @@ class RansacSurfaceFinder(SurfaceFinder):
         chosen = self.choose(found, footprint)
         for _ in range(cfg.refinements):
             robot.head.look_at(chosen.centroid)
-            view = _capture(robot, self._robot, rng, cfg.voxel)
+            view = capture_cloud(robot, self._robot, rng, cfg.voxel)
             merged = voxel_downsample(np.vstack([cloud, view]), cfg.voxel) if len(view) else cloud
             again = self.candidates(merged, footprint_area, rng)
             same = [

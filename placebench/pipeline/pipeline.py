@@ -209,15 +209,17 @@ class Pipeline:
         # Stage 4.
         seen = getattr(self.find_surface, "last_cloud", None)
         seen_cloud: NDArray[np.float64] = np.zeros((0, 3)) if seen is None else seen
-        approach = stage(Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, seen_cloud))
+        approach = stage(
+            Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, seen_cloud, footprint, rng)
+        )
         if approach is None:
             return result()
         products["approach"] = approach
+        if approach.surface is not None:
+            surface = approach.surface
         # Stage 5.
         holder: list[PlaceResult] = []
-        stage(
-            Stage.PLACE, a.place, lambda: self._place(robot, side, surface, poses[0], scan.model, rng, holder)
-        )
+        stage(Stage.PLACE, a.place, lambda: self._place(robot, side, surface, poses, scan.model, rng, holder))
         if holder:
             products["place"] = holder[0]
         return result()
@@ -274,9 +276,16 @@ class Pipeline:
         except SurfaceNotFoundError as exc:
             raise StageError(FailureReason.SURFACE_NOT_FOUND, str(exc)) from None
 
-    def _approach(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+    def _approach(
+        self,
+        robot: RobotInterface,
+        surface: Surface,
+        seen: NDArray[np.float64],
+        footprint: Footprint,
+        rng: np.random.Generator,
+    ) -> ApproachResult:
         try:
-            result = self.approach.run(robot, surface, seen)
+            result = self.approach.run(robot, surface, seen, footprint, rng)
         except BasePathError as exc:
             raise StageError(FailureReason.APPROACH_FAILED, str(exc)) from None
         if not result.reached:
@@ -292,12 +301,12 @@ class Pipeline:
         robot: RobotInterface,
         side: Side,
         surface: Surface,
-        pose: StablePose,
+        poses: list[StablePose],
         model: ObjectModel,
         rng: np.random.Generator,
         holder: list[PlaceResult],
     ) -> PlaceResult:
-        result = self.place.run(robot, side, surface, pose, model, rng)
+        result = self.place.run(robot, side, surface, poses[0], model, rng, tuple(poses[1:]))
         holder.append(result)
         if not result.released:
             assert result.failure is not None

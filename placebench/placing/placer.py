@@ -9,8 +9,12 @@ gripper's approach axis (the thesis's Ill. 35), lifts and moves the arm aside. I
 first candidate that gets executed; when none does it reports why each failed.
 
 The placer's world model is the robot's own: the found surface as a slab, a fresh self-filtered
-depth view of the surface's surroundings as voxel obstacles (minus the held object's points) and
-the object model attached to the gripper.
+depth views of the surface's surroundings as voxel obstacles (minus the held object's points) and
+the object model attached to the gripper. The same views (the surface's centroid and the ends of
+its outline's longest diagonal), taken from where the base now stands, update the surface's
+free-space map before the sites are chosen (from closer by, less of the top
+hides behind what stands on it). At most ``rolls_per_site`` rolls are tried per site, the best
+suited to the arm first, so that a site the arm cannot work at does not use up the IK budget.
 """
 
 from __future__ import annotations
@@ -19,7 +23,8 @@ import abc
 import itertools
 import logging
 from collections import Counter
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
@@ -64,10 +69,17 @@ class PlaceConfig:
         retreat_rise: Height gained while backing out, metres.
         lift: Height to lift the gripper after the retreat, metres.
         max_candidates: IK queries at most (sites x rolls), before giving up.
+        pose_fallbacks: Alternative stable poses tried, in rank order, while the site selection
+            offers no site at all for the pose before (none with room for its footprint).
+        rolls_per_site: Roll angles tried at one site before moving on to the next (the rolls
+            are ordered by how well the arm suits them: where the best few fail, the rest do).
         max_plans: Planner queries at most.
         ik_restarts: Random IK restarts per candidate.
         speed_scale: Fraction of the joint velocity limits for transfers.
         descent_speed: Fraction of the joint velocity limits for the descent and retreat.
+        views: Head views of the surface's surroundings taken from where the base stands (the
+            centroid, then the ends of the outline's longest diagonal): what they see is the
+            planning world's obstacles and updates the free-space map.
         obstacle_voxel: Voxel size of the sensed obstacles, metres.
         object_margin: Points this close to the modelled held object are its own, metres.
         release_wait: Seconds to wait with the fingers open before retreating.
@@ -84,10 +96,13 @@ class PlaceConfig:
     retreat_rise: float = 0.03
     lift: float = 0.10
     max_candidates: int = 60
+    pose_fallbacks: int = 2
+    rolls_per_site: int = 3
     max_plans: int = 6
     ik_restarts: int = 4
     speed_scale: float = 0.5
     descent_speed: float = 0.15
+    views: int = 3
     obstacle_voxel: float = 0.03
     object_margin: float = 0.03
     release_wait: float = 0.3
@@ -109,6 +124,7 @@ class PlaceResult:
         failure: The stage's failure reason (None when released).
         message: What happened.
         descent_blocked: Whether the descent stopped early (the object touched).
+        pose_rank: Which stable pose was used: 0 the best-ranked, k the k-th alternative.
     """
 
     released: bool
@@ -121,6 +137,7 @@ class PlaceResult:
     failure: FailureReason | None = None
     message: str = ""
     descent_blocked: bool = False
+    pose_rank: int = 0
 
 
 class Placer(abc.ABC):
@@ -137,6 +154,7 @@ class Placer(abc.ABC):
         pose: StablePose,
         model: ObjectModel,
         rng: np.random.Generator,
+        alternatives: Sequence[StablePose] = (),
     ) -> PlaceResult:
         """Places the object held by ``side`` (the base already stands at the surface).
 
@@ -147,6 +165,8 @@ class Placer(abc.ABC):
             pose: The stable pose to set the object down in (tool frame).
             model: The modelled object (tool frame).
             rng: The trial's generator (IK restarts, planner).
+            alternatives: The next-ranked stable poses, best first, for a placer that may fall
+                back on one where its site selection finds no place for ``pose``.
         """
 
 
@@ -160,6 +180,7 @@ class _Candidate:
     release: Pose
     q_release: NDArray[np.float64]
     q_pre: NDArray[np.float64]
+    pose_rank: int = 0
 
 
 @PLACE.register("thesis", "the thesis's Algorithms 11-12: sites x 10 rolls, IK, plan, descend, release")
@@ -187,7 +208,7 @@ class ThesisPlacer(Placer):
 
     # -- the robot's world model --------------------------------------------------------------
 
-    def sensed_obstacles(
+    def sensed_view(
         self,
         robot: RobotInterface,
         side: Side,
@@ -195,26 +216,35 @@ class ThesisPlacer(Placer):
         model: ObjectModel,
         rng: np.random.Generator,
     ) -> NDArray[np.float64]:
-        """A fresh self-filtered view of the surface, minus the surface itself and the held object.
+        """Fresh self-filtered views of the surface from where the robot now stands, minus the held object.
 
         Returns:
-            Obstacle points, shape (N, 3), world frame.
+            Points, shape (N, 3), world frame.
         """
-        robot.head.look_at(surface.centroid)
-        frame = robot.capture(rng, DepthMode.NORMAL)
-        pts, _ = frame.world_points()
-        self._self_model.update(robot.joint_states())
-        pts = pts[self_filter_mask(self._self_model, pts)]
+        views = []
+        for target in surface.survey_points()[: self.config.views]:
+            robot.head.look_at(target)
+            frame = robot.capture(rng, DepthMode.NORMAL)
+            pts, _ = frame.world_points()
+            self._self_model.update(robot.joint_states())
+            views.append(pts[self_filter_mask(self._self_model, pts)])
+        pts = np.vstack(views)
         if len(pts) == 0:
             return pts
-        height = surface.plane.distances(pts)
-        pts = pts[(pts[:, 2] > 0.05) & (np.abs(height) > 0.015)]
         # The held object's own points: near the modelled object at the current tool pose.
         tool = robot.arm(side).tool_pose()
         local = tool.inverse().transform_points(pts)
         hull = model.hull
         inside = np.max(local @ hull.normals.T + hull.offsets, axis=1) < self.config.object_margin
         return pts[~inside]
+
+    @staticmethod
+    def obstacles_in(view: NDArray[np.float64], surface: Surface) -> NDArray[np.float64]:
+        """The points of ``view`` that are obstacles: neither the floor nor the surface itself."""
+        if len(view) == 0:
+            return view
+        height = surface.plane.distances(view)
+        return view[(view[:, 2] > 0.05) & (np.abs(height) > 0.015)]
 
     def planning_world(
         self,
@@ -259,7 +289,7 @@ class ThesisPlacer(Placer):
             rolls = order_rolls(
                 pose, site.position, site.normal, site.rolls or roll_angles(cfg.rolls), shoulder
             )
-            for roll in rolls:
+            for roll in rolls[: cfg.rolls_per_site]:
                 if tried >= cfg.max_candidates:
                     return found
                 tried += 1
@@ -282,6 +312,30 @@ class ThesisPlacer(Placer):
                 if len(found) >= cfg.max_plans:
                     return found
                 break  # one roll per site is enough: the next site is a different choice
+        return found
+
+    def ranked_candidates(
+        self,
+        world: PlanningWorld,
+        ik: ArmIK,
+        q_now: NDArray[np.float64],
+        surface: Surface,
+        poses: Sequence[StablePose],
+        model: ObjectModel,
+        rng: np.random.Generator,
+        failures: Counter[str],
+    ) -> list[_Candidate]:
+        """The candidates of the first of ``poses`` (best first) the site selection offers a site for.
+
+        A pose whose footprint has no room anywhere in reach gets no site, and the next-ranked pose
+        is tried; once sites are offered, their candidates are the answer (even if none passes).
+        """
+        found: list[_Candidate] = []
+        for rank, pose in enumerate(poses):
+            found = self.candidates(world, ik, q_now, surface, pose, model, rng, failures)
+            if found or failures:  # sites were offered: this pose had room
+                return [replace(c, pose_rank=rank) for c in found]
+            logger.debug("no site for stable pose %d of %d", rank, len(poses))
         return found
 
     def release_lift(self, pose: StablePose, gripper: GripperModel) -> float:
@@ -360,16 +414,21 @@ class ThesisPlacer(Placer):
         pose: StablePose,
         model: ObjectModel,
         rng: np.random.Generator,
+        alternatives: Sequence[StablePose] = (),
     ) -> PlaceResult:
         """See the module docstring."""
         cfg = self.config
         arm = robot.arm(side)
         q_carry = arm.joint_positions()
-        obstacles = self.sensed_obstacles(robot, side, surface, model, rng)
+        view = self.sensed_view(robot, side, surface, model, rng)
+        obstacles = self.obstacles_in(view, surface)
+        # What the robot sees from here updates the surface's free-space map before sites are chosen.
+        surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
         world = self.planning_world(robot, side, surface, obstacles, model)
         ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
         failures: Counter[str] = Counter()
-        found = self.candidates(world, ik, q_carry, surface, pose, model, rng, failures)
+        poses = (pose, *alternatives[: cfg.pose_fallbacks])
+        found = self.ranked_candidates(world, ik, q_carry, surface, poses, model, rng, failures)
         tried = int(sum(failures.values())) + len(found)
         if not found:
             if tried == 0:
@@ -383,7 +442,8 @@ class ThesisPlacer(Placer):
                     {},
                     self.site.empty_reason,
                     f"{self.site.name}: no reachable site on the surface"
-                    + (" has room for the object" if self.site.empty_reason is FailureReason.NO_ROOM else ""),
+                    + (" has room for the object" if self.site.empty_reason is FailureReason.NO_ROOM else "")
+                    + (f" in any of its {len(poses)} best stable poses" if len(poses) > 1 else ""),
                 )
             reason = (
                 FailureReason.PLAN_FAILED
@@ -480,6 +540,7 @@ class ThesisPlacer(Placer):
             None,
             "released",
             blocked,
+            candidate.pose_rank,
         )
 
     def _retreat(

@@ -174,6 +174,7 @@ def run_trial(spec: TrialSpec) -> TrialResult:
             "object_class": truth.object_class.value if truth.object_class else "",
             "side": truth.side.value,
             "clutter_level": truth.clutter_level,
+            "clutter_coverage": round(truth.clutter_coverage, 4),
             "surfaces": len(truth.surfaces),
             "time_scene": time.perf_counter() - wall0,
         }
@@ -260,6 +261,7 @@ def run_trial(spec: TrialSpec) -> TrialResult:
                     "collisions": ",".join(sorted(verdict.collisions)),
                     "resting_on": ",".join(verdict.resting_on),
                     "descent_blocked": place.descent_blocked,
+                    "pose_rank": place.pose_rank,
                     "candidates": place.candidates,
                 }
             )

@@ -26,6 +26,7 @@ from placebench.robot.driver import RobotDriver
 from placebench.robot.gripper import preload_fingers
 from placebench.robot.model import compile_spec, load_scene_spec
 from placebench.robot.names import Side
+from placebench.scene.clutter_layout import SurfaceLayout
 from placebench.scene.furniture import Furniture, PlacementSurface, add_furniture, sample_params
 from placebench.scene.grasp_sampler import MAX_WIDTH, Grasp, GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
@@ -45,8 +46,8 @@ HELD_BODY = "held_object"
 START_KEYFRAME = "start"
 #: Robot floor-plan radius kept free of furniture, metres.
 ROBOT_CLEARANCE = 0.75
-#: Gap kept between clutter footprints and from the surface edge, metres.
-CLUTTER_GAP = 0.02
+#: Draws (object, pose, heading) tried per clutter item before a surface counts as full.
+CLUTTER_DRAWS = 20
 #: Seconds of settling allowed during generation.
 SETTLE_TIMEOUT = 3.0
 #: Grasps tried before a trial's scene is given up.
@@ -97,6 +98,7 @@ class SceneTruth:
         furniture: Every piece of furniture.
         clutter: Clutter objects.
         clutter_level: Requested clutter objects per surface.
+        clutter_coverage: Fraction of the most crowded surface's top the clutter covers.
     """
 
     suite: str
@@ -113,6 +115,7 @@ class SceneTruth:
     furniture: tuple[Furniture, ...]
     clutter: tuple[ClutterItem, ...] = field(default=())
     clutter_level: int = 0
+    clutter_coverage: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -181,35 +184,24 @@ def _layout(cfg: SuiteConfig, rng: np.random.Generator) -> list[Furniture]:
     return placed
 
 
-def _footprint_radius(obj: PhysicalObject, quat: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
-    pts = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(obj.mesh.vertices))
-    center = 0.5 * (pts[:, :2].max(axis=0) + pts[:, :2].min(axis=0))
-    return float(np.max(np.linalg.norm(pts[:, :2] - center, axis=1))), center
-
-
-def _point_in_polygon(p: NDArray[np.float64], poly: NDArray[np.float64], margin: float) -> bool:
-    """Whether ``p`` is inside the convex CCW polygon by at least ``margin``."""
-    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
-        edge = b - a
-        normal = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)  # outward for CCW
-        if float(np.dot(p - a, normal)) > -margin:
-            return False
-    return True
-
-
 def _add_clutter(
     spec: mujoco.MjSpec,
     surfaces: list[PlacementSurface],
     level: int,
     pool: list[ObjectDefinition],
     rng: np.random.Generator,
-) -> list[tuple[str, str, str]]:
-    """Adds up to ``level`` clutter objects per surface; returns (body, object, surface) triples."""
+) -> tuple[list[tuple[str, str, str]], float]:
+    """Adds up to ``level`` clutter objects per surface (see :mod:`placebench.scene.clutter_layout`).
+
+    Returns:
+        The (body, object, surface) triples, and the covered fraction of the most crowded surface.
+    """
     added: list[tuple[str, str, str]] = []
+    coverage = 0.0
     for surface in surfaces:
-        taken: list[tuple[NDArray[np.float64], float]] = []
+        layout = SurfaceLayout(surface.polygon)
         for k in range(level):
-            for _ in range(60):
+            for _ in range(CLUTTER_DRAWS):
                 definition = pool[int(rng.integers(len(pool)))]
                 obj = build_physical(definition)
                 poses = stable_poses(obj)
@@ -217,24 +209,20 @@ def _add_clutter(
                     continue
                 pose = poses[int(rng.integers(len(poses)))]
                 quat = quaternion_for_normal(pose.support_normal, float(rng.uniform(-math.pi, math.pi)))
-                radius, offset = _footprint_radius(obj, quat)
-                lo = surface.polygon.min(axis=0)
-                hi = surface.polygon.max(axis=0)
-                xy = rng.uniform(lo, hi)
-                if not _point_in_polygon(xy, surface.polygon, radius + CLUTTER_GAP):
-                    continue
-                if any(np.linalg.norm(xy - c) < radius + r + CLUTTER_GAP for c, r in taken):
-                    continue
                 rest = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(obj.mesh.vertices))
+                xy = layout.place(rest[:, :2], rng)
+                if xy is None:
+                    continue
                 z = surface.height - float(rest[:, 2].min()) + 0.001
                 body = f"clutter_{surface.body}_{k}"
-                obj.add_to_spec(
-                    spec, body, (xy[0] - offset[0], xy[1] - offset[1], z), quat, rgba=(0.3, 0.6, 0.3, 1.0)
-                )
-                taken.append((xy, radius))
+                obj.add_to_spec(spec, body, (xy[0], xy[1], z), quat, rgba=(0.3, 0.6, 0.3, 1.0))
                 added.append((body, definition.name, surface.body))
                 break
-    return added
+            else:
+                logger.debug("%s is full after %d clutter objects", surface.body, k)
+                break
+        coverage = max(coverage, layout.coverage)
+    return added, coverage
 
 
 def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodies: list[str]) -> bool:
@@ -342,7 +330,7 @@ def generate_scene(
     surfaces = [s for s in (add_furniture(spec, f) for f in furniture) if s is not None]
     level = cfg.clutter.levels[trial % len(cfg.clutter.levels)]
     clutter_pool = object_pool(cfg.clutter.set)
-    clutter = _add_clutter(spec, surfaces, level, clutter_pool, rng) if level else []
+    clutter, coverage = _add_clutter(spec, surfaces, level, clutter_pool, rng) if level else ([], 0.0)
 
     side = Side.parse(cfg.robot.sides[int(rng.integers(len(cfg.robot.sides)))])
     held.add_to_spec(spec, HELD_BODY, (0.0, 0.0, 3.0), rgba=(0.85, 0.25, 0.2, 1.0))
@@ -382,6 +370,7 @@ def generate_scene(
         furniture=tuple(furniture),
         clutter=items,
         clutter_level=level,
+        clutter_coverage=coverage,
     )
     return TrialScene(spec.to_xml(), model, truth, held)
 

@@ -1,0 +1,226 @@
+"""Approach ``room``: drive to the side of the surface where the object fits.
+
+Beyond the thesis, whose approach (``closest-point``) drives to the surface point nearest the
+robot: on a crowded table the strip in reach from there may have no room at all while the far
+side has plenty. ``room`` first drives to the ``closest-point`` goal and looks over the surface
+from there (:data:`LOOKS` views: from afar, what stands on a crowded table hides much of its top),
+updating the free-space map; the updated surface goes on to the place stage. If the object's
+footprint (in its chosen stable pose, grown for the fingers) fits somewhere within :data:`REACH`
+of the holding arm's shoulder, it stays: on a clear table it is the thesis's approach. Otherwise
+it finds the cells where the footprint fits at one of 10 roll angles, as ``site=clearance`` does,
+keeps those within :data:`MAX_DEPTH` of the surface's outline (the arm reaches no deeper), and
+ranks them by clearance (up to :data:`~placebench.placing.clearance.CLEAR_ENOUGH`), then by depth
+(in 10 cm bands), then by how short the drive is. The base goal for a cell is at the stand-off
+outside the nearest edge of the outline, facing that edge squarely, shifted along it so that the
+holding arm's shoulder is in line with the cell; the first goal the base planner finds a path to
+is driven to. Where nothing fits (or with no footprint) it stays at the ``closest-point`` goal
+and the placer reports the lack of room.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from placebench.geometry.footprint import Footprint
+from placebench.geometry.pose import PlanarPose
+from placebench.motion.approach import (
+    APPROACH,
+    SKIP_DISTANCE,
+    STANDOFF,
+    Approacher,
+    ApproachResult,
+    approach_goal,
+)
+from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
+from placebench.perception.self_filter import RobotSelfModel
+from placebench.perception.surface import Surface, capture_cloud
+from placebench.placing.clearance import CLEAR_ENOUGH, fitting_cells
+from placebench.placing.gripper_poses import roll_angles
+from placebench.placing.site_selection import thin_out
+from placebench.robot.names import Side
+
+if TYPE_CHECKING:
+    from placebench.pipeline.robot_interface import RobotInterface
+
+#: Deepest a target may lie inside the surface's outline, metres (with the stand-off and the
+#: shoulder's place on the base, about 0.75 m of horizontal reach).
+MAX_DEPTH = 0.25
+#: Horizontal distance from the shoulder within which a place counts as in reach, metres.
+REACH = 0.7
+#: The shoulder's (x, y) on the base of the left arm (the right mirrors it), metres
+#: (../shared/pr2_kinematics.md: the shoulder-pan origin).
+SHOULDER_OFFSET = (-0.05, 0.188)
+#: Base goals tried (distinct targets) before giving up.
+MAX_GOALS = 6
+#: Smallest distance between two tried targets, metres.
+TARGET_SPACING = 0.1
+#: Views taken from the closest-point goal when no room is known: the centroid, then the two
+#: ends of the outline's longest diagonal seen from there.
+LOOKS = 3
+
+
+def nearest_edge(polygon: NDArray[np.float64], xy: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """For each point, the nearest point of a convex CCW outline's boundary and its outward normal.
+
+    Args:
+        polygon: The outline, shape (K, 2).
+        xy: Points inside it, shape (N, 2).
+
+    Returns:
+        ``(closest, normal, depth)``: shapes (N, 2), (N, 2) and (N,).
+    """
+    a = polygon
+    edge = np.roll(polygon, -1, axis=0) - a
+    length2 = np.maximum(np.einsum("kd,kd->k", edge, edge), 1e-12)
+    t = np.clip(np.einsum("nkd,kd->nk", xy[:, None, :] - a[None], edge) / length2, 0.0, 1.0)
+    foot = a[None] + t[..., None] * edge[None]
+    dist = np.linalg.norm(xy[:, None, :] - foot, axis=2)
+    k = np.argmin(dist, axis=1)
+    rows = np.arange(len(xy))
+    normal = np.column_stack([edge[k, 1], -edge[k, 0]]) / np.sqrt(length2[k])[:, None]
+    return foot[rows, k], normal, dist[rows, k]
+
+
+def room_goals(
+    surface: Surface, footprint: Footprint, here: PlanarPose, side: Side | None = None
+) -> list[PlanarPose]:
+    """Base goals from which a place where ``footprint`` fits is in reach, best first.
+
+    Each goal faces the nearest edge of the outline squarely, at the stand-off outside it, shifted
+    along the edge so that the shoulder of the arm on ``side`` (None: the base centre) is in line
+    with the target. Empty when the footprint fits nowhere within :data:`MAX_DEPTH` of the outline.
+    """
+    fs = surface.free_space
+    fits = fitting_cells(fs.free, fs.resolution, footprint, roll_angles()).any(axis=0)
+    if not fits.any():
+        return []
+    ij = np.argwhere(fits)
+    xy = fs.origin + (ij + 0.5) * fs.resolution
+    closest, normal, depth = nearest_edge(surface.polygon, xy)
+    near = depth <= MAX_DEPTH
+    if not near.any():
+        return []
+    ij, xy, closest, normal, depth = ij[near], xy[near], closest[near], normal[near], depth[near]
+    left = np.column_stack([normal[:, 1], -normal[:, 0]])  # the base's left when facing -normal
+    lateral = 0.0 if side is None else (SHOULDER_OFFSET[1] if side is Side.LEFT else -SHOULDER_OFFSET[1])
+    along = np.einsum("nd,nd->n", xy - closest, left)[:, None] - lateral
+    goals = closest + STANDOFF * normal + along * left
+    clearance = ndimage.distance_transform_edt(np.pad(fs.free, 1))[1:-1, 1:-1] * fs.resolution
+    enough = np.floor(np.minimum(clearance[ij[:, 0], ij[:, 1]], CLEAR_ENOUGH) / 0.01 + 1e-9)
+    drive = np.round(np.linalg.norm(goals - np.array([here.x, here.y]), axis=1), 1)
+    order = np.lexsort((xy[:, 1], xy[:, 0], drive, np.round(depth, 1), -enough))
+    keep = thin_out(xy[order], TARGET_SPACING, MAX_GOALS)
+    return [
+        PlanarPose(float(goals[k, 0]), float(goals[k, 1]), math.atan2(-normal[k, 1], -normal[k, 0]))
+        for k in order[keep]
+    ]
+
+
+def shoulder_xy(goal: PlanarPose, side: Side | None) -> NDArray[np.float64]:
+    """World (x, y) of the shoulder of the arm on ``side`` with the base at ``goal`` (None: the base)."""
+    if side is None:
+        return np.array([goal.x, goal.y])
+    x, y = SHOULDER_OFFSET[0], SHOULDER_OFFSET[1] if side is Side.LEFT else -SHOULDER_OFFSET[1]
+    c, s = math.cos(goal.yaw), math.sin(goal.yaw)
+    return np.array([goal.x + c * x - s * y, goal.y + s * x + c * y])
+
+
+def room_in_reach(surface: Surface, footprint: Footprint, goal: PlanarPose, side: Side | None) -> bool:
+    """Whether the footprint fits somewhere within :data:`REACH` of the shoulder with the base at ``goal``."""
+    fs = surface.free_space
+    fits = np.asarray(fitting_cells(fs.free, fs.resolution, footprint, roll_angles()).any(axis=0))
+    xy = fs.cell_centers(fits)
+    return bool(len(xy)) and bool(np.any(np.linalg.norm(xy - shoulder_xy(goal, side), axis=1) < REACH))
+
+
+def holding_side(robot: RobotInterface) -> Side | None:
+    """The one gripper in contact with something (None if neither or both)."""
+    holding = [s for s in Side if robot.gripper(s).state().in_contact]
+    return holding[0] if len(holding) == 1 else None
+
+
+@APPROACH.register("room", "drive to where the object's footprint fits (clutter-aware, beyond the thesis)")
+class RoomApproach(Approacher):
+    """Drive to a stand-off from the part of the surface with room (see the module docstring)."""
+
+    name = "room"
+
+    def __init__(self) -> None:
+        self._self_model = RobotSelfModel()
+
+    def run(
+        self,
+        robot: RobotInterface,
+        surface: Surface,
+        seen: NDArray[np.float64],
+        footprint: Footprint | None,
+        rng: np.random.Generator,
+    ) -> ApproachResult:
+        """Plans to the best goal with a path, drives (avoiding seen obstacles), looks at the surface.
+
+        Args:
+            robot: The robot.
+            surface: The found surface.
+            seen: Every point seen in the search (world frame), for obstacle avoidance.
+            footprint: The object's grown footprint in its chosen stable pose.
+            rng: The trial's generator (the extra views' sensor noise).
+
+        Raises:
+            BasePathError: If no goal (nor the closest-point goal) has a path.
+        """
+        above = (seen[:, 2] > 0.05) & (seen[:, 2] < 2.0) if len(seen) else np.zeros(0, dtype=bool)
+        obstacles = seen[above][:, :2] if len(seen) else np.zeros((0, 2))
+        here = robot.base.pose()
+        side = holding_side(robot)
+        first = approach_goal(surface, here)
+        goal = self._drive(robot, [first], obstacles)
+        updated: Surface | None = None
+        if footprint is not None:
+            # From afar, what stands on a crowded table hides much of its top: look again here.
+            updated = self.look_again(robot, surface, rng)
+            if not room_in_reach(updated, footprint, first, side):
+                goals = room_goals(updated, footprint, robot.base.pose(), side)
+                if goals:
+                    goal = self._drive(robot, goals, obstacles)
+        robot.head.look_at(surface.centroid)
+        now = robot.base.pose()
+        err = now.distance_to(goal)
+        yaw = abs(now.yaw_error_to(goal))
+        reached = err < 0.02 and yaw < math.radians(2.0)
+        return ApproachResult(goal, reached, err, yaw, now.distance_to(here) < SKIP_DISTANCE, updated)
+
+    def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:
+        """The surface with its free-space map updated from :data:`LOOKS` views from here."""
+        fs = surface.free_space
+        for target in surface.survey_points()[:LOOKS]:
+            robot.head.look_at(target)
+            fs = fs.seen_again(surface.plane, capture_cloud(robot, self._self_model, rng, fs.resolution / 2))
+        return replace(surface, free_space=fs)
+
+    @staticmethod
+    def _drive(robot: RobotInterface, goals: list[PlanarPose], obstacles: NDArray[np.float64]) -> PlanarPose:
+        """Drives to the first of ``goals`` with a path; returns it.
+
+        Raises:
+            BasePathError: If none has a path.
+        """
+        here = robot.base.pose()
+        error: BasePathError | None = None
+        for goal in goals:
+            if here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5):
+                return goal
+            try:
+                path = plan_base_path(here, goal, obstacles, robot_radius=min(0.45, STANDOFF - 0.05))
+            except BasePathError as exc:
+                error = exc
+                continue
+            drive_along(robot.base, path)
+            return goal
+        assert error is not None
+        raise error

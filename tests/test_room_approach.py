@@ -1,0 +1,80 @@
+"""Approach ``room``: goals beside the part of a surface where the object fits."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from placebench.geometry.footprint import Footprint
+from placebench.geometry.pose import PlanarPose
+from placebench.motion.approach import APPROACH, STANDOFF
+from placebench.placing.room_approach import MAX_DEPTH, SHOULDER_OFFSET, nearest_edge, room_goals
+from placebench.robot.names import Side
+from tests.test_placing import table
+
+HERE = PlanarPose(0.0, 0.0, 0.0)
+#: A 6 cm square object grown by the 2 cm finger margin.
+FOOTPRINT = Footprint(np.array([[-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [-0.03, 0.03]]), 0.02)
+
+
+def test_nearest_edge_of_a_square() -> None:
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    foot, normal, depth = nearest_edge(square, np.array([[0.1, 0.5], [0.5, 0.8]]))
+    assert np.allclose(foot, [[0.0, 0.5], [0.5, 1.0]])
+    assert np.allclose(normal, [[-1.0, 0.0], [0.0, 1.0]])
+    assert np.allclose(depth, [0.1, 0.2])
+
+
+def test_on_a_clear_table_the_goal_faces_the_near_edge() -> None:
+    surface = table()  # 0.8 m square from x = 0.6, y = -0.4, the robot at the origin
+    goal = room_goals(surface, FOOTPRINT, HERE)[0]
+    assert goal.x == pytest.approx(0.61 - STANDOFF, abs=0.02)
+    assert goal.yaw == pytest.approx(0.0, abs=1e-6)
+
+
+def test_a_full_near_side_sends_the_robot_round_to_the_free_far_side() -> None:
+    free = np.zeros((40, 40), dtype=bool)
+    free[30:, 12:28] = True  # only a patch by the middle of the far edge (x = 1.4 m) is free
+    goal = room_goals(table(free), FOOTPRINT, HERE)[0]
+    assert goal.x > 1.4 + STANDOFF - 0.05, goal  # beyond the far edge (x = 1.4)
+    assert abs(math.remainder(goal.yaw - math.pi, 2 * math.pi)) < 1e-6  # facing back, -x
+
+
+def test_no_room_within_reach_of_any_edge_gives_no_goal() -> None:
+    free = np.zeros((40, 40), dtype=bool)
+    free[18:22, 18:22] = True  # a small free patch in the middle, too small and too deep
+    assert room_goals(table(free), FOOTPRINT, HERE) == []
+    deep = np.zeros((40, 40), dtype=bool)
+    deep[14:26, 14:26] = True  # room, but 0.28 m or more inside every edge
+    assert MAX_DEPTH < 0.28
+    assert room_goals(table(deep), FOOTPRINT, HERE) == []
+
+
+def test_the_goal_puts_the_holding_arms_shoulder_in_line_with_the_target() -> None:
+    free = np.zeros((40, 40), dtype=bool)
+    free[:7, 17:24] = True  # room for one place only, by the near edge at y = 0.07 m
+    surface = table(free)
+    centre, left, right = (
+        room_goals(surface, FOOTPRINT, HERE, side)[0] for side in (None, Side.LEFT, Side.RIGHT)
+    )
+    # Facing +x, the left shoulder sits at +0.188 m in y: the base moves right by as much.
+    assert left.y - centre.y == pytest.approx(-SHOULDER_OFFSET[1], abs=0.021)
+    assert right.y - centre.y == pytest.approx(SHOULDER_OFFSET[1], abs=0.021)
+
+
+def test_room_is_registered() -> None:
+    assert "room" in APPROACH.names()
+
+
+def test_room_within_reach_of_the_closest_point_goal_keeps_the_thesis_approach() -> None:
+    from placebench.motion.approach import approach_goal
+    from placebench.placing.room_approach import room_in_reach
+
+    surface = table()
+    first = approach_goal(surface, HERE)
+    assert room_in_reach(surface, FOOTPRINT, first, Side.LEFT)
+    free = np.zeros((40, 40), dtype=bool)
+    free[30:, 12:28] = True  # room only by the far edge, 0.8 m beyond the near one
+    assert not room_in_reach(table(free), FOOTPRINT, first, Side.LEFT)
