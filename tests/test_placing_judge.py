@@ -157,7 +157,7 @@ def test_moved_clutter_is_disturbed() -> None:
 
 
 def test_an_object_on_clutter_is_not_on_the_surface() -> None:
-    # Clutter trial 2: a tuna can set on a sugar box (clutter item 1) stays there.
+    # Clutter trial 2: a tuna can set on a gelatin box (clutter item 1) stays there.
     bench = Bench(generate_scene(load_suite("clutter"), 2))
     m, d = bench.scene.model, bench.sim.data
     item = bench.scene.truth.clutter[1]  # its top found by a ray from above

@@ -7,6 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from placebench.geometry.footprint import Footprint
 from placebench.motion.approach import Approacher, ApproachResult
 from placebench.perception.multiview import MultiviewModeller, ScanResult
 from placebench.perception.object_model import ObjectModel
@@ -23,7 +24,14 @@ class StayPut(Approacher):
 
     name = "stay-put"
 
-    def run(self, robot: RobotInterface, surface: Surface, seen: NDArray[np.float64]) -> ApproachResult:
+    def run(
+        self,
+        robot: RobotInterface,
+        surface: Surface,
+        seen: NDArray[np.float64],
+        footprint: Footprint | None,
+        rng: np.random.Generator,
+    ) -> ApproachResult:
         return ApproachResult(robot.base.pose(), True, 0.0, 0.0, True)
 
 
