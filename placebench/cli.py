@@ -18,7 +18,7 @@ import platform
 import sys
 import time
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -27,8 +27,10 @@ from placebench import __version__
 from placebench.exceptions import PlacebenchError
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from placebench.report.regression import Change
-    from placebench.runner.suite_runner import Progress
+    from placebench.runner.suite_runner import Progress, RunOptions
 
 logger = logging.getLogger("placebench")
 
@@ -222,17 +224,12 @@ def _print_regressions(changes: Sequence[Change]) -> int:
     return len(regressions)
 
 
-def _run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from placebench.evaluation.acceptance import acceptance_table
+def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOptions:
+    """The options ``run`` and ``compare`` share, read from ``args``, plus the command's own."""
     from placebench.runner.executor import ExecutorKind
-    from placebench.runner.isolation import TrialLimits
-    from placebench.runner.suite_runner import RunOptions, run_suite
-    from placebench.runner.trial import ImagePolicy
+    from placebench.runner.suite_runner import RunOptions
 
-    out = Path(args.out) if args.out else Path("results") / f"{args.suite}-{time.strftime('%Y%m%d-%H%M%S')}"
-    options = RunOptions(
+    return RunOptions(
         suite=args.suite,
         out=out,
         trials=args.trials,
@@ -240,12 +237,28 @@ def _run(args: argparse.Namespace) -> int:
         workers=args.workers,
         algorithms=tuple(args.algo),
         overrides=tuple(args.set),
+        executor=ExecutorKind.parse(args.executor),
+        address=args.address,
+        **specific,
+    )
+
+
+def _run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.evaluation.acceptance import acceptance_table
+    from placebench.runner.isolation import TrialLimits
+    from placebench.runner.suite_runner import run_suite
+    from placebench.runner.trial import ImagePolicy
+
+    out = Path(args.out) if args.out else Path("results") / f"{args.suite}-{time.strftime('%Y%m%d-%H%M%S')}"
+    options = _run_options(
+        args,
+        out,
         objects_dir=args.objects,
         resume=args.resume,
         limits=TrialLimits(args.time_limit, int(args.memory_limit * 1024**3) if args.memory_limit else None),
         images=ImagePolicy.parse(args.images),
-        executor=ExecutorKind.parse(args.executor),
-        address=args.address,
     )
     result = run_suite(options, _progress_printer(args.quiet))
     print(acceptance_table(result.summary))
@@ -258,8 +271,7 @@ def _compare(args: argparse.Namespace) -> int:
 
     from placebench.pipeline.algorithms import AlgorithmSpecError, parse_choice
     from placebench.report.compare import compare_table, format_comparisons
-    from placebench.runner.executor import ExecutorKind
-    from placebench.runner.suite_runner import RunOptions, run_suite
+    from placebench.runner.suite_runner import run_suite
     from placebench.runner.trial import ImagePolicy
 
     compared = [c for c in args.algo if "," in c]
@@ -270,18 +282,11 @@ def _compare(args: argparse.Namespace) -> int:
         )
     stage, _ = parse_choice(compared[0])
     out = Path(args.out) if args.out else Path("results") / f"compare-{args.suite}-{stage}"
-    options = RunOptions(
-        suite=args.suite,
-        out=out,
-        trials=args.trials,
-        master_seed=args.seed,
-        workers=args.workers,
-        algorithms=tuple(args.algo),
-        overrides=tuple(args.set),
+    options = _run_options(
+        args,
+        out,
         resume=(out / "run.json").is_file(),  # the same command again reads what is there
         images=ImagePolicy.NONE,
-        executor=ExecutorKind.parse(args.executor),
-        address=args.address,
     )
 
     result = run_suite(options, _progress_printer(args.quiet))

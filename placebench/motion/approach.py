@@ -97,6 +97,42 @@ def approach_goal(surface: Surface, here: PlanarPose, standoff: float = STANDOFF
     return PlanarPose(float(goal_xy[0]), float(goal_xy[1]), math.atan2(to_center[1], to_center[0]))
 
 
+def base_obstacles(seen: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The base planner's obstacles: the (x, y) of everything seen above the floor, shape (K, 2).
+
+    The target surface's own top is among them; its points are within the stand-off anyway.
+    """
+    if len(seen) == 0:
+        return np.zeros((0, 2))
+    return seen[(seen[:, 2] > 0.05) & (seen[:, 2] < 2.0)][:, :2]
+
+
+def already_at(here: PlanarPose, goal: PlanarPose) -> bool:
+    """Whether the base is close enough to ``goal`` that the drive is skipped."""
+    return here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5)
+
+
+def drive_to(robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64]) -> None:
+    """Plans a base path to ``goal`` around ``obstacles`` (shape (K, 2)) and drives it.
+
+    Raises:
+        BasePathError: If no path exists in the seen map.
+    """
+    path = plan_base_path(robot.base.pose(), goal, obstacles, robot_radius=min(0.45, STANDOFF - 0.05))
+    drive_along(robot.base, path)
+
+
+def arrival(
+    robot: RobotInterface, goal: PlanarPose, skipped: bool, surface: Surface, updated: Surface | None = None
+) -> ApproachResult:
+    """Looks at the surface and reports how close the base came to ``goal``."""
+    robot.head.look_at(surface.centroid)
+    now = robot.base.pose()
+    err = now.distance_to(goal)
+    yaw = abs(now.yaw_error_to(goal))
+    return ApproachResult(goal, err < 0.02 and yaw < math.radians(2.0), err, yaw, skipped, updated)
+
+
 @APPROACH.register("closest-point", "the thesis's approach to the surface point closest to the robot")
 class ClosestPointApproach(Approacher):
     """Drive to a stand-off from the closest surface point, facing the centroid."""
@@ -114,16 +150,7 @@ class ClosestPointApproach(Approacher):
         """Plans, drives (avoiding seen obstacles) and looks at the surface (takes no views)."""
         here = robot.base.pose()
         goal = approach_goal(surface, here)
-        skipped = here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5)
+        skipped = already_at(here, goal)
         if not skipped:
-            # Obstacles: everything seen above the floor, except the target surface's own top
-            # (its points are within the stand-off anyway).
-            above = (seen[:, 2] > 0.05) & (seen[:, 2] < 2.0)
-            obstacles = seen[above][:, :2] if len(seen) else np.zeros((0, 2))
-            path = plan_base_path(here, goal, obstacles, robot_radius=min(0.45, STANDOFF - 0.05))
-            drive_along(robot.base, path)
-        robot.head.look_at(surface.centroid)
-        now = robot.base.pose()
-        err = now.distance_to(goal)
-        yaw = abs(now.yaw_error_to(goal))
-        return ApproachResult(goal, err < 0.02 and yaw < math.radians(2.0), err, yaw, skipped)
+            drive_to(robot, goal, base_obstacles(seen))
+        return arrival(robot, goal, skipped, surface)

@@ -61,6 +61,16 @@ def fitting_cells(
     return np.stack([footprint.fits(free, resolution, r) for r in rolls])
 
 
+def clearance_map(free: NDArray[np.bool_], resolution: float) -> NDArray[np.float64]:
+    """Distance from each cell to the nearest blocked cell (off the grid counts), shape (NX, NY), metres."""
+    return np.asarray(ndimage.distance_transform_edt(np.pad(free, 1))[1:-1, 1:-1] * resolution)
+
+
+def clearance_rank(clearance: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Clearance in whole centimetres, counted up to :data:`CLEAR_ENOUGH` (the ranking's first key)."""
+    return np.floor(np.minimum(clearance, CLEAR_ENOUGH) / 0.01 + 1e-9)
+
+
 @SITE.register("clearance", "footprint fits between clutter, away from edges, most clearance first")
 class Clearance(SiteSelector):
     """Clutter- and edge-aware site selection (see the module docstring).
@@ -90,7 +100,7 @@ class Clearance(SiteSelector):
         any_fit = fits.any(axis=0)
         if not any_fit.any():
             return []
-        clearance = ndimage.distance_transform_edt(np.pad(fs.free, 1))[1:-1, 1:-1] * fs.resolution
+        clearance = clearance_map(fs.free, fs.resolution)
         ij = np.argwhere(any_fit)
         xy = fs.origin + (ij + 0.5) * fs.resolution
         reach = np.linalg.norm(xy - shoulder[:2], axis=1)
@@ -100,7 +110,7 @@ class Clearance(SiteSelector):
             return []
         clear = clearance[ij[:, 0], ij[:, 1]]
         count = fits[:, ij[:, 0], ij[:, 1]].sum(axis=0)
-        enough = np.floor(np.minimum(clear, CLEAR_ENOUGH) / 0.01 + 1e-9)
+        enough = clearance_rank(clear)
         order = np.lexsort((-count, np.round(np.abs(reach - PREFERRED_REACH), 2), -enough))
         ij, xy, clear = ij[order], xy[order], clear[order]
         keep = thin_out(xy, SITE_SPACING, MAX_SITES)

@@ -139,6 +139,13 @@ class PlaceResult:
     descent_blocked: bool = False
     pose_rank: int = 0
 
+    @staticmethod
+    def not_released(
+        candidates: int, failures: dict[str, int], reason: FailureReason, message: str
+    ) -> PlaceResult:
+        """The outcome when no candidate got as far as being executed."""
+        return PlaceResult(False, None, None, None, None, candidates, failures, reason, message)
+
 
 class Placer(abc.ABC):
     """Plug-in point ``place``: set the held object down on the surface in the stable pose."""
@@ -432,12 +439,7 @@ class ThesisPlacer(Placer):
         tried = int(sum(failures.values())) + len(found)
         if not found:
             if tried == 0:
-                return PlaceResult(
-                    False,
-                    None,
-                    None,
-                    None,
-                    None,
+                return PlaceResult.not_released(
                     0,
                     {},
                     self.site.empty_reason,
@@ -450,12 +452,7 @@ class ThesisPlacer(Placer):
                 if failures[FailureReason.PLAN_FAILED.value]
                 else FailureReason.IK_FAILED
             )
-            return PlaceResult(
-                False,
-                None,
-                None,
-                None,
-                None,
+            return PlaceResult.not_released(
                 tried,
                 dict(failures),
                 reason,
@@ -480,12 +477,7 @@ class ThesisPlacer(Placer):
                 tried,
                 failures,
             )
-        return PlaceResult(
-            False,
-            None,
-            None,
-            None,
-            None,
+        return PlaceResult.not_released(
             tried,
             dict(failures),
             FailureReason.PLAN_FAILED,

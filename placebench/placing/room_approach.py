@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
@@ -35,12 +34,16 @@ from placebench.motion.approach import (
     STANDOFF,
     Approacher,
     ApproachResult,
+    already_at,
     approach_goal,
+    arrival,
+    base_obstacles,
+    drive_to,
 )
-from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
+from placebench.motion.base_planner import BasePathError
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface, capture_cloud
-from placebench.placing.clearance import CLEAR_ENOUGH, fitting_cells
+from placebench.placing.clearance import clearance_map, clearance_rank, fitting_cells
 from placebench.placing.gripper_poses import roll_angles
 from placebench.placing.site_selection import thin_out
 from placebench.robot.names import Side
@@ -111,8 +114,7 @@ def room_goals(
     lateral = 0.0 if side is None else (SHOULDER_OFFSET[1] if side is Side.LEFT else -SHOULDER_OFFSET[1])
     along = np.einsum("nd,nd->n", xy - closest, left)[:, None] - lateral
     goals = closest + STANDOFF * normal + along * left
-    clearance = ndimage.distance_transform_edt(np.pad(fs.free, 1))[1:-1, 1:-1] * fs.resolution
-    enough = np.floor(np.minimum(clearance[ij[:, 0], ij[:, 1]], CLEAR_ENOUGH) / 0.01 + 1e-9)
+    enough = clearance_rank(clearance_map(fs.free, fs.resolution)[ij[:, 0], ij[:, 1]])
     drive = np.round(np.linalg.norm(goals - np.array([here.x, here.y]), axis=1), 1)
     order = np.lexsort((xy[:, 1], xy[:, 0], drive, np.round(depth, 1), -enough))
     keep = thin_out(xy[order], TARGET_SPACING, MAX_GOALS)
@@ -174,8 +176,7 @@ class RoomApproach(Approacher):
         Raises:
             BasePathError: If no goal (nor the closest-point goal) has a path.
         """
-        above = (seen[:, 2] > 0.05) & (seen[:, 2] < 2.0) if len(seen) else np.zeros(0, dtype=bool)
-        obstacles = seen[above][:, :2] if len(seen) else np.zeros((0, 2))
+        obstacles = base_obstacles(seen)
         here = robot.base.pose()
         side = holding_side(robot)
         first = approach_goal(surface, here)
@@ -188,12 +189,7 @@ class RoomApproach(Approacher):
                 goals = room_goals(updated, footprint, robot.base.pose(), side)
                 if goals:
                     goal = self._drive(robot, goals, obstacles)
-        robot.head.look_at(surface.centroid)
-        now = robot.base.pose()
-        err = now.distance_to(goal)
-        yaw = abs(now.yaw_error_to(goal))
-        reached = err < 0.02 and yaw < math.radians(2.0)
-        return ApproachResult(goal, reached, err, yaw, now.distance_to(here) < SKIP_DISTANCE, updated)
+        return arrival(robot, goal, robot.base.pose().distance_to(here) < SKIP_DISTANCE, surface, updated)
 
     def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:
         """The surface with its free-space map updated from :data:`LOOKS` views from here."""
@@ -213,14 +209,13 @@ class RoomApproach(Approacher):
         here = robot.base.pose()
         error: BasePathError | None = None
         for goal in goals:
-            if here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5):
+            if already_at(here, goal):
                 return goal
             try:
-                path = plan_base_path(here, goal, obstacles, robot_radius=min(0.45, STANDOFF - 0.05))
+                drive_to(robot, goal, obstacles)
             except BasePathError as exc:
                 error = exc
                 continue
-            drive_along(robot.base, path)
             return goal
         assert error is not None
         raise error
