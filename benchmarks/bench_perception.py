@@ -30,9 +30,9 @@ from placebench.evaluation.object_model_metrics import (
     COVERAGE_TARGET,
     object_model_metrics,
 )
-from placebench.perception.depth_camera import DepthCamera, render_depth
-from placebench.perception.noise import KinectNoise
 from placebench.perception.object_model import ObjectModelError
+from placebench.robot.kinect import DepthCamera, render_depth
+from placebench.robot.kinect_noise import KinectNoise
 from placebench.scene.object_definition import named_objects
 from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
 

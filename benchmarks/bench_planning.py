@@ -23,7 +23,8 @@ import numpy as np
 from placebench.geometry.pose import Pose
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import BoxObstacle, PlanningWorld
-from placebench.motion.rrt import PLANNER, PlannerConfig
+from placebench.motion.rrt import PlannerConfig
+from placebench.pipeline.catalog import PLANNER
 from placebench.robot.driver import RobotDriver
 from placebench.robot.model import load_scene_model
 from placebench.robot.names import Side

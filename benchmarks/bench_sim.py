@@ -24,8 +24,9 @@ import mujoco
 import numpy as np
 
 from placebench.robot.driver import RobotDriver
-from placebench.robot.model import compile_spec, load_scene_spec
+from placebench.robot.model import load_scene_spec
 from placebench.robot.trajectory import JointTrajectory
+from placebench.sim.mjcf import compile_spec
 from placebench.sim.settle import wait_until_settled
 from placebench.sim.simulation import Simulation
 

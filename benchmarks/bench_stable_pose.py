@@ -25,9 +25,9 @@ from placebench.evaluation.stable_pose_judge import judge_resting
 from placebench.evaluation.statistics import wilson
 from placebench.perception.multiview import MultiviewConfig
 from placebench.perception.object_model import ObjectModelError
+from placebench.pipeline.catalog import STABLE_POSE
 from placebench.scene.object_definition import named_objects
 from placebench.scene.physical_object import named_physical
-from placebench.stable_pose import STABLE_POSE
 
 ALGOS = ("thesis", "thesis-margin", "quasi-static")
 

@@ -85,8 +85,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _list(args: argparse.Namespace) -> int:
     if args.what == "algorithms":
-        from placebench.perception.multiview import MODEL_OBJECT
-        from placebench.stable_pose import STABLE_POSE
+        from placebench.pipeline.catalog import MODEL_OBJECT, STABLE_POSE
 
         for registry in (MODEL_OBJECT, STABLE_POSE):
             print(f"{registry.stage}:")
@@ -156,7 +155,7 @@ def _stable_pose(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.evaluation.stable_pose_benchmark import InputCondition, run_benchmark, summarize
-    from placebench.stable_pose import STABLE_POSE
+    from placebench.pipeline.catalog import STABLE_POSE
 
     algorithms = [a.strip() for a in args.algo.split(",") if a.strip()]
     for a in algorithms:

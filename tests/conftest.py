@@ -14,10 +14,11 @@ import pytest
 
 from placebench.geometry.pose import Pose
 from placebench.robot.driver import RobotDriver
+from placebench.robot.grasp import GraspMode, add_grasp_welds
 from placebench.robot.gripper import preload_fingers
-from placebench.robot.model import compile_spec, load_scene_model, load_scene_spec
+from placebench.robot.model import load_scene_model, load_scene_spec
 from placebench.robot.names import Side
-from placebench.sim.grasp import GraspMode, add_grasp_welds
+from placebench.sim.mjcf import compile_spec
 from placebench.sim.simulation import Simulation
 
 

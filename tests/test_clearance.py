@@ -9,12 +9,13 @@ import pytest
 
 from placebench.geometry.footprint import Footprint
 from placebench.perception.object_model import ObjectModel
-from placebench.perception.surface import FIND_SURFACE, NoRoomError
-from placebench.perception.surface_freespace import RansacFreespaceFinder
-from placebench.placing import SITE
-from placebench.placing.clearance import FINGER_MARGIN, Clearance, object_footprint
+from placebench.perception.ransac_surface import RansacFreespaceFinder
+from placebench.perception.surface import NoRoomError
+from placebench.pipeline.catalog import FIND_SURFACE, SITE, STABLE_POSE
+from placebench.placing.clearance import Clearance
 from placebench.robot.names import Side
-from placebench.stable_pose import STABLE_POSE, GripperModel
+from placebench.stable_pose.footprint import FINGER_MARGIN, object_footprint
+from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose
 from placebench.stable_pose.thesis import ThesisStablePose
 from tests.test_placing import table
@@ -146,7 +147,7 @@ class _IK:
 def test_a_pose_with_no_room_falls_back_on_the_next_ranked_one() -> None:
     from collections import Counter
 
-    from placebench.placing import ThesisPlacer
+    from placebench.placing.thesis_placer import ThesisPlacer
     from tests.test_placing import box_model
 
     model = box_model()  # 6 x 10 x 16 cm
@@ -154,7 +155,7 @@ def test_a_pose_with_no_room_falls_back_on_the_next_ranked_one() -> None:
     area = [object_footprint(model, p).area for p in poses]
     big, small = poses[int(np.argmax(area))], poses[int(np.argmin(area))]
     surface = table(_corridor(8))  # 16 cm: room for the 6 x 10 face, none for the 10 x 16 one
-    placer = ThesisPlacer(site="clearance")
+    placer = ThesisPlacer(site=SITE.create("clearance"))
     assert placer.site.select(surface, big, model, SHOULDER) == []
     args = (_World(), _IK(), np.zeros(7), surface)
     failures: Counter[str] = Counter()

@@ -8,10 +8,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from placebench.perception.depth_camera import DepthCamera, DepthMode, render_depth
-from placebench.perception.noise import KinectNoise
-from placebench.robot.model import compile_spec, load_scene_spec
+from placebench.robot.kinect import DepthCamera, DepthMode, render_depth
+from placebench.robot.kinect_noise import KinectNoise
+from placebench.robot.model import load_scene_spec
 from placebench.robot.names import HEAD_CAMERA
+from placebench.sim.mjcf import compile_spec
 
 
 def _wall_scene(distance: float) -> tuple[mujoco.MjModel, mujoco.MjData]:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
+from placebench.robot.grasp import GraspMode
 from placebench.robot.names import Side
-from placebench.sim.grasp import GraspMode
 
 
 def test_invalid_side_lists_valid_sides() -> None:

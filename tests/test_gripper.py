@@ -9,9 +9,9 @@ import pytest
 
 from placebench.exceptions import DriverError
 from placebench.geometry.pose import quat_angle
+from placebench.robot.grasp import GraspMode
 from placebench.robot.names import Side
 from placebench.robot.trajectory import JointTrajectory
-from placebench.sim.grasp import GraspMode
 
 from .conftest import HeldObject, make_held_object
 

@@ -104,7 +104,7 @@ def test_truth_labels_are_only_passed_through() -> None:
 
 
 def test_the_oracle_is_labelled() -> None:
-    from placebench.stable_pose import STABLE_POSE
+    from placebench.pipeline.catalog import STABLE_POSE
 
     entry = next(e for e in STABLE_POSE.entries() if e.name == "oracle")
     assert "ORACLE" in entry.description

@@ -10,8 +10,9 @@ import pytest
 
 from placebench.exceptions import MissingElementError, ModelError
 from placebench.robot import model as model_mod
-from placebench.robot.model import compile_spec, element_id, load_scene_spec, pr2_xml
+from placebench.robot.model import load_scene_spec, pr2_xml
 from placebench.robot.names import ARM_JOINT_SUFFIXES, HEAD_CAMERA, HOME_KEYFRAME, ArmNames, Side
+from placebench.sim.mjcf import compile_spec, element_id
 
 # (lower, upper) from the facts; None for continuous joints.
 RIGHT_ARM_RANGES = {

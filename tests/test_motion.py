@@ -13,10 +13,12 @@ from placebench.motion.base_planner import BasePathError, drive_along, plan_base
 from placebench.motion.execution import execute_path
 from placebench.motion.ik import ArmIK, IKFailure
 from placebench.motion.planning_world import BoxObstacle, PlanningWorld
-from placebench.motion.rrt import PLANNER, PlanFailure, PlannerConfig, RRTConnect
+from placebench.motion.rrt import PlanFailure, PlannerConfig, RRTConnect
+from placebench.pipeline.catalog import PLANNER
 from placebench.robot.driver import RobotDriver
-from placebench.robot.model import compile_spec, load_scene_spec
+from placebench.robot.model import load_scene_spec
 from placebench.robot.names import Side
+from placebench.sim.mjcf import compile_spec
 from placebench.sim.simulation import Simulation
 
 DOWN = np.array([math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0])  # tool x pointing down

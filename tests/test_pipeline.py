@@ -12,15 +12,17 @@ import pytest
 
 from placebench.config import load_suite
 from placebench.exceptions import InvalidChoiceError
-from placebench.pipeline.algorithms import REGISTRIES, Algorithms, AlgorithmSpecError
-from placebench.pipeline.failure import FailureReason, Stage
-from placebench.pipeline.pipeline import Pipeline, footprint_area
-from placebench.pipeline.registry import PluginError
-from placebench.pipeline.robot_interface import RobotInterface
+from placebench.outcomes import FailureReason, Stage
+from placebench.pipeline.algorithms import Algorithms, AlgorithmSpecError
+from placebench.pipeline.catalog import REGISTRIES
+from placebench.pipeline.pipeline import Pipeline
+from placebench.plugins import PluginError
 from placebench.robot.driver import RobotDriver
+from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
 from placebench.scene.scene_builder import START_KEYFRAME, SceneTruth, TrialScene, generate_scene
 from placebench.sim.simulation import Simulation
+from placebench.stable_pose.footprint import footprint_area
 from tests.plugins.my_poses import LowestCom
 
 FORBIDDEN = (mujoco.MjData, mujoco.MjModel, Simulation, SceneTruth, TrialScene, RobotDriver)
@@ -152,7 +154,7 @@ def test_a_stage_that_raises_is_recorded_not_raised(robot: RobotInterface) -> No
 
 
 def test_footprint_of_a_model(robot: RobotInterface) -> None:
-    from placebench.stable_pose import GripperModel
+    from placebench.stable_pose.gripper_model import GripperModel
     from placebench.stable_pose.thesis import ThesisStablePose
     from tests.test_placing import box_model
 

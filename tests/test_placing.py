@@ -9,14 +9,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from placebench.geometry.footprint import roll_angles
 from placebench.geometry.ransac import Plane
+from placebench.perception.free_space import FreeSpaceMap
 from placebench.perception.object_model import ObjectModel
-from placebench.perception.surface import FreeSpaceMap, Surface
-from placebench.placing import SITE, AnyReachable
-from placebench.placing.gripper_poses import order_rolls, placement_tool_pose, roll_angles, surface_frame
-from placebench.placing.site_selection import MAX_SITE_REACH, SITE_SPACING
+from placebench.perception.surface import Surface
+from placebench.pipeline.catalog import SITE
+from placebench.placing.gripper_poses import order_rolls, placement_tool_pose, surface_frame
+from placebench.placing.site_selection import MAX_SITE_REACH, SITE_SPACING, AnyReachable
 from placebench.robot.names import Side
-from placebench.stable_pose import GripperModel
+from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.thesis import ThesisStablePose
 
 HEIGHT = 0.72

@@ -6,7 +6,7 @@ import dm_env
 import numpy as np
 
 from placebench.env.placing_env import PlacingEnv
-from placebench.pipeline.failure import FailureReason
+from placebench.outcomes import FailureReason
 
 
 def test_an_episode_observes_the_robot_and_ends_with_the_verdict() -> None:

@@ -12,7 +12,7 @@ from placebench.config import load_suite
 from placebench.evaluation.placing_judge import judge_placing
 from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import PlanarPose, Pose
-from placebench.pipeline.failure import FailureReason
+from placebench.outcomes import FailureReason
 from placebench.robot.driver import RobotDriver
 from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
 from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene

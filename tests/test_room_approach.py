@@ -9,8 +9,9 @@ import pytest
 
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
-from placebench.motion.approach import APPROACH, STANDOFF
-from placebench.placing.room_approach import MAX_DEPTH, SHOULDER_OFFSET, nearest_edge, room_goals
+from placebench.motion.approach import STANDOFF
+from placebench.motion.room_approach import MAX_DEPTH, SHOULDER_OFFSET, nearest_edge, room_goals
+from placebench.pipeline.catalog import APPROACH
 from placebench.robot.names import Side
 from tests.test_placing import table
 
@@ -70,7 +71,7 @@ def test_room_is_registered() -> None:
 
 def test_room_within_reach_of_the_closest_point_goal_keeps_the_thesis_approach() -> None:
     from placebench.motion.approach import approach_goal
-    from placebench.placing.room_approach import room_in_reach
+    from placebench.motion.room_approach import room_in_reach
 
     surface = table()
     first = approach_goal(surface, HERE)

@@ -5,10 +5,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from placebench.perception.depth_camera import DepthCamera
-from placebench.perception.noise import KinectNoise
 from placebench.perception.self_filter import DEFAULT_PADDING, RobotSelfModel, self_filter_mask
 from placebench.robot.driver import RobotDriver
+from placebench.robot.kinect import DepthCamera
+from placebench.robot.kinect_noise import KinectNoise
 
 
 def test_signed_distance_of_primitives(driver: RobotDriver) -> None:

@@ -12,7 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from placebench.constants import SETTLE, SettleTolerance
-from placebench.robot.model import compile_spec, load_scene_spec
+from placebench.robot.model import load_scene_spec
+from placebench.sim.mjcf import compile_spec
 from placebench.sim.settle import SettleMonitor, wait_until_settled
 from placebench.sim.simulation import Simulation
 

@@ -98,7 +98,8 @@ def test_reset_to_unknown_keyframe_lists_valid(sim: Simulation) -> None:
 
 
 def test_resting_bodies_sleep_and_wake_when_hit() -> None:
-    from placebench.robot.model import compile_spec, load_scene_spec
+    from placebench.robot.model import load_scene_spec
+    from placebench.sim.mjcf import compile_spec
 
     spec = load_scene_spec()
     box = spec.worldbody.add_body(name="box", pos=[1.0, 0.0, 0.05])

@@ -15,10 +15,11 @@ from placebench.exceptions import InvalidChoiceError
 from placebench.geometry.hull import points_in_polygon
 from placebench.geometry.pose import Pose
 from placebench.perception.object_model import ObjectModel, ObjectModelError
+from placebench.pipeline.catalog import STABLE_POSE
 from placebench.robot.names import Side
-from placebench.stable_pose import STABLE_POSE, GripperModel, StablePose
+from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.oracle import OracleStablePose, OracleTruth
-from placebench.stable_pose.stable_pose import StablePoseError
+from placebench.stable_pose.stable_pose import StablePose, StablePoseError
 from placebench.stable_pose.thesis import ThesisStablePose
 
 ALGORITHMS = ["thesis", "thesis-margin", "quasi-static", "ransac-plane", "bbox"]

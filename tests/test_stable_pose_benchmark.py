@@ -104,7 +104,7 @@ def test_list_algorithms(capsys: pytest.CaptureFixture[str]) -> None:
 def test_a_custom_plugin_is_picked_up_by_module_and_class(
     tmp_path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from placebench.stable_pose import STABLE_POSE
+    from placebench.pipeline.catalog import STABLE_POSE
 
     cls = STABLE_POSE.get("tests.plugins.my_poses:LowestCom")
     assert cls.name == "lowest-com"

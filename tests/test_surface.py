@@ -12,16 +12,15 @@ from placebench.evaluation.surface_metrics import centroid_reach, judge_surface
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.geometry.ransac import Plane
-from placebench.motion.approach import APPROACH, approach_goal
-from placebench.perception.surface import (
-    FIND_SURFACE,
-    FreeSpaceMap,
-    RansacSurfaceFinder,
-    SurfaceNotFoundError,
-    merge_fragments,
-)
-from placebench.pipeline.robot_interface import RobotInterface
+from placebench.motion.approach import approach_goal
+from placebench.perception.context import StageContext
+from placebench.perception.free_space import FreeSpaceMap
+from placebench.perception.ransac_surface import RansacSurfaceFinder, merge_fragments
+from placebench.perception.surface import SurfaceNotFoundError
+from placebench.pipeline.catalog import APPROACH, FIND_SURFACE
 from placebench.robot.driver import RobotDriver
+from placebench.robot.interface import RobotInterface
+from placebench.robot.names import Side
 from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
 from placebench.sim.simulation import Simulation
 
@@ -39,10 +38,10 @@ def search(overrides: list[str], trial: int, start: PlanarPose | None = None):
     finder = RansacSurfaceFinder()
     robot = RobotInterface(sim, driver)
     try:
-        found = finder.run(robot, FOOTPRINT, np.random.default_rng(trial))
+        result = finder.run(robot, StageContext(Side.RIGHT, FOOTPRINT), np.random.default_rng(trial))
     except SurfaceNotFoundError:
-        found = None
-    return scene, robot, finder, found
+        return scene, robot, np.zeros((0, 3)), None
+    return scene, robot, result.seen, result.surface
 
 
 @pytest.mark.parametrize(
@@ -85,7 +84,7 @@ def test_non_surfaces_are_rejected(kind: str, trial: int) -> None:
 
 
 def test_two_tables_at_one_height_are_two_candidates() -> None:
-    scene, _, finder, found = search(
+    scene, _, seen, found = search(
         [
             "surfaces.count=[2, 2]",
             "surfaces.table_height=[0.75, 0.75]",
@@ -96,7 +95,7 @@ def test_two_tables_at_one_height_are_two_candidates() -> None:
     )
     assert len(scene.truth.surfaces) == 2
     assert judge_surface(found, scene.truth).success
-    candidates = finder.candidates(finder.last_cloud, FOOTPRINT.area, np.random.default_rng(0))
+    candidates = RansacSurfaceFinder().candidates(seen, FOOTPRINT.area, np.random.default_rng(0))
     matched = {judge_surface(c, scene.truth).matched for c in candidates} - {None}
     assert len(matched) == 2  # two regions, not one merged plane
 
@@ -122,13 +121,14 @@ def test_approach_from_random_starts(trial: int) -> None:
     start = PlanarPose(
         float(rng.uniform(-0.5, 0.3)), float(rng.uniform(-0.6, 0.6)), float(rng.uniform(-1.0, 1.0))
     )
-    _, robot, finder, found = search(
+    _, robot, seen, found = search(
         ["surfaces.distance=[2.0, 2.6]", "surfaces.table_size=[0.6, 0.75]", "surfaces.bearing=[-0.4, 0.4]"],
         trial,
         start,
     )
     assert found is not None
-    result = APPROACH.create("closest-point").run(robot, found, finder.last_cloud, None, rng)
+    context = StageContext(Side.RIGHT, FOOTPRINT, seen)
+    result = APPROACH.create("closest-point").run(robot, found, context, rng)
     assert result.reached, result
     assert result.position_error < 0.02
     assert result.yaw_error < math.radians(2.0)

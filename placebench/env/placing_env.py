@@ -31,8 +31,8 @@ from placebench.config import SuiteConfig, load_suite
 from placebench.evaluation.placing_judge import PlacingVerdict, judge_placing
 from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import PlanarPose, Pose
-from placebench.perception.depth_camera import DepthCamera, DepthMode
 from placebench.robot.driver import RobotDriver
+from placebench.robot.kinect import DepthCamera, DepthMode
 from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
 from placebench.seeding import Stream, stream_rng

@@ -14,8 +14,8 @@ import numpy as np
 from placebench.config import load_suite
 from placebench.geometry.pose import Pose
 from placebench.perception.multiview import MultiviewConfig, MultiviewModeller, ScanResult
-from placebench.pipeline.robot_interface import RobotInterface
 from placebench.robot.driver import RobotDriver
+from placebench.robot.interface import RobotInterface
 from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
 from placebench.sim.simulation import Simulation
 

@@ -27,7 +27,7 @@ import numpy as np
 from placebench.constants import PLACING, SETTLE, PlacingTolerance, SettleTolerance
 from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import Pose, quat_angle
-from placebench.pipeline.failure import FailureReason
+from placebench.outcomes import FailureReason
 from placebench.robot.names import BASE_BODY
 from placebench.scene.scene_builder import HELD_BODY, SceneTruth
 from placebench.sim.simulation import Simulation

@@ -32,6 +32,7 @@ from placebench.evaluation.statistics import wilson
 from placebench.geometry.pose import Pose
 from placebench.perception.multiview import MultiviewConfig
 from placebench.perception.object_model import ObjectModel, ObjectModelError
+from placebench.pipeline.catalog import STABLE_POSE
 from placebench.robot.names import Side
 from placebench.scene.grasp_sampler import GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import stable_poses
@@ -41,7 +42,6 @@ from placebench.scene.scene_builder import (
     SceneGenerationError,
 )
 from placebench.seeding import trial_rng
-from placebench.stable_pose import STABLE_POSE
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.oracle import OracleStablePose, OracleTruth
 

@@ -103,3 +103,18 @@ class Footprint:
     def fits_anywhere(self, free: NDArray[np.bool_], resolution: float, rolls: int = 10) -> bool:
         """Whether the footprint fits somewhere on the grid at one of ``rolls`` even roll angles."""
         return any(self.fits(free, resolution, 2.0 * math.pi * k / rolls).any() for k in range(rolls))
+
+
+#: Roll angles tried per surface point by default (the thesis's choice).
+DEFAULT_ROLLS = 10
+
+
+def roll_angles(count: int = DEFAULT_ROLLS) -> tuple[float, ...]:
+    """``count`` evenly spaced roll angles in [0, 2 pi), radians.
+
+    Raises:
+        ValueError: If ``count`` < 1.
+    """
+    if count < 1:
+        raise ValueError(f"the number of roll angles must be >= 1, got {count}")
+    return tuple(2.0 * math.pi * k / count for k in range(count))

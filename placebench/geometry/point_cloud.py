@@ -91,3 +91,14 @@ def nearest_neighbors(
     q = as_points(queries, minimum=0, what="queries")
     dist, idx = cKDTree(pts).query(q, k=k)
     return np.asarray(dist, dtype=float), np.asarray(idx, dtype=int)
+
+
+def thin_out(points: NDArray[np.float64], spacing: float, limit: int) -> list[int]:
+    """Indices of ``points`` (in their order) keeping none within ``spacing`` of a kept one."""
+    kept: list[int] = []
+    for i, p in enumerate(points):
+        if all(float(np.linalg.norm(p - points[j])) >= spacing for j in kept):
+            kept.append(i)
+            if len(kept) == limit:
+                break
+    return kept

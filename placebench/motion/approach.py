@@ -17,14 +17,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_planner import drive_along, plan_base_path
 from placebench.perception.surface import Surface
-from placebench.pipeline.registry import Registry
 
 if TYPE_CHECKING:
-    from placebench.pipeline.robot_interface import RobotInterface
+    from placebench.perception.context import StageContext
+    from placebench.robot.interface import RobotInterface
 
 #: Distance from the closest surface point to the base centre at the goal, metres.
 STANDOFF = 0.45
@@ -61,26 +60,18 @@ class Approacher(abc.ABC):
 
     @abc.abstractmethod
     def run(
-        self,
-        robot: RobotInterface,
-        surface: Surface,
-        seen: NDArray[np.float64],
-        footprint: Footprint | None,
-        rng: np.random.Generator,
+        self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
     ) -> ApproachResult:
         """Drives to a pose from which the surface can be worked on.
 
         Args:
             robot: The robot.
             surface: The found surface.
-            seen: Every point the robot has seen (world frame), for obstacle avoidance.
-            footprint: The held object's footprint in its chosen stable pose, grown for the
-                fingers (support frame), for approaches that look for room; None if unknown.
-            rng: The trial's generator (sensor noise of any views taken on the way).
+            context: The holding side, the held object's footprint in its chosen stable pose
+                (grown for the fingers, support frame) and every point the robot has seen
+                (world frame, ``context.seen``), for obstacle avoidance.
+            rng: The stage's generator (sensor noise of any views taken on the way).
         """
-
-
-APPROACH = Registry[Approacher]("approach", Approacher)  # type: ignore[type-abstract]
 
 
 def approach_goal(surface: Surface, here: PlanarPose, standoff: float = STANDOFF) -> PlanarPose:
@@ -133,24 +124,18 @@ def arrival(
     return ApproachResult(goal, err < 0.02 and yaw < math.radians(2.0), err, yaw, skipped, updated)
 
 
-@APPROACH.register("closest-point", "the thesis's approach to the surface point closest to the robot")
 class ClosestPointApproach(Approacher):
     """Drive to a stand-off from the closest surface point, facing the centroid."""
 
     name = "closest-point"
 
     def run(
-        self,
-        robot: RobotInterface,
-        surface: Surface,
-        seen: NDArray[np.float64],
-        footprint: Footprint | None,
-        rng: np.random.Generator,
+        self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
     ) -> ApproachResult:
         """Plans, drives (avoiding seen obstacles) and looks at the surface (takes no views)."""
         here = robot.base.pose()
         goal = approach_goal(surface, here)
         skipped = already_at(here, goal)
         if not skipped:
-            drive_to(robot, goal, base_obstacles(seen))
+            drive_to(robot, goal, base_obstacles(context.seen))
         return arrival(robot, goal, skipped, surface)

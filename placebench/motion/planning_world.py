@@ -23,9 +23,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from placebench.geometry.point_cloud import voxel_downsample_indices
 from placebench.geometry.pose import Pose
-from placebench.robot.model import compile_spec, pr2_xml
+from placebench.robot.model import pr2_xml
 from placebench.robot.names import ArmNames, Side
 from placebench.robot.sensors import JointStates
+from placebench.sim.mjcf import compile_spec
 
 #: Group and contact bits of obstacles in the planning model.
 OBSTACLE_GROUP = 1

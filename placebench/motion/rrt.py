@@ -21,7 +21,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from placebench.motion.planning_world import PlanningWorld, joint_step_for
-from placebench.pipeline.registry import Registry
 
 
 class PlanFailure(Enum):
@@ -109,9 +108,6 @@ def endpoint_failure(
     return None
 
 
-PLANNER = Registry[Planner]("planner", Planner)  # type: ignore[type-abstract]
-
-
 class _Tree:
     def __init__(self, root: NDArray[np.float64], capacity: int = 4096) -> None:
         self.nodes = np.empty((capacity, len(root)))
@@ -169,7 +165,6 @@ def shortcut(
     return np.array(out)
 
 
-@PLANNER.register("rrt-connect", "our bidirectional RRT-Connect with shortcutting (default)")
 class RRTConnect(Planner):
     """Bidirectional RRT-Connect in joint space."""
 
@@ -232,7 +227,6 @@ class RRTConnect(Planner):
         return result(False, empty, cfg.max_iterations, PlanFailure.ITERATION_LIMIT)
 
 
-@PLANNER.register("ompl-rrtconnect", "OMPL's RRTConnect (PyPI ompl) with the same validity checker")
 class OmplRRTConnect(Planner):
     """OMPL's RRTConnect through placebench's validity checker (needs ``pip install ompl``)."""
 

@@ -16,15 +16,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.point_cloud import statistical_outlier_mask, voxel_downsample_indices
-from placebench.perception.depth_camera import DepthMode
 from placebench.perception.object_model import ObjectDroppedError, ObjectModel, ObjectModelError
 from placebench.perception.self_filter import DEFAULT_PADDING, RobotSelfModel, self_filter_mask
 from placebench.perception.view_poses import SHOW_POSITION, scan_views
-from placebench.pipeline.registry import Registry
+from placebench.robot.kinect import DepthMode
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
-    from placebench.pipeline.robot_interface import RobotInterface
+    from placebench.robot.interface import RobotInterface
 
 logger = logging.getLogger(__name__)
 
@@ -86,10 +85,6 @@ class ObjectModeller(abc.ABC):
         """
 
 
-MODEL_OBJECT = Registry[ObjectModeller]("model_object", ObjectModeller)  # type: ignore[type-abstract]
-
-
-@MODEL_OBJECT.register("multiview", "the thesis's 9-view scan (4 lateral, 1 top, 4 from below)")
 class MultiviewModeller(ObjectModeller):
     """The thesis's multi-view scan of the held object."""
 

@@ -12,8 +12,9 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from placebench.robot.model import compile_spec, pr2_xml
+from placebench.robot.model import pr2_xml
 from placebench.robot.sensors import JointStates
+from placebench.sim.mjcf import compile_spec
 
 #: The thesis's best self-filter padding, metres.
 DEFAULT_PADDING = 0.009

@@ -1,36 +1,21 @@
 """Which implementation each plug-in point uses: ``--algo stage=name``.
 
 The plug-in points are the design's stages 1-5 plus two sub-points of ``place``: ``site`` (where
-on the surface) and ``planner`` (the arm's motion planner). Importing this module registers every
-built-in.
+on the surface) and ``planner`` (the arm's motion planner). The registries are in
+:mod:`placebench.pipeline.catalog`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Any
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
-from placebench.motion.approach import APPROACH
-from placebench.motion.rrt import PLANNER
-from placebench.perception.multiview import MODEL_OBJECT
-from placebench.perception.surface import FIND_SURFACE
-from placebench.perception.surface_freespace import RansacFreespaceFinder  # noqa: F401 (registers)
-from placebench.pipeline.registry import Registry
-from placebench.placing import PLACE, SITE
-from placebench.stable_pose import STABLE_POSE
+from placebench.pipeline.catalog import REGISTRIES, SUB_POINTS
+from placebench.plugins import PluginError
 
-#: The registry of every plug-in point, in pipeline order.
-REGISTRIES: dict[str, Registry[Any]] = {
-    "model_object": MODEL_OBJECT,
-    "stable_pose": STABLE_POSE,
-    "find_surface": FIND_SURFACE,
-    "approach": APPROACH,
-    "place": PLACE,
-    "site": SITE,
-    "planner": PLANNER,
-}
+#: What a row records for a sub-choice the chosen plug-in does not take.
+NOT_USED = "-"
 
 
 class AlgorithmSpecError(PlacebenchError):
@@ -68,11 +53,40 @@ class Algorithms:
 
         Raises:
             InvalidChoiceError: Naming the stage and listing its valid names.
-            PluginError: If a ``module:Class`` cannot be loaded.
+            PluginError: If a ``module:Class`` cannot be loaded, or a sub-choice other than the
+                default is made for a plug-in that does not take it (``--algo site=clearance``
+                with a placer that takes no ``site``).
         """
         for stage, name in self.as_dict().items():
             REGISTRIES[stage].get(name)
+        default = Algorithms()
+        for point, subs in SUB_POINTS.items():
+            for sub in subs:
+                chosen = getattr(self, sub)
+                if chosen != getattr(default, sub) and not REGISTRIES[point].takes(getattr(self, point), sub):
+                    raise PluginError(
+                        f"--algo {sub}={chosen} has no effect: {point} plug-in {getattr(self, point)!r} "
+                        f"takes no {sub}"
+                    )
         return self
+
+    def takes(self, sub: str) -> bool:
+        """Whether the chosen plug-in of the point that ``sub`` belongs to takes ``sub``."""
+        point = next(p for p, subs in SUB_POINTS.items() if sub in subs)
+        return REGISTRIES[point].takes(getattr(self, point), sub)
+
+    def recorded(self) -> dict[str, str]:
+        """``{stage: name}`` as the trial's row records it.
+
+        A sub-choice the chosen plug-in does not take is ``"-"`` (it was not used), never the
+        default it would have had.
+        """
+        names = self.as_dict()
+        for subs in SUB_POINTS.values():
+            for sub in subs:
+                if not self.takes(sub):
+                    names[sub] = NOT_USED
+        return names
 
     def with_choices(self, choices: Iterable[str]) -> Algorithms:
         """These algorithms with ``stage=name`` choices applied (each stage once).

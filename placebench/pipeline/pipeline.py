@@ -1,14 +1,13 @@
-"""The placing pipeline: stages 0-5 of ../shared/design.md run in order through plug-ins.
+"""The placing pipeline: stages 0-5 run in order through plug-ins (README, "Module 5 and the pipeline").
 
 Each stage is timed (wall and simulated seconds) and ends either with its product or with a named
-:class:`~placebench.pipeline.failure.FailureReason`, which ends the pipeline. An exception inside a
+:class:`~placebench.outcomes.FailureReason`, which ends the pipeline. An exception inside a
 stage (a bug in a plug-in, a diverging simulation) is caught and recorded as ``error`` with the
 stage it happened in: a failing trial is data, never a crash.
 """
 
 from __future__ import annotations
 
-import inspect
 import logging
 import time
 import traceback
@@ -20,19 +19,34 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.errors import DegenerateGeometryError
-from placebench.geometry.footprint import Footprint
-from placebench.geometry.hull import convex_hull_2d, polygon_area
 from placebench.motion.approach import Approacher, ApproachResult
 from placebench.motion.base_planner import BasePathError
+from placebench.motion.rrt import PlannerConfig
+from placebench.outcomes import FailureReason, Stage, StageError
+from placebench.perception.context import StageContext
 from placebench.perception.multiview import ObjectModeller, ScanResult
 from placebench.perception.object_model import ObjectDroppedError, ObjectModel, ObjectModelError
-from placebench.perception.surface import NoRoomError, Surface, SurfaceFinder, SurfaceNotFoundError
-from placebench.pipeline.algorithms import REGISTRIES, Algorithms
-from placebench.pipeline.failure import FailureReason, Stage, StageError
-from placebench.pipeline.robot_interface import RobotInterface
-from placebench.placing.clearance import FINGER_MARGIN, object_footprint
+from placebench.perception.surface import (
+    NoRoomError,
+    Surface,
+    SurfaceFinder,
+    SurfaceNotFoundError,
+    SurfaceSearch,
+)
+from placebench.pipeline.algorithms import Algorithms
+from placebench.pipeline.catalog import (
+    APPROACH,
+    FIND_SURFACE,
+    MODEL_OBJECT,
+    PLACE,
+    PLANNER,
+    SITE,
+    STABLE_POSE,
+)
 from placebench.placing.placer import Placer, PlaceResult
+from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
+from placebench.stable_pose.footprint import stage_footprint
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, StablePoseError
 
@@ -101,22 +115,6 @@ class PipelineResult:
         return self.place is not None and self.place.released
 
 
-def footprint_area(model: ObjectModel, pose: StablePose) -> float:
-    """Area of the modelled object's shadow on its support plane, m^2 (0 if degenerate)."""
-    local = pose.support_in_tool.inverse().transform_points(model.points)[:, :2]
-    try:
-        return float(polygon_area(convex_hull_2d(local)))
-    except DegenerateGeometryError:
-        return 0.0
-
-
-def _construct(stage: str, name: str, **options: Any) -> Any:
-    """An instance of ``name`` for ``stage``, passing the options its constructor accepts."""
-    cls = REGISTRIES[stage].get(name)
-    accepted = inspect.signature(cls.__init__).parameters
-    return cls(**{k: v for k, v in options.items() if k in accepted})
-
-
 class Pipeline:
     """The thesis's program (``place2``): Modules 0-5 with the chosen plug-ins.
 
@@ -127,11 +125,16 @@ class Pipeline:
     def __init__(self, algorithms: Algorithms | None = None) -> None:
         self.algorithms = (algorithms or Algorithms()).validate()
         a = self.algorithms
-        self.model_object: ObjectModeller = _construct("model_object", a.model_object)
-        self.stable_pose: StablePoseAlgorithm = _construct("stable_pose", a.stable_pose)
-        self.find_surface: SurfaceFinder = _construct("find_surface", a.find_surface)
-        self.approach: Approacher = _construct("approach", a.approach)
-        self.place: Placer = _construct("place", a.place, site=a.site, planner=a.planner)
+        self.model_object: ObjectModeller = MODEL_OBJECT.create(a.model_object)
+        self.stable_pose: StablePoseAlgorithm = STABLE_POSE.create(a.stable_pose)
+        self.find_surface: SurfaceFinder = FIND_SURFACE.create(a.find_surface)
+        self.approach: Approacher = APPROACH.create(a.approach)
+        sub: dict[str, Any] = {}
+        if a.takes("site"):
+            sub["site"] = SITE.create(a.site)
+        if a.takes("planner"):
+            sub["planner"] = PLANNER.get(a.planner)(PlannerConfig())
+        self.place: Placer = PLACE.create(a.place, **sub)
 
     def run(
         self,
@@ -201,17 +204,15 @@ class Pipeline:
             return result()
         products["poses"] = tuple(poses)
         # Stage 3.
-        footprint = self._footprint(scan.model, poses[0])
-        surface = stage(Stage.FIND_SURFACE, a.find_surface, lambda: self._find_surface(robot, footprint, rng))
-        if surface is None:
+        context = StageContext(side, stage_footprint(scan.model, poses[0]))
+        search = stage(Stage.FIND_SURFACE, a.find_surface, lambda: self._find_surface(robot, context, rng))
+        if search is None:
             return result()
+        surface = search.surface
         products["surface"] = surface
+        context = context.with_seen(search.seen)
         # Stage 4.
-        seen = getattr(self.find_surface, "last_cloud", None)
-        seen_cloud: NDArray[np.float64] = np.zeros((0, 3)) if seen is None else seen
-        approach = stage(
-            Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, seen_cloud, footprint, rng)
-        )
+        approach = stage(Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, context, rng))
         if approach is None:
             return result()
         products["approach"] = approach
@@ -219,7 +220,9 @@ class Pipeline:
             surface = approach.surface
         # Stage 5.
         holder: list[PlaceResult] = []
-        stage(Stage.PLACE, a.place, lambda: self._place(robot, side, surface, poses, scan.model, rng, holder))
+        stage(
+            Stage.PLACE, a.place, lambda: self._place(robot, context, surface, poses, scan.model, rng, holder)
+        )
         if holder:
             products["place"] = holder[0]
         return result()
@@ -261,31 +264,31 @@ class Pipeline:
             )
         return poses
 
-    @staticmethod
-    def _footprint(model: ObjectModel, pose: StablePose) -> Footprint:
+    def _find_surface(
+        self, robot: RobotInterface, context: StageContext, rng: np.random.Generator
+    ) -> SurfaceSearch:
         try:
-            return object_footprint(model, pose)
-        except DegenerateGeometryError:  # a flat shadow: only its area matters, and it is ~0
-            return Footprint.disk(max(footprint_area(model, pose), 1e-6), FINGER_MARGIN)
-
-    def _find_surface(self, robot: RobotInterface, footprint: Footprint, rng: np.random.Generator) -> Surface:
-        try:
-            return self.find_surface.run(robot, footprint, rng)
+            found = self.find_surface.run(robot, context, rng)
         except NoRoomError as exc:
             raise StageError(FailureReason.NO_ROOM, str(exc)) from None
         except SurfaceNotFoundError as exc:
             raise StageError(FailureReason.SURFACE_NOT_FOUND, str(exc)) from None
+        if not isinstance(found, SurfaceSearch):
+            raise TypeError(
+                f"find_surface plug-in {self.algorithms.find_surface!r} returned {type(found).__name__}, "
+                "not a SurfaceSearch (the surface and the points seen)"
+            )
+        return found
 
     def _approach(
         self,
         robot: RobotInterface,
         surface: Surface,
-        seen: NDArray[np.float64],
-        footprint: Footprint,
+        context: StageContext,
         rng: np.random.Generator,
     ) -> ApproachResult:
         try:
-            result = self.approach.run(robot, surface, seen, footprint, rng)
+            result = self.approach.run(robot, surface, context, rng)
         except BasePathError as exc:
             raise StageError(FailureReason.APPROACH_FAILED, str(exc)) from None
         if not result.reached:
@@ -299,14 +302,14 @@ class Pipeline:
     def _place(
         self,
         robot: RobotInterface,
-        side: Side,
+        context: StageContext,
         surface: Surface,
         poses: list[StablePose],
         model: ObjectModel,
         rng: np.random.Generator,
         holder: list[PlaceResult],
     ) -> PlaceResult:
-        result = self.place.run(robot, side, surface, poses[0], model, rng, tuple(poses[1:]))
+        result = self.place.run(robot, context, surface, poses[0], model, rng, tuple(poses[1:]))
         holder.append(result)
         if not result.released:
             assert result.failure is not None

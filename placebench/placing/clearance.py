@@ -16,62 +16,29 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 from placebench.geometry.errors import DegenerateGeometryError
-from placebench.geometry.footprint import Footprint
+from placebench.geometry.footprint import roll_angles
+from placebench.geometry.point_cloud import thin_out
+from placebench.outcomes import FailureReason
+from placebench.perception.free_space import clearance_map, clearance_rank, fitting_cells
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
-from placebench.pipeline.failure import FailureReason
-from placebench.placing.gripper_poses import roll_angles
 from placebench.placing.site_selection import (
     MAX_SITE_REACH,
     MAX_SITES,
-    SITE,
     SITE_SPACING,
     PlacementSite,
     SiteSelector,
     surface_point,
-    thin_out,
 )
+from placebench.stable_pose.footprint import FINGER_MARGIN, object_footprint
 from placebench.stable_pose.stable_pose import StablePose
 
-#: Room kept around the object's shadow for the fingers holding it, metres.
-FINGER_MARGIN = 0.02
 #: The horizontal shoulder-to-site distance preferred among equally clear sites, metres.
 PREFERRED_REACH = 0.6
-#: Clearance beyond which sites count as equally clear, metres.
-CLEAR_ENOUGH = 0.06
 
 
-def object_footprint(model: ObjectModel, pose: StablePose, margin: float = FINGER_MARGIN) -> Footprint:
-    """The modelled object's footprint in ``pose`` (support frame), grown by ``margin``.
-
-    Raises:
-        DegenerateGeometryError: If the model's shadow spans no area.
-    """
-    local = pose.support_in_tool.inverse().transform_points(model.points)
-    return Footprint.of_points(local[:, :2], margin)
-
-
-def fitting_cells(
-    free: NDArray[np.bool_], resolution: float, footprint: Footprint, rolls: tuple[float, ...]
-) -> NDArray[np.bool_]:
-    """For each roll, where the footprint fits, shape (len(rolls), NX, NY)."""
-    return np.stack([footprint.fits(free, resolution, r) for r in rolls])
-
-
-def clearance_map(free: NDArray[np.bool_], resolution: float) -> NDArray[np.float64]:
-    """Distance from each cell to the nearest blocked cell (off the grid counts), shape (NX, NY), metres."""
-    return np.asarray(ndimage.distance_transform_edt(np.pad(free, 1))[1:-1, 1:-1] * resolution)
-
-
-def clearance_rank(clearance: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Clearance in whole centimetres, counted up to :data:`CLEAR_ENOUGH` (the ranking's first key)."""
-    return np.floor(np.minimum(clearance, CLEAR_ENOUGH) / 0.01 + 1e-9)
-
-
-@SITE.register("clearance", "footprint fits between clutter, away from edges, most clearance first")
 class Clearance(SiteSelector):
     """Clutter- and edge-aware site selection (see the module docstring).
 

@@ -16,20 +16,6 @@ from numpy.typing import ArrayLike, NDArray
 from placebench.geometry.pose import Pose
 from placebench.stable_pose.stable_pose import StablePose
 
-#: Roll angles tried per surface point by default (the thesis's choice).
-DEFAULT_ROLLS = 10
-
-
-def roll_angles(count: int = DEFAULT_ROLLS) -> tuple[float, ...]:
-    """``count`` evenly spaced roll angles in [0, 2 pi), radians.
-
-    Raises:
-        ValueError: If ``count`` < 1.
-    """
-    if count < 1:
-        raise ValueError(f"the number of roll angles must be >= 1, got {count}")
-    return tuple(2.0 * math.pi * k / count for k in range(count))
-
 
 def surface_frame(point: ArrayLike, normal: ArrayLike, roll: float) -> Pose:
     """A frame at ``point`` with z along ``normal``, turned by ``roll`` about it from world x."""

@@ -18,10 +18,10 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from placebench.geometry.point_cloud import thin_out
+from placebench.outcomes import FailureReason
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
-from placebench.pipeline.failure import FailureReason
-from placebench.pipeline.registry import Registry
 from placebench.stable_pose.stable_pose import StablePose
 
 #: Horizontal reach from the shoulder within which sites are offered, metres.
@@ -74,9 +74,6 @@ class SiteSelector(abc.ABC):
         """
 
 
-SITE = Registry[SiteSelector]("site", SiteSelector)  # type: ignore[type-abstract]
-
-
 def surface_point(surface: Surface, xy: NDArray[np.float64]) -> NDArray[np.float64]:
     """Points of the surface plane above world ``xy`` (shape (K, 2)), shape (K, 3)."""
     n = surface.plane.normal
@@ -84,18 +81,6 @@ def surface_point(surface: Surface, xy: NDArray[np.float64]) -> NDArray[np.float
     return np.column_stack([xy, z])
 
 
-def thin_out(points: NDArray[np.float64], spacing: float, limit: int) -> list[int]:
-    """Indices of ``points`` (in their order) keeping none within ``spacing`` of a kept one."""
-    kept: list[int] = []
-    for i, p in enumerate(points):
-        if all(float(np.linalg.norm(p - points[j])) >= spacing for j in kept):
-            kept.append(i)
-            if len(kept) == limit:
-                break
-    return kept
-
-
-@SITE.register("any-reachable", "the thesis's choice: any reachable surface point, no clutter/edge check")
 class AnyReachable(SiteSelector):
     """Every reachable free cell, nearest the surface's centroid first."""
 

@@ -12,10 +12,10 @@ from placebench.constants import DRIVER, DriverTolerance
 from placebench.exceptions import InvalidTrajectoryError
 from placebench.geometry.pose import Pose
 from placebench.robot.joint_group import JointGroup
-from placebench.robot.model import element_id
 from placebench.robot.names import ArmNames, Side
 from placebench.robot.trajectory import JointTrajectory
 from placebench.sim.controller import Controller
+from placebench.sim.mjcf import element_id
 from placebench.sim.simulation import Simulation
 
 

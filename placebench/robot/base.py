@@ -11,9 +11,9 @@ import numpy as np
 from placebench.constants import DRIVER, DriverTolerance
 from placebench.geometry.pose import PlanarPose, wrap_angle
 from placebench.robot.limits import BASE_MAX_ANGULAR_SPEED, BASE_MAX_LINEAR_SPEED
-from placebench.robot.model import element_id
 from placebench.robot.names import BASE_JOINTS
 from placebench.sim.controller import Controller
+from placebench.sim.mjcf import element_id
 from placebench.sim.simulation import Simulation
 
 

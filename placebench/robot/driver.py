@@ -10,12 +10,12 @@ from __future__ import annotations
 from placebench.constants import DRIVER, DriverTolerance
 from placebench.robot.arm import Arm
 from placebench.robot.base import Base
+from placebench.robot.grasp import GraspMode
 from placebench.robot.gripper import Gripper
 from placebench.robot.head import Head
 from placebench.robot.names import Side
 from placebench.robot.sensors import Sensors
 from placebench.robot.torso import Torso
-from placebench.sim.grasp import GraspMode
 from placebench.sim.simulation import Simulation
 
 

@@ -9,11 +9,11 @@ import mujoco
 
 from placebench.constants import DRIVER, DriverTolerance
 from placebench.exceptions import DriverError
+from placebench.robot.grasp import GraspMode, grasp_weld_name, set_weld_to_current
 from placebench.robot.limits import GRIPPER_GAP_RANGE
-from placebench.robot.model import element_id
 from placebench.robot.names import ArmNames, Side
 from placebench.sim.controller import Controller
-from placebench.sim.grasp import GraspMode, grasp_weld_name, set_weld_to_current
+from placebench.sim.mjcf import element_id
 from placebench.sim.simulation import Simulation
 
 #: Default squeeze force of :meth:`Gripper.close`, in newtons.

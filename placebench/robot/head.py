@@ -13,7 +13,6 @@ from placebench.constants import DRIVER, DriverTolerance
 from placebench.exceptions import ModelError
 from placebench.robot.frames import WORLD_FRAME, frame_pose
 from placebench.robot.joint_group import JointGroup
-from placebench.robot.model import element_id
 from placebench.robot.names import (
     HEAD_CAMERA,
     HEAD_PAN_BODY,
@@ -21,6 +20,7 @@ from placebench.robot.names import (
     HEAD_TILT_BODY,
     HEAD_TILT_JOINT,
 )
+from placebench.sim.mjcf import element_id
 from placebench.sim.simulation import Simulation
 
 

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from placebench.exceptions import ModelError
 from placebench.robot.limits import VELOCITY_LIMITS
-from placebench.robot.model import element_id
+from placebench.sim.mjcf import element_id
 
 
 class JointGroup:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from typing import Any
 
-from placebench.pipeline.failure import FailureReason, Stage
+from placebench.outcomes import FailureReason, Stage
 from placebench.runner.trial import TrialSpec, error_row, run_trial
 
 logger = logging.getLogger(__name__)

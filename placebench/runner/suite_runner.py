@@ -29,8 +29,8 @@ from placebench import __version__
 from placebench.config import ConfigError, SuiteConfig, load_suite, suite_to_toml
 from placebench.constants import BENCHMARK_VERSION
 from placebench.evaluation.acceptance import summarize
+from placebench.outcomes import FailureReason, Stage
 from placebench.pipeline.algorithms import Algorithms, parse_choice
-from placebench.pipeline.failure import FailureReason, Stage
 from placebench.runner.executor import ExecutorKind, check_available, default_workers, make_executor
 from placebench.runner.isolation import TrialLimits, run_isolated
 from placebench.runner.results import ResultStore

@@ -1,7 +1,7 @@
 """One trial, start to verdict: generate the scene, run the pipeline, judge, make a tidy row.
 
 This is the unit of work the runner hands to its workers. It is the one place that holds both the
-pipeline (which sees only the :class:`~placebench.pipeline.robot_interface.RobotInterface`) and the
+pipeline (which sees only the :class:`~placebench.robot.interface.RobotInterface`) and the
 ground truth (which only the judge, and stages named ``oracle``, may read).
 
 Random streams: the scene comes from the trial's generator, the pipeline and the judge from their
@@ -29,11 +29,11 @@ from placebench.evaluation.stable_pose_judge import judge_resting
 from placebench.evaluation.surface_metrics import judge_surface
 from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import Pose
+from placebench.outcomes import FailureReason, Stage
 from placebench.pipeline.algorithms import Algorithms
-from placebench.pipeline.failure import FailureReason, Stage
 from placebench.pipeline.pipeline import Pipeline, PipelineResult
-from placebench.pipeline.robot_interface import RobotInterface
 from placebench.robot.driver import RobotDriver
+from placebench.robot.interface import RobotInterface
 from placebench.scene.ground_truth import stable_poses
 from placebench.scene.scene_builder import (
     HELD_BODY,
@@ -117,7 +117,7 @@ def base_row(spec: TrialSpec) -> dict[str, Any]:
         "seed": trial_seed(spec.master_seed, spec.suite.name, spec.trial),
         "benchmark_version": BENCHMARK_VERSION,
     }
-    row.update({f"algo_{k}": v for k, v in spec.algorithms.as_dict().items()})
+    row.update({f"algo_{k}": v for k, v in spec.algorithms.recorded().items()})
     return row
 
 
@@ -309,8 +309,8 @@ def _save_images(spec: TrialSpec, scene: TrialScene, sim: Simulation) -> dict[st
 def _robot_free_trial(spec: TrialSpec, row: dict[str, Any], wall0: float) -> TrialResult:
     """A trial of a robot-free suite (``stable-pose``): predict on a perfect model, set down, judge."""
     from placebench.evaluation.stable_pose_benchmark import perfect_input
+    from placebench.pipeline.catalog import STABLE_POSE
     from placebench.scene.grasp_sampler import GraspSamplingError
-    from placebench.stable_pose.stable_pose import STABLE_POSE
 
     try:
         scene = generate_scene(spec.suite, spec.trial, spec.master_seed, spec.objects_dir)

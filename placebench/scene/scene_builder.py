@@ -23,8 +23,9 @@ from placebench.config import NonSurfaceKind, ObjectSetKind, SceneMode, SuiteCon
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.robot.driver import RobotDriver
+from placebench.robot.grasp import add_grasp_welds
 from placebench.robot.gripper import preload_fingers
-from placebench.robot.model import compile_spec, load_scene_spec
+from placebench.robot.model import load_scene_spec
 from placebench.robot.names import Side
 from placebench.scene.clutter_layout import SurfaceLayout
 from placebench.scene.furniture import Furniture, PlacementSurface, add_furniture, sample_params
@@ -34,7 +35,7 @@ from placebench.scene.object_definition import ObjectClass, ObjectDefinition
 from placebench.scene.object_sets import object_pool
 from placebench.scene.physical_object import PhysicalObject, build_physical
 from placebench.seeding import trial_rng, trial_seed
-from placebench.sim.grasp import add_grasp_welds
+from placebench.sim.mjcf import compile_spec
 from placebench.sim.settle import wait_until_settled
 from placebench.sim.simulation import Simulation
 

@@ -1,13 +1,14 @@
-"""The simulation core: stepping, controllers, stability checks, settling and grasp modes."""
+"""The simulation core: MJCF compilation, stepping, controllers, stability checks and settling.
+
+Nothing here knows the robot: ``placebench.robot`` builds on it.
+"""
 
 from placebench.sim.controller import Controller
-from placebench.sim.grasp import GraspMode
 from placebench.sim.settle import SettleMonitor, SettleResult, wait_until_settled
 from placebench.sim.simulation import Simulation
 
 __all__ = [
     "Controller",
-    "GraspMode",
     "SettleMonitor",
     "SettleResult",
     "Simulation",

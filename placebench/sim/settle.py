@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from placebench.constants import SETTLE, SettleTolerance
-from placebench.robot.model import element_id
+from placebench.sim.mjcf import element_id
 from placebench.sim.simulation import Simulation
 
 

@@ -9,8 +9,8 @@ import mujoco
 
 from placebench.constants import CONTROL_PERIOD, STABILITY, StabilityTolerance
 from placebench.exceptions import ModelError, PlacebenchError
-from placebench.robot.model import element_id
 from placebench.sim.controller import Controller
+from placebench.sim.mjcf import element_id
 from placebench.sim.stability import StabilityMonitor
 
 logger = logging.getLogger(__name__)

@@ -7,10 +7,9 @@ import trimesh
 
 from placebench.perception.object_model import ObjectModel
 from placebench.stable_pose.gripper_model import GripperModel
-from placebench.stable_pose.stable_pose import STABLE_POSE, StablePose, StablePoseAlgorithm, make_pose
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, make_pose
 
 
-@STABLE_POSE.register("bbox", "faces of the minimum-volume bounding box, largest first (BBF baseline)")
 class BoundingBoxStablePose(StablePoseAlgorithm):
     """Bounding-box faces by area."""
 

@@ -16,13 +16,7 @@ from placebench.geometry.pose import Pose
 from placebench.perception.object_model import ObjectModel
 from placebench.scene.ground_truth import StablePoseTruth
 from placebench.stable_pose.gripper_model import GripperModel
-from placebench.stable_pose.stable_pose import (
-    STABLE_POSE,
-    StablePose,
-    StablePoseAlgorithm,
-    StablePoseError,
-    make_pose,
-)
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, StablePoseError, make_pose
 
 
 @dataclass(frozen=True)
@@ -42,7 +36,6 @@ class OracleTruth:
     poses: tuple[StablePoseTruth, ...]
 
 
-@STABLE_POSE.register("oracle", "ORACLE: the object's ground-truth stable poses (reads ground truth)")
 class OracleStablePose(StablePoseAlgorithm):
     """Ground-truth stable poses, most probable first (an upper bound, reads ground truth)."""
 

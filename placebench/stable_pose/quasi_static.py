@@ -12,10 +12,9 @@ import trimesh
 
 from placebench.perception.object_model import ObjectModel
 from placebench.stable_pose.gripper_model import GripperModel
-from placebench.stable_pose.stable_pose import STABLE_POSE, StablePose, StablePoseAlgorithm, make_pose
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, make_pose
 
 
-@STABLE_POSE.register("quasi-static", "trimesh's quasi-static stable poses of the hull, most probable first")
 class QuasiStaticStablePose(StablePoseAlgorithm):
     """trimesh's ``compute_stable_poses`` (quasi-static face probabilities)."""
 

@@ -13,10 +13,9 @@ from placebench.geometry.errors import DegenerateGeometryError
 from placebench.geometry.ransac import ransac_plane
 from placebench.perception.object_model import ObjectModel
 from placebench.stable_pose.gripper_model import GripperModel
-from placebench.stable_pose.stable_pose import STABLE_POSE, StablePose, StablePoseAlgorithm, make_pose
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, make_pose
 
 
-@STABLE_POSE.register("ransac-plane", "the largest RANSAC planes of the points (UOP-Net RPF baseline)")
 class RansacPlaneStablePose(StablePoseAlgorithm):
     """Largest RANSAC plane first."""
 

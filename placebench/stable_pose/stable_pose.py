@@ -14,7 +14,6 @@ from placebench.geometry.errors import DegenerateGeometryError
 from placebench.geometry.hull import convex_hull_2d, points_in_polygon
 from placebench.geometry.pose import Pose
 from placebench.perception.object_model import ObjectModel
-from placebench.pipeline.registry import Registry
 from placebench.stable_pose.gripper_model import GripperModel
 
 #: Points within this distance of a support plane belong to its support polygon, metres.
@@ -132,6 +131,3 @@ class StablePoseAlgorithm(abc.ABC):
         Raises:
             StablePoseError: If the input is unusable for this algorithm.
         """
-
-
-STABLE_POSE = Registry[StablePoseAlgorithm]("stable_pose", StablePoseAlgorithm)  # type: ignore[type-abstract]

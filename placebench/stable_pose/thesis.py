@@ -26,7 +26,6 @@ import numpy as np
 from placebench.perception.object_model import ObjectModel
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import (
-    STABLE_POSE,
     SUPPORT_TOLERANCE,
     StablePose,
     StablePoseAlgorithm,
@@ -207,12 +206,6 @@ class ThesisStablePose(StablePoseAlgorithm):
         return self.candidates(model, gripper)
 
 
-STABLE_POSE.register("thesis", "the thesis's flat patches, largest feasible first (Alg. 2-7)")(
-    ThesisStablePose
-)
-
-
-@STABLE_POSE.register("thesis-margin", "thesis patches ranked by stability margin (future work)")
 class ThesisMarginStablePose(ThesisStablePose):
     """Thesis patches ranked by stability margin over CoM height, low margins dropped."""
 

@@ -6,7 +6,8 @@ import ctypes
 import time
 
 from placebench.perception.object_model import ObjectModel
-from placebench.stable_pose import GripperModel, StablePose, StablePoseAlgorithm
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm
 
 
 class Segfault(StablePoseAlgorithm):

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from placebench.stable_pose import GripperModel, StablePose, StablePoseAlgorithm
-from placebench.stable_pose.stable_pose import com_inside, make_pose
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, com_inside, make_pose
 
 
 class LowestCom(StablePoseAlgorithm):

@@ -5,17 +5,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import NDArray
 
-from placebench.geometry.footprint import Footprint
 from placebench.motion.approach import Approacher, ApproachResult
+from placebench.perception.context import StageContext
 from placebench.perception.multiview import MultiviewModeller, ScanResult
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
-from placebench.pipeline.robot_interface import RobotInterface
+from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
-from placebench.stable_pose import GripperModel, StablePose, StablePoseAlgorithm
-from placebench.stable_pose.stable_pose import support_frame
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, support_frame
 from placebench.stable_pose.thesis import ThesisStablePose
 
 
@@ -25,12 +24,7 @@ class StayPut(Approacher):
     name = "stay-put"
 
     def run(
-        self,
-        robot: RobotInterface,
-        surface: Surface,
-        seen: NDArray[np.float64],
-        footprint: Footprint | None,
-        rng: np.random.Generator,
+        self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
     ) -> ApproachResult:
         return ApproachResult(robot.base.pose(), True, 0.0, 0.0, True)
 

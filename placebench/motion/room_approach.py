@@ -26,10 +26,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from placebench.geometry.footprint import Footprint
+from placebench.geometry.footprint import Footprint, roll_angles
+from placebench.geometry.point_cloud import thin_out
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.approach import (
-    APPROACH,
     SKIP_DISTANCE,
     STANDOFF,
     Approacher,
@@ -37,19 +37,18 @@ from placebench.motion.approach import (
     already_at,
     approach_goal,
     arrival,
-    base_obstacles,
     drive_to,
 )
 from placebench.motion.base_planner import BasePathError
+from placebench.perception.free_space import clearance_map, clearance_rank, fitting_cells
 from placebench.perception.self_filter import RobotSelfModel
-from placebench.perception.surface import Surface, capture_cloud
-from placebench.placing.clearance import clearance_map, clearance_rank, fitting_cells
-from placebench.placing.gripper_poses import roll_angles
-from placebench.placing.site_selection import thin_out
+from placebench.perception.surface import Surface
+from placebench.perception.views import base_obstacles, capture_cloud
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
-    from placebench.pipeline.robot_interface import RobotInterface
+    from placebench.perception.context import StageContext
+    from placebench.robot.interface import RobotInterface
 
 #: Deepest a target may lie inside the surface's outline, metres (with the stand-off and the
 #: shoulder's place on the base, about 0.75 m of horizontal reach).
@@ -141,13 +140,6 @@ def room_in_reach(surface: Surface, footprint: Footprint, goal: PlanarPose, side
     return bool(len(xy)) and bool(np.any(np.linalg.norm(xy - shoulder_xy(goal, side), axis=1) < REACH))
 
 
-def holding_side(robot: RobotInterface) -> Side | None:
-    """The one gripper in contact with something (None if neither or both)."""
-    holding = [s for s in Side if robot.gripper(s).state().in_contact]
-    return holding[0] if len(holding) == 1 else None
-
-
-@APPROACH.register("room", "drive to where the object's footprint fits (clutter-aware, beyond the thesis)")
 class RoomApproach(Approacher):
     """Drive to a stand-off from the part of the surface with room (see the module docstring)."""
 
@@ -157,38 +149,31 @@ class RoomApproach(Approacher):
         self._self_model = RobotSelfModel()
 
     def run(
-        self,
-        robot: RobotInterface,
-        surface: Surface,
-        seen: NDArray[np.float64],
-        footprint: Footprint | None,
-        rng: np.random.Generator,
+        self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
     ) -> ApproachResult:
         """Plans to the best goal with a path, drives (avoiding seen obstacles), looks at the surface.
 
         Args:
             robot: The robot.
             surface: The found surface.
-            seen: Every point seen in the search (world frame), for obstacle avoidance.
-            footprint: The object's grown footprint in its chosen stable pose.
-            rng: The trial's generator (the extra views' sensor noise).
+            context: The holding side, the object's grown footprint in its chosen stable pose
+                and every point seen in the search (world frame), for obstacle avoidance.
+            rng: The stage's generator (the extra views' sensor noise).
 
         Raises:
             BasePathError: If no goal (nor the closest-point goal) has a path.
         """
-        obstacles = base_obstacles(seen)
+        obstacles = base_obstacles(context.seen)
         here = robot.base.pose()
-        side = holding_side(robot)
+        side, footprint = context.side, context.footprint
         first = approach_goal(surface, here)
         goal = self._drive(robot, [first], obstacles)
-        updated: Surface | None = None
-        if footprint is not None:
-            # From afar, what stands on a crowded table hides much of its top: look again here.
-            updated = self.look_again(robot, surface, rng)
-            if not room_in_reach(updated, footprint, first, side):
-                goals = room_goals(updated, footprint, robot.base.pose(), side)
-                if goals:
-                    goal = self._drive(robot, goals, obstacles)
+        # From afar, what stands on a crowded table hides much of its top: look again here.
+        updated = self.look_again(robot, surface, rng)
+        if not room_in_reach(updated, footprint, first, side):
+            goals = room_goals(updated, footprint, robot.base.pose(), side)
+            if goals:
+                goal = self._drive(robot, goals, obstacles)
         return arrival(robot, goal, robot.base.pose().distance_to(here) < SKIP_DISTANCE, surface, updated)
 
     def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:

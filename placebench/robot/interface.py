@@ -14,12 +14,12 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
-from placebench.perception.depth_camera import DepthCamera, DepthFrame, DepthMode
 from placebench.robot.arm import Arm, TrackingResult
 from placebench.robot.base import Base
 from placebench.robot.driver import RobotDriver
 from placebench.robot.gripper import Gripper
 from placebench.robot.head import Head
+from placebench.robot.kinect import DepthCamera, DepthFrame, DepthMode
 from placebench.robot.names import Side
 from placebench.robot.sensors import JointStates
 from placebench.robot.torso import Torso

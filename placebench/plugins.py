@@ -1,17 +1,19 @@
 """Registries of stage implementations: built-ins by name, entry points, or ``module:Class``.
 
-Each plug-in point (``model_object``, ``stable_pose``, ...) has one :class:`Registry`. Built-ins
-register with the :meth:`Registry.register` decorator; third parties either expose their class
-in the entry-point group ``placebench.<stage>`` or are named as ``package.module:ClassName``.
+Each plug-in point (``model_object``, ``stable_pose``, ...) has one :class:`Registry`, made with
+its built-ins listed explicitly (``placebench.pipeline.catalog``: importing a plug-in's module
+registers nothing). Third parties either expose their class in the entry-point group
+``placebench.<stage>`` or are named as ``package.module:ClassName``.
 """
 
 from __future__ import annotations
 
 import importlib
 import importlib.metadata
-from collections.abc import Callable
+import inspect
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
 
@@ -43,27 +45,31 @@ class Registry(Generic[T]):
     Args:
         stage: The stage name (``model_object``, ``stable_pose``, ...).
         base: The abstract base class implementations must subclass.
+        builtins: The built-in implementations, the thesis's first.
+
+    Raises:
+        PluginError: If a built-in is not a subclass of ``base`` or a name repeats.
     """
 
-    def __init__(self, stage: str, base: type[T]) -> None:
+    def __init__(self, stage: str, base: type[T], builtins: Sequence[Entry[T]] = ()) -> None:
         self.stage = stage
         self.base = base
         self._entries: dict[str, Entry[T]] = {}
+        for entry in builtins:
+            if entry.name in self._entries:
+                raise PluginError(f"{stage} built-in {entry.name!r} is listed twice")
+            self._entries[entry.name] = Entry(
+                entry.name, self._check(entry.name, entry.cls), entry.description
+            )
 
     @property
     def group(self) -> str:
         """The entry-point group of this stage."""
         return f"placebench.{self.stage}"
 
-    def register(self, name: str, description: str = "") -> Callable[[type[T]], type[T]]:
-        """Class decorator registering a built-in implementation under ``name``."""
-
-        def deco(cls: type[T]) -> type[T]:
-            doc = description or (cls.__doc__ or "").strip().splitlines()[0]
-            self._entries[name] = Entry(name, cls, doc)
-            return cls
-
-        return deco
+    def builtin_names(self) -> list[str]:
+        """The built-in names, in catalog order."""
+        return list(self._entries)
 
     def entries(self) -> list[Entry[T]]:
         """Built-ins and entry-point plug-ins, built-ins first."""
@@ -105,9 +111,36 @@ class Registry(Generic[T]):
             f"{self.stage} algorithm", name, [*self.names(), "or package.module:ClassName"]
         )
 
-    def create(self, name: str) -> T:
-        """An instance of the named implementation (constructed without arguments)."""
-        return self.get(name)()
+    def create(self, name: str, **options: Any) -> T:
+        """An instance of the named implementation, constructed with ``options``.
+
+        Construction is strict: an option the implementation's constructor does not take is an
+        error, never silently dropped (the trial's row would record a choice that was not used).
+
+        Raises:
+            PluginError: If the constructor does not take one of ``options``.
+        """
+        cls = self.get(name)
+        if options:
+            params = inspect.signature(cls).parameters
+            takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
+            extra = sorted(k for k in options if k not in params and not takes_any)
+            if extra:
+                accepted = [
+                    k
+                    for k in params
+                    if k != "self" and params[k].kind is not inspect.Parameter.VAR_POSITIONAL
+                ]
+                raise PluginError(
+                    f"{self.stage} plug-in {name!r} takes no {', '.join(extra)}; its options: "
+                    + (", ".join(accepted) or "none")
+                )
+        return cls(**options)
+
+    def takes(self, name: str, option: str) -> bool:
+        """Whether the named implementation's constructor takes ``option``."""
+        params = inspect.signature(self.get(name)).parameters
+        return option in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
 
     def _check(self, name: str, cls: object) -> type[T]:
         if not (isinstance(cls, type) and issubclass(cls, self.base)):

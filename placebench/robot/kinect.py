@@ -19,9 +19,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.pose import Pose
-from placebench.perception.noise import KinectNoise
-from placebench.robot.model import element_id
+from placebench.robot.kinect_noise import KinectNoise
 from placebench.robot.names import HEAD_CAMERA
+from placebench.sim.mjcf import element_id
 
 
 class DepthMode(Enum):

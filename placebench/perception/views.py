@@ -1,0 +1,91 @@
+"""Filtering what the head Kinect sees: one set of rules for stages 3, 4 and 5.
+
+Every view a stage takes of its surroundings goes through :func:`robot_free_points` (the robot's
+own body removed by the self-filter); then, by what the stage needs, :func:`without_hands` (what
+the grippers hold is the robot's, not an obstacle or a surface), :func:`without_held` (the points
+of the modelled held object), :func:`obstacle_points` (neither the floor nor the surface's own
+top) and :func:`base_obstacles` (what the base must drive around).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.geometry.point_cloud import voxel_downsample
+from placebench.geometry.pose import Pose
+from placebench.geometry.ransac import Plane
+from placebench.perception.self_filter import RobotSelfModel, self_filter_mask
+from placebench.robot.kinect import DepthMode
+from placebench.robot.names import Side
+
+if TYPE_CHECKING:
+    from placebench.perception.object_model import ObjectModel
+    from placebench.robot.interface import RobotInterface
+
+#: Points this close to a gripper's tool frame belong to what it holds, metres.
+HAND_RADIUS = 0.25
+#: Points below this height are the floor, metres.
+FLOOR_HEIGHT = 0.05
+#: Points this close to a surface's plane are its own top, not obstacles on it, metres.
+SURFACE_BAND = 0.015
+#: Points above this height are out of the base's way, metres.
+BASE_CEILING = 2.0
+
+
+def robot_free_points(
+    robot: RobotInterface, self_model: RobotSelfModel, rng: np.random.Generator
+) -> NDArray[np.float64]:
+    """One head view (world frame, shape (N, 3)) with the robot's own body filtered out."""
+    frame = robot.capture(rng, DepthMode.NORMAL)
+    pts, _ = frame.world_points()
+    self_model.update(robot.joint_states())
+    return pts[self_filter_mask(self_model, pts)]
+
+
+def without_hands(robot: RobotInterface, pts: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``pts`` without what lies within :data:`HAND_RADIUS` of either gripper's tool frame."""
+    for side in Side:
+        tool = robot.arm(side).tool_pose().position
+        pts = pts[np.linalg.norm(pts - tool, axis=1) > HAND_RADIUS]
+    return pts
+
+
+def capture_cloud(
+    robot: RobotInterface, self_model: RobotSelfModel, rng: np.random.Generator, voxel: float
+) -> NDArray[np.float64]:
+    """One head view in the world frame: self-filtered, without what the hands hold, downsampled."""
+    pts = without_hands(robot, robot_free_points(robot, self_model, rng))
+    return voxel_downsample(pts, voxel) if len(pts) else pts
+
+
+def without_held(
+    pts: NDArray[np.float64], tool: Pose, model: ObjectModel, margin: float
+) -> NDArray[np.float64]:
+    """``pts`` without those within ``margin`` of the modelled held object at tool pose ``tool``."""
+    if len(pts) == 0:
+        return pts
+    local = tool.inverse().transform_points(pts)
+    hull = model.hull
+    inside = np.max(local @ hull.normals.T + hull.offsets, axis=1) < margin
+    return pts[~inside]
+
+
+def obstacle_points(view: NDArray[np.float64], plane: Plane) -> NDArray[np.float64]:
+    """The points of ``view`` that are obstacles: neither the floor nor the surface itself."""
+    if len(view) == 0:
+        return view
+    height = plane.distances(view)
+    return view[(view[:, 2] > FLOOR_HEIGHT) & (np.abs(height) > SURFACE_BAND)]
+
+
+def base_obstacles(seen: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The base planner's obstacles: the (x, y) of everything seen above the floor, shape (K, 2).
+
+    The target surface's own top is among them; its points are within the stand-off anyway.
+    """
+    if len(seen) == 0:
+        return np.zeros((0, 2))
+    return seen[(seen[:, 2] > FLOOR_HEIGHT) & (seen[:, 2] < BASE_CEILING)][:, :2]

@@ -1,0 +1,144 @@
+"""The catalog of built-in plug-ins: every registry and every built-in, named here once.
+
+Importing a plug-in's module registers nothing; this module lists each built-in by name, the
+thesis's first, so that what ``--algo stage=name`` can choose is visible in one place
+(``tests/test_registry.py`` checks the list). Third parties add theirs through entry points
+(``placebench.<stage>``) or ``module:Class`` (:mod:`placebench.plugins`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from placebench.motion.approach import Approacher, ClosestPointApproach
+from placebench.motion.room_approach import RoomApproach
+from placebench.motion.rrt import OmplRRTConnect, Planner, RRTConnect
+from placebench.perception.multiview import MultiviewModeller, ObjectModeller
+from placebench.perception.ransac_surface import RansacFreespaceFinder, RansacSurfaceFinder
+from placebench.perception.surface import SurfaceFinder
+from placebench.placing.clearance import Clearance
+from placebench.placing.placer import Placer
+from placebench.placing.site_selection import AnyReachable, SiteSelector
+from placebench.placing.thesis_placer import ThesisPlacer
+from placebench.plugins import Entry, Registry
+from placebench.stable_pose.bbox import BoundingBoxStablePose
+from placebench.stable_pose.oracle import OracleStablePose
+from placebench.stable_pose.quasi_static import QuasiStaticStablePose
+from placebench.stable_pose.ransac_plane import RansacPlaneStablePose
+from placebench.stable_pose.stable_pose import StablePoseAlgorithm
+from placebench.stable_pose.thesis import ThesisMarginStablePose, ThesisStablePose
+
+MODEL_OBJECT = Registry[ObjectModeller](
+    "model_object",
+    ObjectModeller,  # type: ignore[type-abstract]
+    [Entry("multiview", MultiviewModeller, "the thesis's 9-view scan (4 lateral, 1 top, 4 from below)")],
+)
+STABLE_POSE = Registry[StablePoseAlgorithm](
+    "stable_pose",
+    StablePoseAlgorithm,  # type: ignore[type-abstract]
+    [
+        Entry("thesis", ThesisStablePose, "the thesis's flat patches, largest feasible first (Alg. 2-7)"),
+        Entry(
+            "thesis-margin", ThesisMarginStablePose, "thesis patches ranked by stability margin (future work)"
+        ),
+        Entry(
+            "quasi-static",
+            QuasiStaticStablePose,
+            "trimesh's quasi-static stable poses of the hull, most probable first",
+        ),
+        Entry(
+            "ransac-plane",
+            RansacPlaneStablePose,
+            "the largest RANSAC planes of the points (UOP-Net RPF baseline)",
+        ),
+        Entry(
+            "bbox",
+            BoundingBoxStablePose,
+            "faces of the minimum-volume bounding box, largest first (BBF baseline)",
+        ),
+        Entry(
+            "oracle", OracleStablePose, "ORACLE: the object's ground-truth stable poses (reads ground truth)"
+        ),
+    ],
+)
+FIND_SURFACE = Registry[SurfaceFinder](
+    "find_surface",
+    SurfaceFinder,  # type: ignore[type-abstract]
+    [
+        Entry(
+            "ransac",
+            RansacSurfaceFinder,
+            "the thesis's repeated RANSAC over a head sweep, regions and free space",
+        ),
+        Entry(
+            "ransac-freespace",
+            RansacFreespaceFinder,
+            "ransac, taking the best surface the object's footprint fits on",
+        ),
+    ],
+)
+APPROACH = Registry[Approacher](
+    "approach",
+    Approacher,  # type: ignore[type-abstract]
+    [
+        Entry(
+            "closest-point",
+            ClosestPointApproach,
+            "the thesis's approach to the surface point closest to the robot",
+        ),
+        Entry(
+            "room",
+            RoomApproach,
+            "drive to where the object's footprint fits (clutter-aware, beyond the thesis)",
+        ),
+    ],
+)
+PLACE = Registry[Placer](
+    "place",
+    Placer,  # type: ignore[type-abstract]
+    [
+        Entry(
+            "thesis",
+            ThesisPlacer,
+            "the thesis's Algorithms 11-12: sites x 10 rolls, IK, plan, descend, release",
+        )
+    ],
+)
+SITE = Registry[SiteSelector](
+    "site",
+    SiteSelector,  # type: ignore[type-abstract]
+    [
+        Entry(
+            "any-reachable",
+            AnyReachable,
+            "the thesis's choice: any reachable surface point, no clutter/edge check",
+        ),
+        Entry(
+            "clearance", Clearance, "footprint fits between clutter, away from edges, most clearance first"
+        ),
+    ],
+)
+PLANNER = Registry[Planner](
+    "planner",
+    Planner,  # type: ignore[type-abstract]
+    [
+        Entry("rrt-connect", RRTConnect, "our bidirectional RRT-Connect with shortcutting (default)"),
+        Entry(
+            "ompl-rrtconnect", OmplRRTConnect, "OMPL's RRTConnect (PyPI ompl) with the same validity checker"
+        ),
+    ],
+)
+
+#: The registry of every plug-in point, in pipeline order.
+REGISTRIES: dict[str, Registry[Any]] = {
+    "model_object": MODEL_OBJECT,
+    "stable_pose": STABLE_POSE,
+    "find_surface": FIND_SURFACE,
+    "approach": APPROACH,
+    "place": PLACE,
+    "site": SITE,
+    "planner": PLANNER,
+}
+
+#: Sub-points of a plug-in point: ``place`` takes a ``site`` selection and a ``planner``.
+SUB_POINTS: dict[str, tuple[str, ...]] = {"place": ("site", "planner")}

@@ -1,0 +1,91 @@
+"""The placer's arm moves near the surface: straight tool paths and the guarded descent."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.geometry.pose import Pose
+from placebench.motion.ik import ArmIK
+from placebench.robot.names import Side
+
+if TYPE_CHECKING:
+    from placebench.robot.interface import RobotInterface
+
+
+def straight_path(
+    ik: ArmIK,
+    q0: NDArray[np.float64],
+    start: Pose,
+    moves: Sequence[NDArray[np.float64]],
+    steps: int,
+    rng: np.random.Generator,
+    *,
+    skip_failed: bool = False,
+    end: NDArray[np.float64] | None = None,
+) -> list[NDArray[np.float64]]:
+    """Joint waypoints moving the tool from ``start`` in straight steps by each of ``moves`` in turn.
+
+    Each move is split into ``steps`` IK targets at the start's orientation, each solved from the
+    waypoint before.
+
+    Args:
+        ik: The arm's IK.
+        q0: Joints at ``start``, shape (7,).
+        start: The tool pose to start from, world frame.
+        moves: Displacements of the tool, each shape (3,), metres.
+        steps: IK targets per move.
+        rng: Generator of the IK restarts.
+        skip_failed: Leave out a target IK cannot reach and go on (else the path ends there).
+        end: Known joints of the last target (used instead of solving it), shape (7,).
+
+    Returns:
+        The waypoints, ``q0`` first.
+    """
+    path = [q0]
+    position = start.position.copy()
+    for m, move in enumerate(moves):
+        for k in range(1, steps + 1):
+            if end is not None and m == len(moves) - 1 and k == steps:
+                path.append(end)
+                break
+            target = Pose.from_matrix(position + move * (k / steps), start.rotation)
+            sol = ik.solve(target, path[-1], rng)
+            if sol.success:
+                path.append(sol.q)
+            elif not skip_failed:
+                return path
+        position = position + move
+    return path
+
+
+def guarded_descent(
+    robot: RobotInterface, side: Side, path: NDArray[np.float64], speed: float, imbalance: float
+) -> bool:
+    """Descends along ``path``, stopping when the object touches; returns whether it touched.
+
+    Contact is read from the gripper's pads: an object that meets the surface is pushed up in
+    the grip and turns in it, which unbalances the two pads' normal forces.
+
+    Args:
+        robot: The robot.
+        side: The arm.
+        path: Joint waypoints, shape (N, 7).
+        speed: Fraction of the joint velocity limits.
+        imbalance: Change of the difference between the pads' normal forces that means the
+            object touched, newtons.
+    """
+    gripper = robot.gripper(side)
+    f0 = np.asarray(gripper.pad_forces())
+    duration = robot.start_path(side, path, speed)
+    end = robot.time + duration + 0.5
+    while robot.time < end:
+        robot.wait(0.01)
+        f = np.asarray(gripper.pad_forces())
+        if abs((f[0] - f[1]) - (f0[0] - f0[1])) > imbalance:
+            robot.hold_arm(side)
+            return True
+    return False

@@ -1,0 +1,154 @@
+"""The thesis's candidate search (Algorithm 11): sites x rolls, IK for release and pre-place.
+
+For each site the ``site`` selection offers, the rolls best suited to the arm first (at most
+``rolls_per_site``), the release pose is solved by IK, then the pre-place pose above it, and the
+straight descent between them is checked against the planning world. One feasible roll per site
+is kept (the next site is a different choice), up to ``max_plans`` candidates and
+``max_candidates`` IK queries. Where the site selection offers nothing for a stable pose, the
+next-ranked pose is tried (``pose_fallbacks``).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.geometry.footprint import roll_angles
+from placebench.geometry.pose import Pose
+from placebench.motion.ik import ArmIK
+from placebench.motion.planning_world import PlanningWorld
+from placebench.outcomes import FailureReason
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.surface import Surface
+from placebench.placing.gripper_poses import order_rolls, placement_tool_pose
+from placebench.placing.place_config import PlaceConfig
+from placebench.placing.site_selection import PlacementSite, SiteSelector
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePose
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A feasible placement: a site, a roll, the release pose and the arm's joints for it.
+
+    Attributes:
+        site: The site.
+        roll: Roll angle about the surface normal, radians.
+        release: The tool pose at release, world frame.
+        q_release: Arm joints at release, shape (7,).
+        q_pre: Arm joints at the pre-place pose above it, shape (7,).
+        pose_rank: Which stable pose: 0 the best-ranked, k the k-th alternative.
+    """
+
+    site: PlacementSite
+    roll: float
+    release: Pose
+    q_release: NDArray[np.float64]
+    q_pre: NDArray[np.float64]
+    pose_rank: int = 0
+
+
+def release_lift(config: PlaceConfig, pose: StablePose, gripper: GripperModel) -> float:
+    """Height of the support face above the surface at release, metres.
+
+    The configured release height, raised where the gripper would come closer to the surface
+    than the finger clearance (an object held near its support face).
+    """
+    corners = gripper.corners()
+    if len(corners) == 0:
+        return config.release_height
+    lowest = float(np.min(corners @ pose.normal + pose.offset))  # gripper height above the face
+    return max(config.release_height, config.finger_clearance - lowest)
+
+
+class CandidateSearch:
+    """Feasible candidates of a stable pose, in the order they are tried.
+
+    Args:
+        config: The placer's parameters.
+        site: The site selection.
+        resolution: Joint-space step of the descent's collision check, radians.
+    """
+
+    def __init__(self, config: PlaceConfig, site: SiteSelector, resolution: float) -> None:
+        self.config = config
+        self.site = site
+        self.resolution = resolution
+
+    def candidates(
+        self,
+        world: PlanningWorld,
+        ik: ArmIK,
+        q_now: NDArray[np.float64],
+        surface: Surface,
+        pose: StablePose,
+        model: ObjectModel,
+        rng: np.random.Generator,
+        failures: Counter[str],
+    ) -> list[Candidate]:
+        """Feasible candidates in order (IK for release and pre-place, straight descent free)."""
+        cfg = self.config
+        shoulder = world.shoulder_position(q_now)
+        lift = release_lift(cfg, pose, GripperModel.for_gap(world.finger_gap))
+        sites = self.site.select(surface, pose, model, shoulder)
+        found: list[Candidate] = []
+        tried = 0
+        for site in sites:
+            rolls = order_rolls(
+                pose, site.position, site.normal, site.rolls or roll_angles(cfg.rolls), shoulder
+            )
+            for roll in rolls[: cfg.rolls_per_site]:
+                if tried >= cfg.max_candidates:
+                    return found
+                tried += 1
+                release = placement_tool_pose(pose, site.position, site.normal, roll, lift)
+                sol = ik.solve(release, q_now, rng)
+                if not sol.success:
+                    failures[FailureReason.IK_FAILED.value] += 1
+                    continue
+                pre = Pose.from_matrix(
+                    release.position + cfg.pre_place_height * site.normal, release.rotation
+                )
+                sol_pre = ik.solve(pre, sol.q, rng)
+                if not sol_pre.success:
+                    failures[FailureReason.IK_FAILED.value] += 1
+                    continue
+                if not world.segment_free(sol_pre.q, sol.q, self.resolution):
+                    failures[FailureReason.PLAN_FAILED.value] += 1
+                    continue
+                found.append(Candidate(site, roll, release, sol.q, sol_pre.q))
+                if len(found) >= cfg.max_plans:
+                    return found
+                break  # one roll per site is enough: the next site is a different choice
+        return found
+
+    def ranked(
+        self,
+        world: PlanningWorld,
+        ik: ArmIK,
+        q_now: NDArray[np.float64],
+        surface: Surface,
+        poses: Sequence[StablePose],
+        model: ObjectModel,
+        rng: np.random.Generator,
+        failures: Counter[str],
+    ) -> list[Candidate]:
+        """The candidates of the first of ``poses`` (best first) the site selection offers a site for.
+
+        A pose whose footprint has no room anywhere in reach gets no site, and the next-ranked pose
+        is tried; once sites are offered, their candidates are the answer (even if none passes).
+        """
+        found: list[Candidate] = []
+        for rank, pose in enumerate(poses):
+            found = self.candidates(world, ik, q_now, surface, pose, model, rng, failures)
+            if found or failures:  # sites were offered: this pose had room
+                return [replace(c, pose_rank=rank) for c in found]
+            logger.debug("no site for stable pose %d of %d", rank, len(poses))
+        return found

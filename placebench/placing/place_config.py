@@ -1,0 +1,62 @@
+"""Parameters of the thesis's placer (:class:`PlaceConfig`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from placebench.geometry.footprint import DEFAULT_ROLLS
+
+
+@dataclass(frozen=True)
+class PlaceConfig:
+    """Parameters of the thesis's placer.
+
+    Attributes:
+        rolls: Roll angles per site (the thesis: 10).
+        release_height: Height of the object's support face above the surface at release, metres.
+        finger_clearance: Least height of the gripper above the surface at release (the release
+            is raised when the object is held so low that its fingers would come closer), metres.
+        pre_place_height: Height of the pre-place pose above the release pose, metres.
+        descent_steps: IK waypoints of the straight descent.
+        retreat: Distance to back out along the gripper's approach axis after release, metres.
+        retreat_rise: Height gained while backing out, metres.
+        lift: Height to lift the gripper after the retreat, metres.
+        max_candidates: IK queries at most (sites x rolls), before giving up.
+        pose_fallbacks: Alternative stable poses tried, in rank order, while the site selection
+            offers no site at all for the pose before (none with room for its footprint).
+        rolls_per_site: Roll angles tried at one site before moving on to the next (the rolls
+            are ordered by how well the arm suits them: where the best few fail, the rest do).
+        max_plans: Planner queries at most.
+        ik_restarts: Random IK restarts per candidate.
+        speed_scale: Fraction of the joint velocity limits for transfers.
+        descent_speed: Fraction of the joint velocity limits for the descent and retreat.
+        views: Head views of the surface's surroundings taken from where the base stands (the
+            centroid, then the ends of the outline's longest diagonal): what they see is the
+            planning world's obstacles and updates the free-space map.
+        obstacle_voxel: Voxel size of the sensed obstacles, metres.
+        object_margin: Points this close to the modelled held object are its own, metres.
+        release_wait: Seconds to wait with the fingers open before retreating.
+        contact_imbalance: Change of the difference between the pads' normal forces that means
+            the object touched, newtons.
+    """
+
+    rolls: int = DEFAULT_ROLLS
+    release_height: float = 0.004
+    finger_clearance: float = 0.01
+    pre_place_height: float = 0.10
+    descent_steps: int = 4
+    retreat: float = 0.10
+    retreat_rise: float = 0.03
+    lift: float = 0.10
+    max_candidates: int = 60
+    pose_fallbacks: int = 2
+    rolls_per_site: int = 3
+    max_plans: int = 6
+    ik_restarts: int = 4
+    speed_scale: float = 0.5
+    descent_speed: float = 0.15
+    views: int = 3
+    obstacle_voxel: float = 0.03
+    object_margin: float = 0.03
+    release_wait: float = 0.3
+    contact_imbalance: float = 6.0

@@ -1,0 +1,277 @@
+"""The thesis's placer, ``place=thesis`` (Algorithms 11 and 12).
+
+``thesis`` turns the stable pose into gripper poses at the sites its ``site`` selection offers
+(10 roll angles each), and for each candidate in order: solves IK for the release pose and for a
+pre-place pose above it, checks the straight descent between them, plans to the pre-place pose,
+moves there, descends along the surface normal to the planned release height (stopping early
+when the arm is blocked, i.e. the object touched), opens the gripper, retreats back along the
+gripper's approach axis (the thesis's Ill. 35), lifts and moves the arm aside. It stops at the
+first candidate that gets executed; when none does it reports why each failed.
+
+The placer's world model is the robot's own: the found surface as a slab, a fresh self-filtered
+depth views of the surface's surroundings as voxel obstacles (minus the held object's points) and
+the object model attached to the gripper. The same views (the surface's centroid and the ends of
+its outline's longest diagonal), taken from where the base now stands, update the surface's
+free-space map before the sites are chosen (from closer by, less of the top
+hides behind what stands on it). At most ``rolls_per_site`` rolls are tried per site, the best
+suited to the arm first, so that a site the arm cannot work at does not use up the IK budget.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.motion.ik import ArmIK
+from placebench.motion.planning_world import PlanningWorld
+from placebench.motion.rrt import Planner, PlannerConfig, RRTConnect
+from placebench.outcomes import FailureReason
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.self_filter import RobotSelfModel
+from placebench.perception.surface import Surface
+from placebench.perception.views import obstacle_points
+from placebench.placing.arm_moves import guarded_descent, straight_path
+from placebench.placing.candidates import Candidate, CandidateSearch
+from placebench.placing.place_config import PlaceConfig
+from placebench.placing.placer import Placer, PlaceResult
+from placebench.placing.site_selection import AnyReachable, SiteSelector
+from placebench.placing.world_model import planning_world, sensed_view
+from placebench.robot.limits import GRIPPER_GAP_RANGE
+from placebench.robot.names import Side
+from placebench.stable_pose.stable_pose import StablePose
+
+if TYPE_CHECKING:
+    from placebench.perception.context import StageContext
+    from placebench.robot.interface import RobotInterface
+
+logger = logging.getLogger(__name__)
+
+
+class ThesisPlacer(Placer):
+    """The thesis's placer (see the module docstring).
+
+    Args:
+        site: The site selection (default ``any-reachable``).
+        planner: The arm planner (default ``rrt-connect``).
+        config: Placer parameters.
+    """
+
+    name = "thesis"
+
+    def __init__(
+        self,
+        site: SiteSelector | None = None,
+        planner: Planner | None = None,
+        config: PlaceConfig | None = None,
+    ) -> None:
+        self.site = site if site is not None else AnyReachable()
+        self.planner = planner if planner is not None else RRTConnect(PlannerConfig())
+        self.config = config or PlaceConfig()
+        self._self_model = RobotSelfModel()
+        self._search = CandidateSearch(self.config, self.site, self.planner.config.resolution)
+
+    def ranked_candidates(
+        self,
+        world: PlanningWorld,
+        ik: ArmIK,
+        q_now: NDArray[np.float64],
+        surface: Surface,
+        poses: Sequence[StablePose],
+        model: ObjectModel,
+        rng: np.random.Generator,
+        failures: Counter[str],
+    ) -> list[Candidate]:
+        """See :meth:`~placebench.placing.candidates.CandidateSearch.ranked`."""
+        return self._search.ranked(world, ik, q_now, surface, poses, model, rng, failures)
+
+    def _world(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        obstacles: NDArray[np.float64],
+        attached: ObjectModel | None,
+        placed: Candidate | None = None,
+    ) -> PlanningWorld:
+        release = placed.release if placed is not None else None
+        return planning_world(robot, side, surface, obstacles, attached, self.config.obstacle_voxel, release)
+
+    def run(
+        self,
+        robot: RobotInterface,
+        context: StageContext,
+        surface: Surface,
+        pose: StablePose,
+        model: ObjectModel,
+        rng: np.random.Generator,
+        alternatives: Sequence[StablePose] = (),
+    ) -> PlaceResult:
+        """See the module docstring."""
+        cfg = self.config
+        side = context.side
+        arm = robot.arm(side)
+        q_carry = arm.joint_positions()
+        view = sensed_view(robot, side, surface, model, rng, self._self_model, cfg.views, cfg.object_margin)
+        obstacles = obstacle_points(view, surface.plane)
+        # What the robot sees from here updates the surface's free-space map before sites are chosen.
+        surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
+        world = self._world(robot, side, surface, obstacles, model)
+        ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
+        failures: Counter[str] = Counter()
+        poses = (pose, *alternatives[: cfg.pose_fallbacks])
+        found = self.ranked_candidates(world, ik, q_carry, surface, poses, model, rng, failures)
+        tried = int(sum(failures.values())) + len(found)
+        if not found:
+            if tried == 0:
+                return PlaceResult.not_released(
+                    0,
+                    {},
+                    self.site.empty_reason,
+                    f"{self.site.name}: no reachable site on the surface"
+                    + (" has room for the object" if self.site.empty_reason is FailureReason.NO_ROOM else "")
+                    + (f" in any of its {len(poses)} best stable poses" if len(poses) > 1 else ""),
+                )
+            reason = (
+                FailureReason.PLAN_FAILED
+                if failures[FailureReason.PLAN_FAILED.value]
+                else FailureReason.IK_FAILED
+            )
+            return PlaceResult.not_released(
+                tried,
+                dict(failures),
+                reason,
+                f"no candidate passed IK and the descent check ({dict(failures)})",
+            )
+        for candidate in found:
+            plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), candidate.q_pre, rng)
+            if not plan.success:
+                failures[FailureReason.PLAN_FAILED.value] += 1
+                continue
+            return self._execute(
+                robot,
+                side,
+                surface,
+                model,
+                candidate,
+                plan.path,
+                q_carry,
+                obstacles,
+                ik,
+                rng,
+                tried,
+                failures,
+            )
+        return PlaceResult.not_released(
+            tried,
+            dict(failures),
+            FailureReason.PLAN_FAILED,
+            f"no plan to any of {len(found)} pre-place poses ({dict(failures)})",
+        )
+
+    def _execute(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        model: ObjectModel,
+        candidate: Candidate,
+        path: NDArray[np.float64],
+        q_carry: NDArray[np.float64],
+        obstacles: NDArray[np.float64],
+        ik: ArmIK,
+        rng: np.random.Generator,
+        tried: int,
+        failures: Counter[str],
+    ) -> PlaceResult:
+        cfg = self.config
+        gripper = robot.gripper(side)
+
+        def failed(reason: FailureReason, message: str) -> PlaceResult:
+            return PlaceResult(
+                False, candidate.site, candidate.roll, None, None, tried, dict(failures), reason, message
+            )
+
+        transfer = robot.follow_path(side, path, cfg.speed_scale)
+        if not gripper.state().in_contact:
+            return failed(FailureReason.DROPPED_IN_TRANSIT, "the gripper lost the object on the way")
+        if not transfer.reached:
+            return failed(
+                FailureReason.EXECUTION_FAILED,
+                f"the arm did not reach the pre-place pose (error {transfer.final_error:.3f} rad)",
+            )
+        top = candidate.release.position + cfg.pre_place_height * candidate.site.normal
+        descent = straight_path(
+            ik,
+            candidate.q_pre,
+            replace(candidate.release, position=top),
+            (candidate.release.position - top,),
+            max(1, cfg.descent_steps),
+            rng,
+            skip_failed=True,
+            end=candidate.q_release,
+        )
+        blocked = guarded_descent(robot, side, np.stack(descent), cfg.descent_speed, cfg.contact_imbalance)
+        robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
+        gripper.open(min(gripper.gap() + 0.04, GRIPPER_GAP_RANGE[1]), timeout=1.0)
+        release_time = robot.time
+        robot.wait(cfg.release_wait)
+        self._retreat(robot, side, surface, model, candidate, q_carry, obstacles, ik, rng)
+        return PlaceResult(
+            True,
+            candidate.site,
+            candidate.roll,
+            candidate.release,
+            release_time,
+            tried,
+            dict(failures),
+            None,
+            "released",
+            blocked,
+            candidate.pose_rank,
+        )
+
+    def _retreat(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        model: ObjectModel,
+        candidate: Candidate,
+        q_carry: NDArray[np.float64],
+        obstacles: NDArray[np.float64],
+        ik: ArmIK,
+        rng: np.random.Generator,
+    ) -> None:
+        """Backs out along the approach axis, lifts, and moves the arm aside (best effort)."""
+        cfg = self.config
+        arm = robot.arm(side)
+        # The fingers still surround the object just placed: check the way out against the rest.
+        around = self._world(robot, side, surface, obstacles, None)
+        here = arm.tool_pose()
+        # Back out along the approach axis, rising a little so the fingers never brush the surface;
+        # if that would brush something seen (or the object just placed), rise straight up first.
+        away = -cfg.retreat * here.rotation[:, 0] + cfg.retreat_rise * candidate.site.normal
+        up = cfg.lift * candidate.site.normal
+        resolution = self.planner.config.resolution
+        for moves in ((away, up), (up, away)):
+            path = straight_path(
+                ik, arm.joints.clip(arm.joint_positions()), here, moves, cfg.descent_steps, rng
+            )
+            free = all(around.segment_free(a, b, resolution) for a, b in itertools.pairwise(path))
+            if len(path) > 1 and free:
+                break
+        if len(path) > 1:
+            robot.follow_path(side, path, cfg.descent_speed)
+        world = self._world(robot, side, surface, obstacles, model, placed=candidate)
+        plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), q_carry, rng)
+        if plan.success:
+            robot.follow_path(side, plan.path, cfg.speed_scale)
+        else:
+            logger.debug("no plan back to the carry pose: the arm stays above the surface")

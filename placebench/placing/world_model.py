@@ -1,0 +1,88 @@
+"""The placer's world model: what the robot sees around the surface, and its planning world.
+
+The found surface as a slab, fresh self-filtered depth views of the surface's surroundings as
+voxel obstacles (minus the held object's points) and the object model attached to the gripper
+(or, once released, standing where it was set down).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from placebench.geometry.pose import Pose
+from placebench.motion.planning_world import PlanningWorld, voxel_obstacles
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.self_filter import RobotSelfModel
+from placebench.perception.surface import Surface
+from placebench.perception.views import robot_free_points, without_held
+from placebench.robot.names import Side
+
+if TYPE_CHECKING:
+    from placebench.robot.interface import RobotInterface
+
+
+def sensed_view(
+    robot: RobotInterface,
+    side: Side,
+    surface: Surface,
+    model: ObjectModel,
+    rng: np.random.Generator,
+    self_model: RobotSelfModel,
+    views: int,
+    object_margin: float,
+) -> NDArray[np.float64]:
+    """Fresh self-filtered views of the surface from where the robot stands, minus the held object.
+
+    Args:
+        robot: The robot.
+        side: The gripper holding the object.
+        surface: The surface (its survey points are where the head looks).
+        model: The modelled held object (tool frame).
+        rng: Generator of the sensor noise.
+        self_model: The robot's self-filter.
+        views: How many of the surface's survey points to look at.
+        object_margin: Points this close to the modelled object are its own, metres.
+
+    Returns:
+        Points, shape (N, 3), world frame.
+    """
+    found = []
+    for target in surface.survey_points()[:views]:
+        robot.head.look_at(target)
+        found.append(robot_free_points(robot, self_model, rng))
+    return without_held(np.vstack(found), robot.arm(side).tool_pose(), model, object_margin)
+
+
+def planning_world(
+    robot: RobotInterface,
+    side: Side,
+    surface: Surface,
+    obstacles: NDArray[np.float64],
+    attached: ObjectModel | None,
+    voxel: float,
+    placed: Pose | None = None,
+) -> PlanningWorld:
+    """The planning world: surface slab, voxel obstacles, attached (or placed) object.
+
+    Args:
+        robot: The robot (its joint states).
+        side: The planning arm.
+        surface: The surface (a slab).
+        obstacles: Obstacle points, world frame, shape (N, 3).
+        attached: The held object's model, attached to the gripper (None: nothing held).
+        voxel: Voxel size of the obstacles, metres.
+        placed: Where the object now stands (its tool pose at release): the model becomes a
+            fixed obstacle there instead of attached.
+    """
+    boxes = voxel_obstacles(obstacles, voxel)
+    meshes = [surface.collision_mesh()]
+    if placed is not None and attached is not None:
+        verts = placed.transform_points(np.asarray(attached.collision_mesh.vertices))
+        meshes.append(trimesh.Trimesh(verts).convex_hull)
+        attached = None
+    mesh_attached = attached.collision_mesh if attached is not None else None
+    return PlanningWorld(robot.joint_states(), side, boxes, meshes, mesh_attached)
