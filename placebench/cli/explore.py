@@ -1,0 +1,171 @@
+"""``placebench demo``, ``list``, ``scene`` and ``version``: the robot, the suites and the scenes."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+
+import mujoco
+import numpy as np
+
+from placebench import __version__
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from placebench.geometry.pose import PlanarPose
+    from placebench.robot.driver import RobotDriver
+    from placebench.robot.model import load_scene_model, scene_xml
+    from placebench.sim.simulation import Simulation
+
+    wall0 = time.perf_counter()
+    model = load_scene_model()
+    sim = Simulation(model)
+    sim.reset("home")
+    driver = RobotDriver(sim, grasp_mode=args.grasp_mode)
+    print(f"Loaded {scene_xml()} : {model.nbody} bodies, {model.njnt} joints, {model.nu} actuators")
+
+    goal = PlanarPose(args.x, args.y, args.yaw)
+    r = driver.base.go_to(goal)
+    print(
+        f"base   : go to ({goal.x:.2f}, {goal.y:.2f}, {math.degrees(goal.yaw):.0f} deg) -> "
+        f"reached={r.reached}, error {r.position_error * 1000:.1f} mm / "
+        f"{math.degrees(r.yaw_error):.2f} deg in {r.duration:.1f} s"
+    )
+    t = driver.torso.move_to(args.torso)
+    print(f"torso  : move to {args.torso:.3f} m -> {t.height:.3f} m in {t.duration:.1f} s")
+    pose = driver.base.pose()
+    ahead = np.array([pose.x + 1.5 * math.cos(pose.yaw), pose.y + 1.5 * math.sin(pose.yaw), 0.7])
+    look = driver.head.look_at(ahead)
+    print(
+        f"head   : look at {np.round(ahead, 2).tolist()} -> pan {look.pan:.3f}, tilt "
+        f"{look.tilt:.3f} rad, optical-axis error {math.degrees(look.axis_error):.2f} deg"
+    )
+    arm = driver.arm(args.side)
+    before = arm.tool_pose().position
+    q_goal = arm.joints.clip(arm.joint_positions() + np.array([0.3, 0.3, 0.0, 0.4, 0.0, 0.3, 0.0]))
+    m = arm.move_to(q_goal, speed_scale=0.3)
+    after = arm.tool_pose().position
+    print(
+        f"arm    : {args.side} arm moved {np.linalg.norm(after - before) * 100:.1f} cm "
+        f"(tool frame {np.round(before, 3).tolist()} -> {np.round(after, 3).tolist()}), "
+        f"max tracking error {math.degrees(m.max_tracking_error):.2f} deg in {m.duration:.1f} s"
+    )
+    g = driver.gripper(args.side)
+    closed = g.close(force=40.0)
+    opened = g.open()
+    print(f"gripper: closed to {closed.gap * 1000:.1f} mm, opened to {opened.gap * 1000:.1f} mm")
+    wall = time.perf_counter() - wall0
+    print(f"done   : {sim.time:.1f} s simulated in {wall:.1f} s wall ({sim.time / wall:.0f}x real time)")
+    return 0
+
+
+def _list(args: argparse.Namespace) -> int:
+    if args.what == "algorithms":
+        from placebench.pipeline.catalog import MODEL_OBJECT, STABLE_POSE
+
+        for registry in (MODEL_OBJECT, STABLE_POSE):
+            print(f"{registry.stage}:")
+            for entry in registry.entries():
+                print(f"  {entry.name:16s} {entry.description}")
+        return 0
+    if args.what == "suites":
+        from placebench.config import load_suite, suite_names
+
+        for name in suite_names():
+            cfg = load_suite(name)
+            print(f"{name:12s} {cfg.trials:4d} trials  {cfg.description}")
+        return 0
+    from placebench.scene.generators import generator
+    from placebench.scene.object_definition import named_objects
+
+    print(f"{'name':18s} {'class':8s} {'generator':15s} {'size (mm)':18s} {'mass (g)':>8s}")
+    for name, d in named_objects().items():
+        assert d.generator is not None
+        mesh = generator(d.generator)(d.params)
+        mass = d.mass if d.mass is not None else d.density * mesh.volume
+        size = " x ".join(f"{e * 1000:.0f}" for e in mesh.extents)
+        print(f"{name:18s} {d.object_class.value:8s} {d.generator:15s} {size:18s} {mass * 1000:8.0f}")
+    return 0
+
+
+def _scene(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.config import load_suite
+    from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+
+    cfg = load_suite(args.suite, args.set)
+    if args.trial < 0:
+        print("placebench: error: --trial must be >= 0", file=sys.stderr)
+        return 2
+    scene = generate_scene(cfg, args.trial, args.seed, args.objects)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(scene.xml)
+    t = scene.truth
+    print(f"suite {t.suite} trial {t.trial} (seed {t.master_seed} -> trial seed {t.seed})")
+    print(
+        f"held   : {t.held_object} ({t.object_class.value if t.object_class else '-'}), "
+        f"scale {t.scale:.3f}, in the {t.side.value if t.side else '-'} gripper"
+    )
+    for f in t.furniture:
+        print(
+            f"{'surface' if f.is_surface else 'non-surf'}: {f.name} at ({f.x:.2f}, {f.y:.2f}) m, "
+            f"{math.hypot(f.x, f.y):.2f} m away"
+        )
+    print(f"clutter: {len(t.clutter)} objects (level {t.clutter_level})")
+    print(f"wrote  : {out}")
+    if args.image:
+        from placebench.scene.render import render_overview, save_png
+
+        data = mujoco.MjData(scene.model)
+        mujoco.mj_resetDataKeyframe(scene.model, data, scene.model.key(START_KEYFRAME).id)
+        mujoco.mj_forward(scene.model, data)
+        save_png(render_overview(scene.model, data), args.image)
+        print(f"wrote  : {args.image}")
+    return 0
+
+
+def _version(_: argparse.Namespace) -> int:
+    print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Adds demo, list, scene and version to the ``placebench`` command's subparsers."""
+    demo = sub.add_parser("demo", help="drive the simulated PR2 through a short demonstration")
+    demo.add_argument("--x", type=float, default=1.0, help="base goal x, m (default 1.0)")
+    demo.add_argument("--y", type=float, default=0.5, help="base goal y, m (default 0.5)")
+    demo.add_argument("--yaw", type=float, default=0.5, help="base goal heading, rad (default 0.5)")
+    demo.add_argument("--torso", type=float, default=0.25, help="torso lift, m (default 0.25)")
+    demo.add_argument("--side", choices=["left", "right"], default="right", help="arm to move")
+    demo.add_argument(
+        "--grasp-mode",
+        choices=["physical", "assisted"],
+        default="physical",
+        help="how closed grippers hold objects",
+    )
+    demo.set_defaults(func=_demo)
+    lister = sub.add_parser("list", help="list suites or objects")
+    lister.add_argument("what", choices=["suites", "objects", "algorithms"])
+    lister.set_defaults(func=_list)
+    scene = sub.add_parser("scene", help="generate one trial's scene and write its MJCF")
+    scene.add_argument("--suite", required=True, help="suite name (see 'placebench list suites')")
+    scene.add_argument("--trial", type=int, required=True, help="trial index, >= 0")
+    scene.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
+    scene.add_argument("--out", required=True, help="output MJCF file")
+    scene.add_argument("--image", default=None, help="also render an overview PNG (needs OpenGL)")
+    scene.add_argument("--objects", default=None, help="directory of user meshes to hold instead")
+    scene.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a suite setting, e.g. --set clutter.levels=[4]",
+    )
+    scene.set_defaults(func=_scene)
+    version = sub.add_parser("version", help="print versions")
+    version.set_defaults(func=_version)

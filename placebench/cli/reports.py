@@ -1,0 +1,61 @@
+"""``placebench report`` and ``nightly``: HTML reports, trends and regression gates."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from placebench.report.regression import Change
+
+
+def _print_regressions(changes: Sequence[Change]) -> int:
+    """Prints every regression; returns how many there are."""
+    regressions = [c for c in changes if c.regression]
+    for c in regressions:
+        print(f"REGRESSION {c.describe()}")
+    return len(regressions)
+
+
+def _report(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.report.html_report import write_report
+
+    page, changes = write_report(
+        [Path(d) for d in args.results], Path(args.out), Path(args.baseline) if args.baseline else None
+    )
+    count = _print_regressions(changes)
+    print(f"wrote {page} and {Path(args.out) / 'regressions.txt'} ({count} regressions)")
+    return 1 if count and args.fail_on_regression else 0
+
+
+def _nightly(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.report.nightly import load_nightly, run_nightly
+    from placebench.runner.executor import ExecutorKind
+
+    cfg = load_nightly(Path(args.config))
+    page, changes = run_nightly(cfg, executor=ExecutorKind.parse(args.executor), address=args.address)
+    count = _print_regressions(changes)
+    print(f"wrote {page} ({count} regressions against the previous night)")
+    fail = cfg.fail_on_regression or args.fail_on_regression
+    return 1 if count and fail else 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Adds report and nightly to the ``placebench`` command's subparsers."""
+    rep = sub.add_parser("report", help="write a self-contained HTML report of result directories")
+    rep.add_argument("results", nargs="+", help="result directories, oldest first")
+    rep.add_argument("--out", required=True, help="report directory (index.html, regressions.txt)")
+    rep.add_argument("--baseline", default=None, help="compare against this result directory")
+    rep.add_argument("--fail-on-regression", action="store_true", help="exit 1 if a metric regressed")
+    rep.set_defaults(func=_report)
+    nightly = sub.add_parser("nightly", help="run the suites of a nightly config, index, report with trends")
+    nightly.add_argument("--config", required=True, help="nightly TOML (see placebench.report.nightly)")
+    nightly.add_argument("--fail-on-regression", action="store_true", help="exit 1 if a metric regressed")
+    nightly.add_argument("--executor", default="local", help="where trials run: local or ray")
+    nightly.add_argument("--address", default=None, help="Ray cluster address (auto, HOST:PORT)")
+    nightly.set_defaults(func=_nightly)

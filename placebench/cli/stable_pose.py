@@ -1,0 +1,70 @@
+"""``placebench stable-pose``: the robot-free stable-pose benchmark."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+
+def _stable_pose(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from placebench.evaluation.stable_pose_benchmark import InputCondition, run_benchmark, summarize
+    from placebench.pipeline.catalog import STABLE_POSE
+
+    algorithms = [a.strip() for a in args.algo.split(",") if a.strip()]
+    for a in algorithms:
+        STABLE_POSE.get(a)  # unknown names fail here, before any work
+    conditions = [InputCondition(c.strip()) for c in args.conditions.split(",") if c.strip()]
+    objects = [o.strip() for o in args.objects.split(",")] if args.objects else None
+    if objects:
+        from placebench.scene.object_definition import named_object
+
+        for o in objects:
+            named_object(o)
+
+    def progress(msg: str) -> None:
+        if not args.quiet:
+            print(f"  {msg}", file=sys.stderr, flush=True)
+
+    t0 = time.perf_counter()
+    table = run_benchmark(objects, algorithms, conditions, args.seed, progress)
+    summary = summarize(table)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_parquet(out / "stable_pose.parquet", index=False)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    print(
+        f"{'algorithm':14s} {'success':>9s} {'rate':>6s} {'95% CI':>15s} {'target':>6s} met  "
+        f"face-in-truth  median ms"
+    )
+    for g in summary["groups"]:
+        m = g["metrics"]["stable_pose"]
+        met = "yes" if m["met"] else "no"
+        print(
+            f"{g['algorithms']['stable_pose']:14s} {m['successes']:4d}/{m['trials']:<4d} {m['rate']:6.1%} "
+            f"[{m['ci_low']:5.1%}, {m['ci_high']:5.1%}] {m['target']:6.0%} {met:3s}  "
+            f"{g['face_in_truth_rate']:12.1%}  {g['median_time_ms']:9.2f}"
+        )
+    print(
+        f"wrote {out / 'stable_pose.parquet'} and {out / 'summary.json'} ({time.perf_counter() - t0:.0f} s)"
+    )
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Adds stable-pose to the ``placebench`` command's subparsers."""
+    sp = sub.add_parser("stable-pose", help="run the robot-free stable-pose benchmark")
+    sp.add_argument("--out", required=True, help="output directory")
+    sp.add_argument("--objects", default="", help="comma-separated object names (default: all)")
+    sp.add_argument(
+        "--algo",
+        default="thesis,thesis-margin,quasi-static,ransac-plane,bbox,oracle",
+        help="comma-separated stable_pose algorithms",
+    )
+    sp.add_argument("--conditions", default="perfect,scan,partial", help="perfect, scan, partial")
+    sp.add_argument("--seed", type=int, default=0, help="master seed")
+    sp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    sp.set_defaults(func=_stable_pose)
