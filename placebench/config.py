@@ -1,5 +1,7 @@
 """Suite configuration: ``tasks/NAME.toml`` read into typed, frozen dataclasses.
 
+Layer: above the robot (it names the robot's grasp modes and sides), below the scene.
+
 Unknown keys and bad values are errors that name the file, the key and what is valid.
 ``key=value`` overrides (``surfaces.count=[1, 2]``, ``trials=10``) are applied before validation.
 """
@@ -11,12 +13,14 @@ import math
 import os
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 from enum import Enum
 from pathlib import Path
 from typing import Any
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
+from placebench.robot.grasp import GraspMode
+from placebench.robot.names import Side
 
 #: Environment variable overriding where suite files live.
 TASKS_DIR_ENV = "PLACEBENCH_TASKS_DIR"
@@ -125,12 +129,12 @@ class RobotConfig:
     """Robot settings.
 
     Attributes:
-        grasp_mode: ``physical`` or ``assisted``.
+        grasp_mode: How closed grippers hold objects.
         sides: Grippers the held object may be in.
     """
 
-    grasp_mode: str = "physical"
-    sides: tuple[str, ...] = field(default=("right", "left"), metadata={"item": str})
+    grasp_mode: GraspMode = GraspMode.PHYSICAL
+    sides: tuple[Side, ...] = field(default=(Side.RIGHT, Side.LEFT), metadata={"item": Side})
 
 
 @dataclass(frozen=True)
@@ -254,10 +258,7 @@ def _validate(cfg: SuiteConfig, where: str) -> None:
         raise ConfigError(f"{where}: objects.set = 'named' needs objects.names")
     if cfg.objects.set is ObjectSetKind.DIRECTORY and not cfg.objects.directory:
         raise ConfigError(f"{where}: objects.set = 'directory' needs objects.directory (or --objects)")
-    if cfg.robot.grasp_mode not in ("physical", "assisted"):
-        raise ConfigError(f"{where}: robot.grasp_mode must be 'physical' or 'assisted'")
-    bad = [x for x in cfg.robot.sides if x not in ("left", "right")]
-    if bad or not cfg.robot.sides:
+    if not cfg.robot.sides:
         raise ConfigError(f"{where}: robot.sides must be a non-empty subset of ['left', 'right']")
 
 
@@ -334,11 +335,6 @@ def load_suite_file(path: Path, overrides: Sequence[str] = ()) -> SuiteConfig:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: malformed TOML: {exc}") from None
     return parse_suite(apply_overrides(data, overrides), path.stem, str(path))
-
-
-def with_trials(cfg: SuiteConfig, trials: int) -> SuiteConfig:
-    """A copy with another trial count."""
-    return replace(cfg, trials=trials)
 
 
 def _toml_value(value: Any) -> str:

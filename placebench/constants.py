@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class SettleTolerance:
-    """The "settled" rule of benchmark version 1 (../shared/design.md).
+    """The "settled" rule of benchmark version 1 (README, "Design notes").
 
     Attributes:
         window: Length of the pose window, in seconds of simulated time.
@@ -65,20 +65,42 @@ class DriverTolerance:
 
 @dataclass(frozen=True)
 class PlacingTolerance:
-    """The placing-success rule of benchmark version 1 (../shared/design.md).
+    """The placing-success rule of benchmark version 1 (README, "Design notes").
 
     Attributes:
         max_rotation: Largest rotation between the intended pose at release and the final pose,
             in radians.
         max_clutter_motion: Largest displacement of any clutter object, in metres.
         stable_pose_drift: Largest rotation drift of the robot-free stable-pose check, in radians.
+        face_match: Largest angle between a predicted support normal and a true stable pose's
+            for the prediction to count as that face, in radians.
         surface_height: Largest height error of a detected surface, in metres.
     """
 
     max_rotation: float = math.radians(10.0)
     max_clutter_motion: float = 0.02
     stable_pose_drift: float = math.radians(10.0)
+    face_match: float = math.radians(10.0)
     surface_height: float = 0.01
+
+
+@dataclass(frozen=True)
+class ThesisTargets:
+    """The thesis's acceptance targets, as rates in [0, 1] (None where it set none).
+
+    Attributes:
+        surface_detection: A surface found whenever one exists.
+        object_model: An object model always obtained.
+        stable_pose: The stable pose right.
+        placing_simple: Placing simple objects.
+        placing_complex: Placing complex objects.
+    """
+
+    surface_detection: float = 1.0
+    object_model: float = 1.0
+    stable_pose: float = 0.70
+    placing_simple: float = 0.80
+    placing_complex: float = 0.50
 
 
 #: Version of the success definitions; stored with every result. Bump it whenever a rule or a
@@ -87,10 +109,9 @@ BENCHMARK_VERSION = 1
 
 SETTLE = SettleTolerance()
 PLACING = PlacingTolerance()
+THESIS_TARGETS = ThesisTargets()
 STABILITY = StabilityTolerance()
 DRIVER = DriverTolerance()
 
-#: Physics timestep of placebench scenes, in seconds.
-PHYSICS_TIMESTEP = 0.002
 #: Control period of the robot controllers (a multiple of the physics timestep), in seconds.
 CONTROL_PERIOD = 0.01

@@ -69,3 +69,15 @@ class StageError(PlacebenchError):
         super().__init__(message)
         self.reason = reason
         self.message = message
+
+
+class Outcome(Enum):
+    """A trial's outcome, the ``outcome`` column of its row.
+
+    ``success``: the judge says placed; ``failure``: a named failure of a stage or the judge;
+    ``error``: a stage or the trial's process crashed, hung or raised.
+    """
+
+    SUCCESS = "success"
+    FAILURE = "failure"
+    ERROR = "error"

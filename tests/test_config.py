@@ -56,7 +56,7 @@ def test_unknown_suite_lists_valid_suites() -> None:
         ("trials = [\n", [], "malformed TOML"),
         ("", ["trials"], "must be key=value"),
         ("", ["a.b.c=1"], "must be KEY or SECTION.KEY"),
-        ("[robot]\ngrasp_mode = 'magnetic'\n", [], "physical' or 'assisted"),
+        ("[robot]\ngrasp_mode = 'magnetic'\n", [], "valid: physical, assisted"),
     ],
 )
 def test_malformed_suites_are_named(tmp_path: Path, text: str, overrides: list[str], message: str) -> None:

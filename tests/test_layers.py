@@ -24,6 +24,7 @@ LAYERS: dict[str, float] = {
     "choices": 0,
     "plugins": 0,
     "outcomes": 0,
+    "atomic_io": 0,
     "geometry": 0,
     "sim": 1,
     "robot": 2,

@@ -1,24 +1,20 @@
-"""Motion: planning world, mink IK, RRT-Connect (ours and OMPL's), execution, base paths."""
+"""Motion: planning world, mink IK, RRT-Connect (ours and OMPL's), base paths."""
 
 from __future__ import annotations
 
 import math
 
-import mujoco
 import numpy as np
 import pytest
 
 from placebench.geometry.pose import PlanarPose, Pose
 from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
-from placebench.motion.execution import execute_path
 from placebench.motion.ik import ArmIK, IKFailure
 from placebench.motion.planning_world import BoxObstacle, PlanningWorld
 from placebench.motion.rrt import PlanFailure, PlannerConfig, RRTConnect
 from placebench.pipeline.catalog import PLANNER
 from placebench.robot.driver import RobotDriver
-from placebench.robot.model import load_scene_spec
 from placebench.robot.names import Side
-from placebench.sim.mjcf import compile_spec
 from placebench.sim.simulation import Simulation
 
 DOWN = np.array([math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0])  # tool x pointing down
@@ -147,47 +143,6 @@ def _home_states():
     return RobotDriver(sim).sensors.joint_states()
 
 
-def test_execution_tracks_and_keeps_off_the_table() -> None:
-    spec = load_scene_spec()
-    spec.worldbody.add_geom(
-        name="table_top",
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=list(TABLE.half_extents),
-        pos=list(TABLE.center),
-    )
-    sim = Simulation(compile_spec(spec))
-    sim.reset("home")
-    driver = RobotDriver(sim)
-    world = PlanningWorld(driver.sensors.joint_states(), Side.RIGHT, [TABLE])
-    start = driver.arm("right").joint_positions()
-    goal = ArmIK(world).solve(Pose.from_arrays([0.6, -0.2, 0.9], DOWN), start, np.random.default_rng(0))
-    assert goal.success
-    plan = RRTConnect().plan(
-        world, world.lower + np.clip(start - world.lower, 0, None), goal.q, np.random.default_rng(0)
-    )
-    assert plan.success
-    result = execute_path(driver, Side.RIGHT, plan.path, speed_scale=0.4)
-    assert result.success, result
-    assert result.collided_with == ()
-    assert driver.arm("right").tool_pose().position[2] > TABLE.center[2] + 0.05
-
-
-def test_execution_reports_a_collision() -> None:
-    spec = load_scene_spec()
-    spec.worldbody.add_geom(
-        name="pole", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.05, 0.05, 0.5], pos=[0.55, -0.25, 1.0]
-    )
-    sim = Simulation(compile_spec(spec))
-    sim.reset("home")
-    driver = RobotDriver(sim)
-    q0 = driver.arm("right").joint_positions()
-    blind = np.stack([q0, q0 + np.array([0.9, 0.3, 0.0, 0.6, 0.0, 0.0, 0.0])])  # planned without the pole
-    blind[1] = driver.arm("right").joints.clip(blind[1])
-    result = execute_path(driver, Side.RIGHT, blind, speed_scale=0.3)
-    assert not result.success
-    assert result.collided_with == ("world",)
-
-
 def test_base_path_goes_around_a_wall(driver: RobotDriver) -> None:
     wall = np.array([[1.5, y] for y in np.linspace(-1.0, 1.0, 60)])
     path = plan_base_path(PlanarPose(0.0, 0.0, 0.0), PlanarPose(3.0, 0.0, 0.0), wall)
@@ -204,22 +159,3 @@ def test_base_path_goes_around_a_wall(driver: RobotDriver) -> None:
         plan_base_path(PlanarPose(0.0, 0.0, 0.0), PlanarPose(1.5, 0.0, 0.0), wall)
     straight = plan_base_path(PlanarPose(0.0, 0.0, 0.0), PlanarPose(2.0, 0.0, 1.0), np.zeros((0, 2)))
     assert straight == [PlanarPose(2.0, 0.0, 1.0)]
-
-
-def test_oracle_world_holds_the_true_scene() -> None:
-    from placebench.config import load_suite
-    from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
-
-    scene = generate_scene(load_suite("clutter", ["clutter.levels=[3]"]), 0)
-    sim = Simulation(scene.model)
-    sim.reset(START_KEYFRAME)
-    driver = RobotDriver(sim)
-    side = scene.truth.side
-    oracle = PlanningWorld.oracle(scene.model, sim.data, driver.sensors.joint_states(), side)
-    q = driver.arm(side).joint_positions()
-    assert not oracle.in_collision(q)
-    surface = scene.truth.surfaces[0]
-    center = np.array([*surface.centroid, surface.height - 0.01])
-    ik = ArmIK(oracle, restarts=5)
-    r = ik.solve(Pose.from_arrays(center, DOWN), q, np.random.default_rng(0))
-    assert not r.success  # the tool frame inside the true table top

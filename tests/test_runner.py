@@ -202,7 +202,7 @@ def test_images_of_chosen_trials_show_the_start_and_the_end(tmp_path: Path) -> N
     import numpy as np
     from PIL import Image
 
-    from placebench.runner.trial import ImagePolicy
+    from placebench.runner.trial_spec import ImagePolicy
 
     result = run_suite(RunOptions("basic", tmp_path, trials=1, workers=1, images=ImagePolicy.ALL))
     row = result.table.iloc[0]

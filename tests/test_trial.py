@@ -14,7 +14,8 @@ import pytest
 from placebench.config import load_suite
 from placebench.constants import BENCHMARK_VERSION
 from placebench.pipeline.algorithms import Algorithms
-from placebench.runner.trial import ERROR, FAILURE, SUCCESS, TrialResult, TrialSpec, run_trial
+from placebench.runner.trial import run_trial
+from placebench.runner.trial_spec import ERROR, FAILURE, SUCCESS, TrialResult, TrialSpec
 
 SCENARIOS = "tests.plugins.scenarios"
 

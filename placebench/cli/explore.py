@@ -134,7 +134,7 @@ def _version(_: argparse.Namespace) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds demo, list, scene and version to the ``placebench`` command's subparsers."""
     demo = sub.add_parser("demo", help="drive the simulated PR2 through a short demonstration")
     demo.add_argument("--x", type=float, default=1.0, help="base goal x, m (default 1.0)")

@@ -45,7 +45,7 @@ def _nightly(args: argparse.Namespace) -> int:
     return 1 if count and fail else 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds report and nightly to the ``placebench`` command's subparsers."""
     rep = sub.add_parser("report", help="write a self-contained HTML report of result directories")
     rep.add_argument("results", nargs="+", help="result directories, oldest first")

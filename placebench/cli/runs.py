@@ -57,7 +57,7 @@ def _run(args: argparse.Namespace) -> int:
     from placebench.evaluation.acceptance import acceptance_table
     from placebench.runner.isolation import TrialLimits
     from placebench.runner.suite_runner import run_suite
-    from placebench.runner.trial import ImagePolicy
+    from placebench.runner.trial_spec import ImagePolicy
 
     out = Path(args.out) if args.out else Path("results") / f"{args.suite}-{time.strftime('%Y%m%d-%H%M%S')}"
     options = _run_options(
@@ -80,7 +80,7 @@ def _compare(args: argparse.Namespace) -> int:
     from placebench.pipeline.algorithms import AlgorithmSpecError, parse_choice
     from placebench.report.compare import compare_table, format_comparisons
     from placebench.runner.suite_runner import run_suite
-    from placebench.runner.trial import ImagePolicy
+    from placebench.runner.trial_spec import ImagePolicy
 
     compared = [c for c in args.algo if "," in c]
     if len(compared) != 1:
@@ -106,7 +106,7 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds run and compare to the ``placebench`` command's subparsers."""
     run = sub.add_parser("run", help="run a suite of placing trials and judge them")
     run.add_argument(

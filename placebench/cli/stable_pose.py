@@ -54,7 +54,7 @@ def _stable_pose(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds stable-pose to the ``placebench`` command's subparsers."""
     sp = sub.add_parser("stable-pose", help="run the robot-free stable-pose benchmark")
     sp.add_argument("--out", required=True, help="output directory")

@@ -29,14 +29,12 @@ from dm_env import specs
 
 from placebench.config import SuiteConfig, load_suite
 from placebench.evaluation.placing_judge import PlacingVerdict, judge_placing
-from placebench.evaluation.trial_monitor import TrialMonitor
+from placebench.evaluation.trial_world import build_trial_world
 from placebench.geometry.pose import PlanarPose, Pose
-from placebench.robot.driver import RobotDriver
 from placebench.robot.kinect import DepthCamera, DepthMode
 from placebench.robot.limits import GRIPPER_GAP_RANGE
-from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
+from placebench.scene.scene_builder import TrialScene, generate_scene
 from placebench.seeding import Stream, stream_rng
-from placebench.sim.simulation import Simulation
 
 #: Largest arm joint change per step, rad.
 MAX_JOINT_STEP = 0.1
@@ -82,9 +80,8 @@ class PlacingEnv(dm_env.Environment):
     def _ensure_scene(self) -> TrialScene:
         if self._scene is None:
             self._scene = generate_scene(self.suite, self._next_trial, self.master_seed)
-            sim = Simulation(self._scene.model)
-            sim.reset(START_KEYFRAME)
-            self._joint_count = len(RobotDriver(sim).sensors.joint_states().names)
+            world = build_trial_world(self._scene, self.suite.robot.grasp_mode)
+            self._joint_count = len(world.driver.sensors.joint_states().names)
         return self._scene
 
     def observation_spec(self) -> dict[str, specs.Array]:
@@ -122,16 +119,11 @@ class PlacingEnv(dm_env.Environment):
         truth = scene.truth
         assert truth.side is not None
         self.side = truth.side
-        self.sim = Simulation(scene.model)
-        self.sim.reset(START_KEYFRAME)
-        self.driver = RobotDriver(self.sim, grasp_mode=self.suite.robot.grasp_mode)
-        self.monitor = TrialMonitor(scene.model, HELD_BODY)
-        self.sim.add_controller(self.monitor)
+        world = build_trial_world(scene, self.suite.robot.grasp_mode)
+        self.sim, self.driver, self.monitor = world.sim, world.driver, world.monitor
         self.camera = DepthCamera(scene.model, *self.image_size, mode=DepthMode.NORMAL)
         self._rng = stream_rng(self.master_seed, self.suite.name, self.trial, Stream.PIPELINE)
-        held = scene.model.body(HELD_BODY).id
-        obj = Pose.from_arrays(self.sim.data.xpos[held].copy(), self.sim.data.xquat[held].copy())
-        self._object_in_tool = self.driver.arm(self.side).tool_pose().inverse() @ obj
+        self._object_in_tool = world.object_in_tool()
         self._start = self.sim.time
         self._done = False
         self.verdict = None

@@ -1,7 +1,7 @@
 """The acceptance metrics of a run: rates with Wilson intervals against the thesis's targets.
 
 ``summarize`` turns a trials table (one row per trial, see :func:`placebench.runner.trial.run_trial`)
-into the ``summary.json`` of ../shared/design.md: one group per combination of algorithms, each
+into the run's ``summary.json`` (README, "Running suites"): one group per combination of algorithms, each
 metric with successes, trials, rate, ci_low, ci_high, target (None where the thesis set none)
 and met. A metric is computed over the rows where its stage ran (the column is not missing); a
 metric no row exercises is absent.
@@ -15,9 +15,11 @@ from typing import Any
 
 import pandas as pd
 
-from placebench.constants import BENCHMARK_VERSION
+from placebench.constants import BENCHMARK_VERSION, THESIS_TARGETS
 from placebench.evaluation.statistics import wilson
+from placebench.evaluation.trial_row import StageMetric
 from placebench.pipeline.algorithms import Algorithms
+from placebench.scene.object_definition import ObjectClass
 
 
 @dataclass(frozen=True)
@@ -39,15 +41,22 @@ class Metric:
     label: str = ""
 
 
+_S = StageMetric
+_T = THESIS_TARGETS
+
 #: The metrics, in the order of the thesis's acceptance criteria.
 METRICS: tuple[Metric, ...] = (
-    Metric("surface_detection", "surface_detection", 1.0, label="surface found"),
-    Metric("object_model", "object_model", 1.0, label="object model obtained"),
-    Metric("stable_pose", "stable_pose", 0.70, label="stable pose right"),
-    Metric("base_approach", "base_approach", None, label="base approach"),
-    Metric("placing", "placing", None, label="placing (all)"),
-    Metric("placing_simple", "placing", 0.80, "simple", "placing simple"),
-    Metric("placing_complex", "placing", 0.50, "complex", "placing complex"),
+    Metric(
+        _S.SURFACE_DETECTION.value, _S.SURFACE_DETECTION.value, _T.surface_detection, label="surface found"
+    ),
+    Metric(_S.OBJECT_MODEL.value, _S.OBJECT_MODEL.value, _T.object_model, label="object model obtained"),
+    Metric(_S.STABLE_POSE.value, _S.STABLE_POSE.value, _T.stable_pose, label="stable pose right"),
+    Metric(_S.BASE_APPROACH.value, _S.BASE_APPROACH.value, None, label="base approach"),
+    Metric(_S.PLACING.value, _S.PLACING.value, None, label="placing (all)"),
+    Metric("placing_simple", _S.PLACING.value, _T.placing_simple, ObjectClass.SIMPLE.value, "placing simple"),
+    Metric(
+        "placing_complex", _S.PLACING.value, _T.placing_complex, ObjectClass.COMPLEX.value, "placing complex"
+    ),
 )
 
 

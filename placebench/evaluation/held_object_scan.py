@@ -12,12 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from placebench.config import load_suite
+from placebench.evaluation.trial_world import build_trial_world
 from placebench.geometry.pose import Pose
 from placebench.perception.multiview import MultiviewConfig, MultiviewModeller, ScanResult
 from placebench.robot.driver import RobotDriver
-from placebench.robot.interface import RobotInterface
-from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
-from placebench.sim.simulation import Simulation
+from placebench.scene.scene_builder import HELD_BODY, TrialScene, generate_scene
 
 
 @dataclass(frozen=True)
@@ -54,15 +53,9 @@ def scan_held_object(
     """
     cfg = load_suite("basic", ["objects.set='named'", f"objects.names=['{name}']"])
     scene = generate_scene(cfg, trial, master_seed)
-    sim = Simulation(scene.model)
-    sim.reset(START_KEYFRAME)
-    driver = RobotDriver(sim)
-    side = scene.truth.side
-    assert side is not None
-    result = MultiviewModeller(config).run(RobotInterface(sim, driver), side, rng)
-    m, d = scene.model, sim.data
+    world = build_trial_world(scene, cfg.robot.grasp_mode)
+    result = MultiviewModeller(config).run(world.robot, world.side, rng)
+    m = scene.model
     bid = m.body(HELD_BODY).id
-    tool = driver.arm(side).tool_pose()
-    truth = tool.inverse() @ Pose.from_arrays(d.xpos[bid], d.xquat[bid])
     geoms = tuple(g for g in range(m.ngeom) if m.geom_bodyid[g] == bid)
-    return HeldObjectScan(scene, driver, result, truth, geoms)
+    return HeldObjectScan(scene, world.driver, result, world.object_in_tool(), geoms)

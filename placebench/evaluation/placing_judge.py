@@ -30,6 +30,7 @@ from placebench.geometry.pose import Pose, quat_angle
 from placebench.outcomes import FailureReason
 from placebench.robot.names import BASE_BODY
 from placebench.scene.scene_builder import HELD_BODY, SceneTruth
+from placebench.sim.contacts import bodies_touching
 from placebench.sim.simulation import Simulation
 
 
@@ -81,11 +82,7 @@ def _touching(sim: Simulation, body: int) -> set[int]:
         mujoco.mj_forward(m, d)
     finally:
         m.opt.enableflags = flags
-    if d.ncon == 0:
-        return set()
-    b1 = m.geom_bodyid[d.contact.geom1[: d.ncon]]
-    b2 = m.geom_bodyid[d.contact.geom2[: d.ncon]]
-    return {int(x) for x in np.concatenate([b2[b1 == body], b1[b2 == body]])}
+    return {int(x) for x in bodies_touching(m, d, np.arange(m.nbody) == body)}
 
 
 def judge_placing(

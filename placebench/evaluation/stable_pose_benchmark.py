@@ -16,9 +16,7 @@ Every algorithm of a row group sees the identical model; seeds derive from (mast
 from __future__ import annotations
 
 import logging
-import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from enum import Enum
 from typing import Any
 
@@ -27,9 +25,8 @@ import pandas as pd
 import trimesh
 
 from placebench.evaluation.held_object_scan import scan_held_object
-from placebench.evaluation.stable_pose_judge import face_in_truth, judge_resting
+from placebench.evaluation.stable_pose_check import ModelInput, check_prediction
 from placebench.evaluation.statistics import wilson
-from placebench.geometry.pose import Pose
 from placebench.perception.multiview import MultiviewConfig
 from placebench.perception.object_model import ObjectModel, ObjectModelError
 from placebench.pipeline.catalog import STABLE_POSE
@@ -43,7 +40,6 @@ from placebench.scene.scene_builder import (
 )
 from placebench.seeding import trial_rng
 from placebench.stable_pose.gripper_model import GripperModel
-from placebench.stable_pose.oracle import OracleStablePose, OracleTruth
 
 logger = logging.getLogger(__name__)
 
@@ -58,21 +54,6 @@ class InputCondition(Enum):
     PERFECT = "perfect"
     SCAN = "scan"
     PARTIAL = "partial"
-
-
-@dataclass(frozen=True)
-class ModelInput:
-    """A model with its ground truth.
-
-    Attributes:
-        model: The model (tool frame).
-        gripper: The gripper boxes at the grasp's finger gap.
-        object_in_tool: The object's true pose in the tool frame.
-    """
-
-    model: ObjectModel
-    gripper: GripperModel
-    object_in_tool: Pose
 
 
 def perfect_input(obj: PhysicalObject, rng: np.random.Generator) -> ModelInput:
@@ -135,49 +116,38 @@ def run_benchmark(
                     )
                 continue
             for algo_name, algo in algos.items():
-                if isinstance(algo, OracleStablePose):
-                    algo.bind(OracleTruth(obj.mesh, inp.object_in_tool, obj.com, truth))
-                t = time.perf_counter()
-                poses = algo.compute(inp.model, inp.gripper)
-                elapsed = time.perf_counter() - t
-                row = {**base, "algorithm": algo_name, "time_ms": elapsed * 1000.0}
-                if not poses:
+                check = check_prediction(algo, inp, obj, truth, rng)
+                row = {**base, "algorithm": algo_name, "time_ms": check.time_s * 1000.0}
+                if check.outward is None:
+                    reason = check.failure.value if check.failure else ""
+                    failure = reason if not check.message or reason != "error" else f"error: {check.message}"
                     rows.append(
                         {
                             **row,
                             "predicted": False,
                             "success": False,
                             "face_in_truth": False,
-                            "failure_reason": "no_stable_pose",
+                            "failure_reason": failure,
                         }
                     )
                     continue
-                # The outward normal of the predicted face, in the object's own frame.
-                outward = inp.object_in_tool.rotation.T @ (-poses[0].normal)
-                verdict = judge_resting(obj, outward, rng)
                 rows.append(
                     {
                         **row,
                         "predicted": True,
-                        "success": verdict.success,
-                        "face_in_truth": face_in_truth(outward, truth),
-                        "settled": verdict.settled,
-                        "drift_deg": float(np.degrees(verdict.drift)),
-                        "support_normal_x": float(outward[0]),
-                        "support_normal_y": float(outward[1]),
-                        "support_normal_z": float(outward[2]),
-                        "failure_reason": _failure(verdict.success, verdict.settled),
+                        "success": check.success,
+                        "face_in_truth": check.face_in_truth,
+                        "settled": check.settled,
+                        "drift_deg": float(np.degrees(check.drift)),
+                        "support_normal_x": float(check.outward[0]),
+                        "support_normal_y": float(check.outward[1]),
+                        "support_normal_z": float(check.outward[2]),
+                        "failure_reason": check.failure.value if check.failure else "",
                     }
                 )
             if progress:
                 progress(f"{name} [{condition.value}] done")
     return pd.DataFrame(rows)
-
-
-def _failure(success: bool, settled: bool) -> str:
-    if success:
-        return ""
-    return "wrong_pose" if settled else "unstable"
 
 
 def summarize(table: pd.DataFrame) -> dict[str, Any]:

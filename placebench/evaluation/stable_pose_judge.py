@@ -27,7 +27,7 @@ from placebench.scene.physical_object import PhysicalObject
 #: Largest rotation between the set-down and the settled pose for a stable pose, radians.
 MAX_DRIFT = PLACING.stable_pose_drift
 #: A predicted face matches a ground-truth stable face within this angle, radians.
-FACE_MATCH = math.radians(10.0)
+FACE_MATCH = PLACING.face_match
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.robot.names import BASE_BODY
+from placebench.sim.contacts import bodies_touching
 from placebench.sim.controller import Controller
 from placebench.sim.simulation import Simulation
 
@@ -32,7 +33,6 @@ class TrialMonitor(Controller):
         self._robot = np.asarray(model.body_rootid == root)
         self._held = model.body(held_body).id
         self.collisions: Counter[str] = Counter()
-        self.first_collision_time: float | None = None
         self._times: list[float] = []
         self._pos: list[NDArray[np.float64]] = []
         self._quat: list[NDArray[np.float64]] = []
@@ -47,16 +47,11 @@ class TrialMonitor(Controller):
         if not self.watch_collisions or d.ncon == 0:
             return
         m = self._model
-        b1 = m.geom_bodyid[d.contact.geom1[: d.ncon]]
-        b2 = m.geom_bodyid[d.contact.geom2[: d.ncon]]
-        r1, r2 = self._robot[b1], self._robot[b2]
-        other = np.where(r1 & ~r2, b2, np.where(r2 & ~r1, b1, -1))
+        other = bodies_touching(m, d, self._robot)
         hit = other[(other > 0) & (other != self._held)]  # body 0 is the world (the floor)
         for body in np.unique(hit):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(body)) or f"body{body}"
             self.collisions[name] += 1
-            if self.first_collision_time is None:
-                self.first_collision_time = float(d.time)
 
     def poses_between(
         self, t0: float, t1: float

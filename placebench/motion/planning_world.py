@@ -5,9 +5,6 @@ arm's seven frozen at their current values (base pose, torso, head, other arm, f
 what the robot has sensed or been told: the placement surface as a box or mesh, obstacles as
 occupied voxels (boxes) from its self-filtered clouds, and the held object's collision mesh attached
 to the palm. Frames: the world (odometry) frame, as the sensed clouds.
-
-``PlanningWorld.oracle`` builds the same world from the true scene geometry instead (for
-ablations; it reads ground truth and is labelled so).
 """
 
 from __future__ import annotations
@@ -162,52 +159,6 @@ class PlanningWorld:
         self.upper = np.where(lim, rng[:, 1], np.pi)
         self.tool_site = m.site(self.names.tool_frame).id
         self.checks = 0
-
-    @staticmethod
-    def oracle(
-        model: mujoco.MjModel,
-        data: mujoco.MjData,
-        states: JointStates,
-        side: Side,
-        attached: trimesh.Trimesh | None = None,
-    ) -> PlanningWorld:
-        """ORACLE: the planning world from the true scene geometry (reads ground truth).
-
-        Every colliding geom of the simulated scene that is not part of the robot (the held
-        object excepted, it is ``attached``) becomes an obstacle: boxes as boxes, meshes by their
-        convex hulls, other shapes by their bounding boxes; the floor as a slab.
-        """
-        robot_root = model.body("base_footprint").id
-        boxes: list[BoxObstacle] = []
-        meshes: list[trimesh.Trimesh] = []
-        for g in range(model.ngeom):
-            body = int(model.geom_bodyid[g])
-            if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
-                continue
-            if body and int(model.body_rootid[body]) == robot_root:
-                continue
-            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or ""
-            if name == "held_object":
-                continue
-            pos, mat = data.geom_xpos[g].copy(), data.geom_xmat[g].reshape(3, 3)
-            quat = np.zeros(4)
-            mujoco.mju_mat2Quat(quat, mat.reshape(-1))
-            kind = model.geom_type[g]
-            if kind == mujoco.mjtGeom.mjGEOM_PLANE:
-                boxes.append(
-                    BoxObstacle(np.array([pos[0], pos[1], pos[2] - 0.05]), np.array([10.0, 10.0, 0.05]))
-                )
-            elif kind == mujoco.mjtGeom.mjGEOM_BOX:
-                boxes.append(BoxObstacle(pos, model.geom_size[g].copy(), tuple(quat)))  # type: ignore[arg-type]
-            elif kind == mujoco.mjtGeom.mjGEOM_MESH:
-                mid = int(model.geom_dataid[g])
-                start, count = int(model.mesh_vertadr[mid]), int(model.mesh_vertnum[mid])
-                verts = model.mesh_vert[start : start + count] @ mat.T + pos
-                meshes.append(trimesh.Trimesh(verts).convex_hull)
-            else:
-                half = np.full(3, float(model.geom_rbound[g]))
-                boxes.append(BoxObstacle(pos, half))
-        return PlanningWorld(states, side, boxes, meshes, attached)
 
     def tool_pose(self, q: ArrayLike) -> Pose:
         """Tool-frame pose (world) at arm configuration ``q``."""

@@ -18,6 +18,7 @@ import pandas as pd
 from scipy import stats
 
 from placebench.evaluation.statistics import Z95
+from placebench.evaluation.trial_row import StageMetric
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,7 @@ def paired(a: str, b: str, outcome_a: pd.Series, outcome_b: pd.Series) -> Paired
 
 
 def compare_table(
-    table: pd.DataFrame, stage: str, metric: str = "placing", by: str | None = None
+    table: pd.DataFrame, stage: str, metric: str = StageMetric.PLACING.value, by: str | None = None
 ) -> list[tuple[Any, PairedComparison]]:
     """Every algorithm of ``stage`` against the first one, overall and per value of ``by``.
 

@@ -26,10 +26,14 @@ import pandas as pd
 
 from placebench.config import ConfigError
 from placebench.evaluation.acceptance import METRICS
+from placebench.evaluation.trial_row import STAGE_TIME_COLUMNS, StageMetric
+from placebench.outcomes import Outcome
 from placebench.report import figures
 from placebench.report.regression import Change, changes
 
-STAGES = ("scene", "prepare", "model_object", "stable_pose", "find_surface", "approach", "place", "total")
+STAGES = STAGE_TIME_COLUMNS
+#: The per-trial success column of the whole pipeline.
+PLACING = StageMetric.PLACING.value
 
 CSS = """
 body { font-family: sans-serif; margin: 1.5em; color: #222; }
@@ -126,8 +130,8 @@ def acceptance_html(run: RunData) -> str:
 
 def _breakdowns(run: RunData) -> str:
     t = run.table
-    if "placing" in t and t["placing"].notna().any():
-        metric = "placing"
+    if PLACING in t and t[PLACING].notna().any():
+        metric = PLACING
     elif "stable_pose" in t:
         metric = "stable_pose"
     else:
@@ -148,7 +152,7 @@ def _breakdowns(run: RunData) -> str:
 
 def _failures(run: RunData) -> str:
     t = run.table
-    failed = t[t["outcome"] != "success"] if "outcome" in t else t.iloc[0:0]
+    failed = t[t["outcome"] != Outcome.SUCCESS.value] if "outcome" in t else t.iloc[0:0]
     if not len(failed):
         return "<p>No failed trials.</p>"
     counts = (failed["failure_stage"].fillna("") + ": " + failed["failure_reason"].fillna("")).value_counts()
@@ -291,9 +295,8 @@ def build_report(runs: Sequence[RunData], baseline: RunData | None = None) -> tu
         if "time_total" in t:
             body.append("<h3>slowest trials</h3>" + _trial_rows(t.nlargest(10, "time_total"), current))
         if "outcome" in t:
-            body.append(
-                "<h3>failed trials</h3>" + _trial_rows(t[t["outcome"] != "success"].head(30), current)
-            )
+            failed = t[t["outcome"] != Outcome.SUCCESS.value]
+            body.append("<h3>failed trials</h3>" + _trial_rows(failed.head(30), current))
         body.append("<h3>trends</h3>" + _trends(history))
         label = base.label if base is not None else "none"
         body.append(f"<h3>changes against {html.escape(label)}</h3>" + _changes_html(suite_changes))

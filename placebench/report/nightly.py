@@ -27,11 +27,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from placebench.atomic_io import atomic_write
 from placebench.config import ConfigError
 from placebench.report.html_report import write_report
 from placebench.report.regression import Change
 from placebench.runner.executor import ExecutorKind
-from placebench.runner.results import atomic_write
 from placebench.runner.suite_runner import Progress, RunOptions, git_revision, run_suite
 
 

@@ -22,7 +22,8 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 from placebench.outcomes import FailureReason, Stage
-from placebench.runner.trial import TrialSpec, error_row, run_trial
+from placebench.runner.trial import run_trial
+from placebench.runner.trial_spec import TrialSpec, error_row
 
 logger = logging.getLogger(__name__)
 

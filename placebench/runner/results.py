@@ -12,31 +12,15 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from placebench.atomic_io import atomic_path, atomic_write
 from placebench.config import ConfigError
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    """Writes ``data`` to ``path`` via a temporary file and an atomic rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; results are for everyone
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+from placebench.evaluation.trial_row import TrialRow
 
 
 def _jsonable(value: Any) -> Any:
@@ -106,7 +90,7 @@ class ResultStore:
 
     def add(self, row: dict[str, Any]) -> dict[str, Any]:
         """Stores a finished trial's row (atomically); returns it as stored (JSON values)."""
-        data = json.dumps({k: _jsonable(v) for k, v in row.items()}, sort_keys=True).encode()
+        data = json.dumps({k: _jsonable(v) for k, v in TrialRow(row).items()}, sort_keys=True).encode()
         atomic_write(self.rows_dir / self.row_name(int(row["group"]), int(row["trial"])), data)
         stored: dict[str, Any] = json.loads(data)
         return stored
@@ -131,15 +115,8 @@ class ResultStore:
     def write_table(self, frame: pd.DataFrame) -> Path:
         """Writes ``trials.parquet`` atomically."""
         path = self.out / "trials.parquet"
-        fd, tmp = tempfile.mkstemp(dir=self.out, prefix=".trials.", suffix=".parquet.tmp")
-        os.close(fd)
-        try:
+        with atomic_path(path) as tmp:
             frame.to_parquet(tmp, index=False)
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
         return path
 
     def write_text(self, name: str, text: str) -> Path:

@@ -29,12 +29,12 @@ from placebench import __version__
 from placebench.config import ConfigError, SuiteConfig, load_suite, suite_to_toml
 from placebench.constants import BENCHMARK_VERSION
 from placebench.evaluation.acceptance import summarize
-from placebench.outcomes import FailureReason, Stage
+from placebench.outcomes import FailureReason, Outcome, Stage
 from placebench.pipeline.algorithms import Algorithms, parse_choice
 from placebench.runner.executor import ExecutorKind, check_available, default_workers, make_executor
 from placebench.runner.isolation import TrialLimits, run_isolated
 from placebench.runner.results import ResultStore
-from placebench.runner.trial import SUCCESS, ImagePolicy, TrialSpec, error_row
+from placebench.runner.trial_spec import SUCCESS, ImagePolicy, TrialSpec, error_row
 
 logger = logging.getLogger(__name__)
 
@@ -232,7 +232,7 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
     stamp = versions()
     rows = store.rows() if done else []  # read once; new rows join in memory
     successes = sum(r.get("outcome") == SUCCESS for r in rows)
-    errors = sum(r.get("outcome") == "error" for r in rows)
+    errors = sum(r.get("outcome") == Outcome.ERROR.value for r in rows)
     finished = len(done)
     t0 = time.perf_counter()
     if progress:
@@ -265,7 +265,7 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
                     ran += 1
                     finished += 1
                     successes += row.get("outcome") == SUCCESS
-                    errors += row.get("outcome") == "error"
+                    errors += row.get("outcome") == Outcome.ERROR.value
                     elapsed = time.perf_counter() - t0
                     eta = elapsed / ran * (total - finished) if ran else None
                     if progress:

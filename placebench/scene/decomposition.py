@@ -13,7 +13,6 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,6 +20,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+from placebench.atomic_io import atomic_path
 from placebench.exceptions import PlacebenchError
 
 logger = logging.getLogger(__name__)
@@ -96,17 +96,10 @@ def _load(path: Path, digest: str) -> ConvexDecomposition | None:
 
 def save(decomposition: ConvexDecomposition, directory: Path) -> Path:
     """Writes a decomposition atomically into ``directory``; returns its path."""
-    directory.mkdir(parents=True, exist_ok=True)
     target = directory / f"{decomposition.mesh_hash}.npz"
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".npz.tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            arrays = {f"part_{i}": p for i, p in enumerate(decomposition.parts)}
-            np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_path(target) as tmp, open(tmp, "wb") as fh:
+        arrays = {f"part_{i}": p for i, p in enumerate(decomposition.parts)}
+        np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
     return target
 
 

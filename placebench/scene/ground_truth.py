@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,9 +20,11 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from placebench.atomic_io import atomic_write
 from placebench.constants import SETTLE
 from placebench.scene.decomposition import user_cache_dir
 from placebench.scene.physical_object import PhysicalObject
+from placebench.scene.physics_world import physics_only_spec
 from placebench.sim.settle import SettleMonitor
 
 #: Version of the ground-truth procedure; part of the cache key.
@@ -60,10 +60,7 @@ class StablePoseTruth:
 
 def resting_world(obj: PhysicalObject) -> mujoco.MjModel:
     """A model of the object alone (free body ``object``) above a horizontal plane."""
-    spec = mujoco.MjSpec()
-    spec.option.timestep = 0.002
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec = physics_only_spec()
     spec.worldbody.add_geom(
         name="plane", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], friction=[1.0, 0.005, 0.0001]
     )
@@ -296,10 +293,5 @@ def stable_poses(obj: PhysicalObject, seed: int = 0) -> tuple[StablePoseTruth, .
             if found is not None:
                 return found
     poses = compute_stable_poses(obj, np.random.default_rng(seed))
-    directory = cache_dir()
-    directory.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=directory, suffix=".json.tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(_to_json(poses))
-    os.replace(tmp, directory / key)
+    atomic_write(cache_dir() / key, _to_json(poses).encode())
     return poses

@@ -34,7 +34,9 @@ from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
 from placebench.scene.object_definition import ObjectClass, ObjectDefinition
 from placebench.scene.object_sets import object_pool
 from placebench.scene.physical_object import PhysicalObject, build_physical
+from placebench.scene.physics_world import physics_only_spec
 from placebench.seeding import trial_rng, trial_seed
+from placebench.sim.contacts import contact_bodies
 from placebench.sim.mjcf import compile_spec
 from placebench.sim.settle import wait_until_settled
 from placebench.sim.simulation import Simulation
@@ -241,18 +243,8 @@ def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodi
     sim.data.qpos[qadr + 3 : qadr + 7] = obj_pose.quaternion
     preload_fingers(sim, side, min(grasp.width + 0.004, 0.09))
     mujoco.mj_forward(model, sim.data)
-    if (
-        min(
-            (
-                c.dist
-                for c in sim.data.contact[: sim.data.ncon]
-                if HELD_BODY
-                in (model.body(model.geom_bodyid[c.geom1]).name, model.body(model.geom_bodyid[c.geom2]).name)
-            ),
-            default=0.0,
-        )
-        < -0.003
-    ):
+    b1, b2, dist = contact_bodies(model, sim.data)
+    if float(np.min(dist[(b1 == bid) | (b2 == bid)], initial=0.0)) < -0.003:
         return False  # the object would start inside the robot
     if not driver.gripper(side).close(force=60.0).in_contact:
         return False
@@ -385,11 +377,7 @@ def _robot_free_scene(
     scale: float,
     rng: np.random.Generator,
 ) -> TrialScene:
-    spec = mujoco.MjSpec()
-    base = load_scene_spec()
-    spec.option.timestep = base.option.timestep
-    spec.option.integrator = base.option.integrator
-    spec.option.cone = base.option.cone
+    spec = physics_only_spec()
     spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1])
     spec.worldbody.add_geom(
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05], rgba=[0.3, 0.4, 0.5, 1.0]

@@ -1,0 +1,176 @@
+"""The trials table's schema, and :class:`TrialRow`, the only writer of its rows.
+
+Every column a trial's row may hold is declared here, once: the fixed columns in
+:data:`COLUMNS`, the families of per-stage and per-axis columns in :data:`FAMILIES`. The runner
+writes rows only through :class:`TrialRow` (an unknown column is an error, not a silent new
+column), and the summary, the report and ``compare`` read them by these names
+(:class:`StageMetric`, :class:`~placebench.outcomes.Outcome`, :data:`STAGE_TIME_COLUMNS`).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from enum import Enum
+from types import MappingProxyType
+from typing import Any
+
+from placebench.outcomes import Stage
+
+
+class StageMetric(Enum):
+    """The per-trial success columns of the stages (True, False or missing where not run)."""
+
+    SURFACE_DETECTION = "surface_detection"
+    OBJECT_MODEL = "object_model"
+    STABLE_POSE = "stable_pose"
+    BASE_APPROACH = "base_approach"
+    PLACING = "placing"
+
+
+#: The fixed columns of a trial's row and what each holds.
+COLUMNS: Mapping[str, str] = MappingProxyType(
+    {
+        # Identity.
+        "suite": "the suite's name",
+        "group": "index of the algorithm combination in the run",
+        "trial": "trial index",
+        "master_seed": "the run's master seed",
+        "seed": "the trial's seed, from (master seed, suite, trial)",
+        "benchmark_version": "version of the success definitions",
+        "placebench_version": "package version",
+        "mujoco_version": "MuJoCo version",
+        "python_version": "Python version",
+        "git_revision": "commit of the checkout",
+        # The scene (truth, recorded for analysis; never seen by a stage).
+        "object": "held object's name",
+        "object_class": "simple or complex",
+        "side": "the holding gripper",
+        "clutter_level": "clutter objects asked for",
+        "clutter_coverage": "share of the table top the clutter covers",
+        "surfaces": "true placement surfaces in the scene",
+        # The outcome.
+        "outcome": "success, failure or error (Outcome)",
+        "failure_stage": "the stage that failed (Stage value, '' on success)",
+        "failure_reason": "why (FailureReason value, '' on success)",
+        "message": "what happened",
+        **{
+            m.value: f"{m.value} success of the trial (missing where the stage did not run)"
+            for m in StageMetric
+        },
+        # Measurements.
+        "model_points": "points of the object model",
+        "stable_pose_drift_deg": "rotation of the robot-free check, degrees",
+        "rotation_deg": "rotation between intended and final pose, degrees",
+        "clutter_moved": "largest clutter displacement, metres",
+        "collisions": "robot-scene contacts during motion, comma-separated",
+        "resting_on": "what the object rests on, comma-separated",
+        "descent_blocked": "whether the descent stopped early on contact",
+        "pose_rank": "rank of the stable pose used (0 the best)",
+        "candidates": "placement candidates tried",
+        "sim_total": "simulated seconds of the trial",
+        "time_total": "wall seconds of the trial",
+        "time_scene": "wall seconds of scene generation",
+        "image_start": "start PNG",
+        "image_end": "end PNG",
+        "image_error": "why there are no images",
+    }
+)
+
+#: Families of columns: a pattern and what a member holds.
+FAMILIES: Mapping[str, str] = MappingProxyType(
+    {
+        r"algo_[a-z_]+": "the plug-in chosen for a stage",
+        r"time_(" + "|".join(s.value for s in Stage) + ")": "wall seconds of a stage",
+        r"sim_(" + "|".join(s.value for s in Stage) + ")": "simulated seconds of a stage",
+        r"support_normal_[xyz]": "predicted support normal in the object's mesh frame",
+        r"(intended|final)_pos_[xyz]": "object position at release (intended) and at rest (final), metres",
+        r"(intended|final)_quat_[wxyz]": "object orientation, unit quaternion",
+    }
+)
+_FAMILY = re.compile("|".join(f"(?:{p})" for p in FAMILIES))
+
+#: The stage-time columns in pipeline order (the scene first, the whole trial last).
+STAGE_TIME_COLUMNS: tuple[str, ...] = (
+    "scene",
+    *(s.value for s in Stage if s not in (Stage.JUDGE, Stage.TRIAL)),
+    "total",
+)
+
+
+class UnknownColumnError(KeyError):
+    """A row was given a column the schema does not declare."""
+
+
+def check_column(name: str) -> str:
+    """``name`` if the schema declares it.
+
+    Raises:
+        UnknownColumnError: Otherwise.
+    """
+    if name in COLUMNS or _FAMILY.fullmatch(name):
+        return name
+    raise UnknownColumnError(f"trial rows have no column {name!r}; see placebench.evaluation.trial_row")
+
+
+class RowBuilder:
+    """A row being written: a dict that refuses columns the schema does not declare.
+
+    Args:
+        values: Initial columns.
+    """
+
+    def __init__(self, values: Mapping[str, Any] | None = None) -> None:
+        self._values: dict[str, Any] = {}
+        self.update(values or {})
+
+    def __setitem__(self, name: str, value: Any) -> None:
+        self._values[check_column(name)] = value
+
+    def __getitem__(self, name: str) -> Any:
+        return self._values[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._values
+
+    def get(self, name: str, default: Any = None) -> Any:
+        """The column's value, or ``default``."""
+        return self._values.get(name, default)
+
+    def update(self, values: Mapping[str, Any]) -> None:
+        """Sets several columns."""
+        for name, value in values.items():
+            self[name] = value
+
+    def freeze(self) -> TrialRow:
+        """The finished row."""
+        return TrialRow(MappingProxyType(dict(self._values)))
+
+
+@dataclass(frozen=True)
+class TrialRow(Mapping[str, Any]):
+    """A finished trial's row: a read-only mapping of declared columns to values.
+
+    Attributes:
+        columns: The columns and their values.
+    """
+
+    columns: Mapping[str, Any]
+
+    def __post_init__(self) -> None:
+        for name in self.columns:
+            check_column(name)
+
+    def __getitem__(self, name: str) -> Any:
+        return self.columns[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.columns)
+
+    def __len__(self) -> int:
+        return len(self.columns)
+
+    def as_dict(self) -> dict[str, Any]:
+        """A plain dict of the columns (for JSON and pandas)."""
+        return dict(self.columns)

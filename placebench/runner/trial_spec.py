@@ -1,0 +1,112 @@
+"""What a worker is handed for one trial (:class:`TrialSpec`) and what it returns (:class:`TrialResult`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from placebench.choices import parse_choice
+from placebench.config import SuiteConfig
+from placebench.constants import BENCHMARK_VERSION
+from placebench.evaluation.placing_judge import PlacingVerdict
+from placebench.evaluation.trial_row import RowBuilder
+from placebench.outcomes import FailureReason, Outcome, Stage
+from placebench.pipeline.algorithms import Algorithms
+from placebench.pipeline.pipeline import PipelineResult
+from placebench.scene.scene_builder import TrialScene
+from placebench.seeding import trial_seed
+
+#: Outcome values of a trial row.
+SUCCESS, FAILURE, ERROR = Outcome.SUCCESS.value, Outcome.FAILURE.value, Outcome.ERROR.value
+
+
+class ImagePolicy(Enum):
+    """Which trials get a start and an end PNG (``--images``)."""
+
+    NONE = "none"
+    FAILURES = "failures"
+    ALL = "all"
+
+    @staticmethod
+    def parse(value: str | ImagePolicy) -> ImagePolicy:
+        """Parses a user-given name (listing the valid ones if unknown)."""
+        return parse_choice(ImagePolicy, value, "--images value")
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """What a worker needs to run one trial (picklable).
+
+    Attributes:
+        suite: The resolved suite.
+        trial: Trial index.
+        master_seed: The run's master seed.
+        algorithms: The plug-ins.
+        objects_dir: A user mesh directory replacing the suite's held objects.
+        group: Index of the algorithm combination in the run.
+        images: Which trials get start/end PNGs.
+        image_dir: Where they go.
+    """
+
+    suite: SuiteConfig
+    trial: int
+    master_seed: int
+    algorithms: Algorithms = field(default_factory=Algorithms)
+    objects_dir: str | None = None
+    group: int = 0
+    images: ImagePolicy = ImagePolicy.NONE
+    image_dir: str | None = None
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """A judged trial.
+
+    Attributes:
+        row: The tidy row (see :func:`run_trial`).
+        scene: The scene (None if it could not be generated).
+        pipeline: What the pipeline produced (None if it did not run).
+        verdict: The placing verdict (None if nothing was released).
+    """
+
+    row: dict[str, Any]
+    scene: TrialScene | None = None
+    pipeline: PipelineResult | None = None
+    verdict: PlacingVerdict | None = None
+
+
+def base_row(spec: TrialSpec) -> RowBuilder:
+    """The identifying columns every row starts with."""
+    row = RowBuilder(
+        {
+            "suite": spec.suite.name,
+            "group": spec.group,
+            "trial": spec.trial,
+            "master_seed": spec.master_seed,
+            "seed": trial_seed(spec.master_seed, spec.suite.name, spec.trial),
+            "benchmark_version": BENCHMARK_VERSION,
+        }
+    )
+    row.update({f"algo_{k}": v for k, v in spec.algorithms.recorded().items()})
+    return row
+
+
+def error_row(spec: TrialSpec, stage: Stage, reason: FailureReason, message: str) -> dict[str, Any]:
+    """The row of a trial that could not run to its verdict (crash, timeout, no scene).
+
+    A crash or a timeout counts as a placing failure; a scene that could not be generated is no
+    trial of the pipeline at all (no ``placing`` value).
+    """
+    row = base_row(spec)
+    row.update(
+        {
+            "outcome": ERROR if reason in (FailureReason.ERROR, FailureReason.TIMEOUT) else FAILURE,
+            "failure_stage": stage.value,
+            "failure_reason": reason.value,
+            "message": message[:1000],
+        }
+    )
+    if reason is not FailureReason.SCENE_GENERATION_FAILED:
+        row["placing"] = False
+    return row.freeze().as_dict()
