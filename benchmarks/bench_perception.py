@@ -34,7 +34,8 @@ from placebench.perception.object_model import ObjectModelError
 from placebench.robot.kinect import DepthCamera, render_depth
 from placebench.robot.kinect_noise import KinectNoise
 from placebench.scene.object_definition import named_objects
-from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import START_KEYFRAME
 
 
 def best_time(fn, repeats: int) -> float:

@@ -28,7 +28,8 @@ import numpy as np
 
 from placebench.config import load_suite
 from placebench.runner.suite_runner import RunOptions, run_suite
-from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import START_KEYFRAME
 
 STAGES = ("scene", "prepare", "model_object", "stable_pose", "find_surface", "approach", "place")
 

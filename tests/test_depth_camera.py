@@ -105,7 +105,8 @@ def test_range_modes_cut_depth() -> None:
 
 def test_ray_cast_agrees_with_rendered_depth() -> None:
     from placebench.config import load_suite
-    from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+    from placebench.scene.scene_builder import generate_scene
+    from placebench.scene.trial_scene import START_KEYFRAME
 
     scene = generate_scene(load_suite("clutter"), 4)
     model = scene.model

@@ -20,7 +20,8 @@ from placebench.plugins import PluginError
 from placebench.robot.driver import RobotDriver
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
-from placebench.scene.scene_builder import START_KEYFRAME, SceneTruth, TrialScene, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import START_KEYFRAME, SceneTruth, TrialScene
 from placebench.sim.simulation import Simulation
 from placebench.stable_pose.footprint import footprint_area
 from tests.plugins.my_poses import LowestCom

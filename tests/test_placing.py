@@ -16,7 +16,8 @@ from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
 from placebench.pipeline.catalog import SITE
 from placebench.placing.gripper_poses import order_rolls, placement_tool_pose, surface_frame
-from placebench.placing.site_selection import MAX_SITE_REACH, SITE_SPACING, AnyReachable
+from placebench.placing.site_selection import SITE_SPACING, AnyReachable
+from placebench.robot.limits import MAX_SITE_REACH
 from placebench.robot.names import Side
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.thesis import ThesisStablePose

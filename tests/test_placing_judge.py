@@ -15,7 +15,8 @@ from placebench.geometry.pose import PlanarPose, Pose
 from placebench.outcomes import FailureReason
 from placebench.robot.driver import RobotDriver
 from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
-from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import HELD_BODY, START_KEYFRAME, TrialScene
 from placebench.sim.simulation import Simulation
 
 

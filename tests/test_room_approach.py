@@ -10,8 +10,9 @@ import pytest
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.approach import STANDOFF
-from placebench.motion.room_approach import MAX_DEPTH, SHOULDER_OFFSET, nearest_edge, room_goals
+from placebench.motion.room_approach import nearest_edge, room_goals
 from placebench.pipeline.catalog import APPROACH
+from placebench.robot.limits import ROOM_MAX_DEPTH, SHOULDER_OFFSET
 from placebench.robot.names import Side
 from tests.test_placing import table
 
@@ -49,7 +50,7 @@ def test_no_room_within_reach_of_any_edge_gives_no_goal() -> None:
     assert room_goals(table(free), FOOTPRINT, HERE) == []
     deep = np.zeros((40, 40), dtype=bool)
     deep[14:26, 14:26] = True  # room, but 0.28 m or more inside every edge
-    assert MAX_DEPTH < 0.28
+    assert ROOM_MAX_DEPTH < 0.28
     assert room_goals(table(deep), FOOTPRINT, HERE) == []
 
 

@@ -12,7 +12,8 @@ import pytest
 from placebench.config import SceneMode, load_suite, suite_names
 from placebench.geometry.pose import Pose
 from placebench.robot.names import ArmNames
-from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import HELD_BODY, START_KEYFRAME, TrialScene
 from placebench.sim.settle import wait_until_settled
 from placebench.sim.simulation import Simulation
 

@@ -21,7 +21,8 @@ from placebench.pipeline.catalog import APPROACH, FIND_SURFACE
 from placebench.robot.driver import RobotDriver
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
-from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import START_KEYFRAME
 from placebench.sim.simulation import Simulation
 
 FOOTPRINT = Footprint.disk(0.01)  # 100 cm^2

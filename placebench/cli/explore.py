@@ -95,7 +95,8 @@ def _scene(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.config import load_suite
-    from placebench.scene.scene_builder import START_KEYFRAME, generate_scene
+    from placebench.scene.scene_builder import generate_scene
+    from placebench.scene.trial_scene import START_KEYFRAME
 
     cfg = load_suite(args.suite, args.set)
     if args.trial < 0:

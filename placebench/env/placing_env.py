@@ -33,7 +33,8 @@ from placebench.evaluation.trial_world import build_trial_world
 from placebench.geometry.pose import PlanarPose, Pose
 from placebench.robot.kinect import DepthCamera, DepthMode
 from placebench.robot.limits import GRIPPER_GAP_RANGE
-from placebench.scene.scene_builder import TrialScene, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import TrialScene
 from placebench.seeding import Stream, stream_rng
 
 #: Largest arm joint change per step, rad.

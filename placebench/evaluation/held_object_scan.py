@@ -16,7 +16,8 @@ from placebench.evaluation.trial_world import build_trial_world
 from placebench.geometry.pose import Pose
 from placebench.perception.multiview import MultiviewConfig, MultiviewModeller, ScanResult
 from placebench.robot.driver import RobotDriver
-from placebench.scene.scene_builder import HELD_BODY, TrialScene, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import HELD_BODY, TrialScene
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Judging a placement (benchmark version 1, ../shared/design.md), from the true final state.
+"""Judging a placement (benchmark version 1, README "Design notes"), from the true final state.
 
 Placing succeeds when the released object
 
@@ -29,7 +29,7 @@ from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.outcomes import FailureReason
 from placebench.robot.names import BASE_BODY
-from placebench.scene.scene_builder import HELD_BODY, SceneTruth
+from placebench.scene.trial_scene import HELD_BODY, SceneTruth
 from placebench.sim.contacts import bodies_touching
 from placebench.sim.simulation import Simulation
 

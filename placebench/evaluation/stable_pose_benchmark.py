@@ -35,9 +35,7 @@ from placebench.scene.grasp_sampler import GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import stable_poses
 from placebench.scene.object_definition import named_objects
 from placebench.scene.physical_object import PhysicalObject, named_physical
-from placebench.scene.scene_builder import (
-    SceneGenerationError,
-)
+from placebench.scene.trial_scene import SceneGenerationError
 from placebench.seeding import trial_rng
 from placebench.stable_pose.gripper_model import GripperModel
 

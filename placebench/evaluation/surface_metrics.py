@@ -16,7 +16,7 @@ import numpy as np
 from placebench.constants import PLACING
 from placebench.geometry.hull import points_in_polygon
 from placebench.perception.surface import Surface
-from placebench.scene.scene_builder import SceneTruth
+from placebench.scene.trial_scene import SceneTruth
 
 #: Largest height error of a detected surface, metres.
 HEIGHT_TOLERANCE = PLACING.surface_height

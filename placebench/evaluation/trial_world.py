@@ -17,7 +17,7 @@ from placebench.robot.driver import RobotDriver
 from placebench.robot.grasp import GraspMode
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
-from placebench.scene.scene_builder import HELD_BODY, START_KEYFRAME, TrialScene
+from placebench.scene.trial_scene import HELD_BODY, START_KEYFRAME, TrialScene
 from placebench.sim.simulation import Simulation
 
 

@@ -19,10 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from placebench.geometry.pose import Pose
 from placebench.motion.planning_world import OBSTACLE_GROUP, PlanningWorld
-
-#: Largest distance from the shoulder-pan origin the tool frame can reach, metres
-#: (0.1 + 0.4 + 0.321 + 0.18 = 1.001 along the stretched arm, plus a margin).
-MAX_REACH = 1.02
+from placebench.robot.limits import IK_MAX_REACH
 
 
 class IKFailure(Enum):
@@ -155,7 +152,7 @@ class ArmIK:
         w.tool_pose(np.asarray(seed, dtype=float))  # kinematics current for the shoulder
         shoulder = w.data.xpos[w.model.body(w.names.joints[0].replace("_joint", "_link")).id]
         q_seed = np.asarray(seed, dtype=float)
-        if float(np.linalg.norm(target.position - shoulder)) > MAX_REACH:
+        if float(np.linalg.norm(target.position - shoulder)) > IK_MAX_REACH:
             return IKResult(False, q_seed, math.inf, math.inf, 0, 0, IKFailure.UNREACHABLE)
         best = (q_seed, math.inf, math.inf)
         iterations = 0

@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from placebench.geometry.point_cloud import voxel_downsample_indices
 from placebench.geometry.pose import Pose
+from placebench.robot.limits import ARM_REACH
 from placebench.robot.model import pr2_xml
 from placebench.robot.names import ArmNames, Side
 from placebench.robot.sensors import JointStates
@@ -210,10 +211,6 @@ def _bisection_order(n: int) -> list[int]:
         order.append(mid)
         intervals.extend([(lo, mid), (mid, hi)])
     return order
-
-
-#: Reach of the arm from the shoulder to beyond the fingertips, metres (bounds point speed).
-ARM_REACH = 0.82
 
 
 def joint_step_for(cartesian: float) -> float:

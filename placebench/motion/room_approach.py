@@ -5,11 +5,11 @@ robot: on a crowded table the strip in reach from there may have no room at all 
 side has plenty. ``room`` first drives to the ``closest-point`` goal and looks over the surface
 from there (:data:`LOOKS` views: from afar, what stands on a crowded table hides much of its top),
 updating the free-space map; the updated surface goes on to the place stage. If the object's
-footprint (in its chosen stable pose, grown for the fingers) fits somewhere within :data:`REACH`
+footprint (in its chosen stable pose, grown for the fingers) fits somewhere within :data:`ROOM_REACH`
 of the holding arm's shoulder, it stays: on a clear table it is the thesis's approach. Otherwise
 it finds the cells where the footprint fits at one of 10 roll angles, as ``site=clearance`` does,
-keeps those within :data:`MAX_DEPTH` of the surface's outline (the arm reaches no deeper), and
-ranks them by clearance (up to :data:`~placebench.placing.clearance.CLEAR_ENOUGH`), then by depth
+keeps those within :data:`ROOM_MAX_DEPTH` of the surface's outline (the arm reaches no deeper), and
+ranks them by clearance (up to :data:`~placebench.perception.free_space.CLEAR_ENOUGH`), then by depth
 (in 10 cm bands), then by how short the drive is. The base goal for a cell is at the stand-off
 outside the nearest edge of the outline, facing that edge squarely, shifted along it so that the
 holding arm's shoulder is in line with the cell; the first goal the base planner finds a path to
@@ -44,20 +44,13 @@ from placebench.perception.free_space import clearance_map, clearance_rank, fitt
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
 from placebench.perception.views import base_obstacles, capture_cloud
+from placebench.robot.limits import ROOM_MAX_DEPTH, ROOM_REACH, SHOULDER_OFFSET
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
     from placebench.perception.context import StageContext
     from placebench.robot.interface import RobotInterface
 
-#: Deepest a target may lie inside the surface's outline, metres (with the stand-off and the
-#: shoulder's place on the base, about 0.75 m of horizontal reach).
-MAX_DEPTH = 0.25
-#: Horizontal distance from the shoulder within which a place counts as in reach, metres.
-REACH = 0.7
-#: The shoulder's (x, y) on the base of the left arm (the right mirrors it), metres
-#: (../shared/pr2_kinematics.md: the shoulder-pan origin).
-SHOULDER_OFFSET = (-0.05, 0.188)
 #: Base goals tried (distinct targets) before giving up.
 MAX_GOALS = 6
 #: Smallest distance between two tried targets, metres.
@@ -96,7 +89,7 @@ def room_goals(
 
     Each goal faces the nearest edge of the outline squarely, at the stand-off outside it, shifted
     along the edge so that the shoulder of the arm on ``side`` (None: the base centre) is in line
-    with the target. Empty when the footprint fits nowhere within :data:`MAX_DEPTH` of the outline.
+    with the target. Empty when the footprint fits nowhere within :data:`ROOM_MAX_DEPTH` of the outline.
     """
     fs = surface.free_space
     fits = fitting_cells(fs.free, fs.resolution, footprint, roll_angles()).any(axis=0)
@@ -105,7 +98,7 @@ def room_goals(
     ij = np.argwhere(fits)
     xy = fs.origin + (ij + 0.5) * fs.resolution
     closest, normal, depth = nearest_edge(surface.polygon, xy)
-    near = depth <= MAX_DEPTH
+    near = depth <= ROOM_MAX_DEPTH
     if not near.any():
         return []
     ij, xy, closest, normal, depth = ij[near], xy[near], closest[near], normal[near], depth[near]
@@ -133,11 +126,11 @@ def shoulder_xy(goal: PlanarPose, side: Side | None) -> NDArray[np.float64]:
 
 
 def room_in_reach(surface: Surface, footprint: Footprint, goal: PlanarPose, side: Side | None) -> bool:
-    """Whether the footprint fits somewhere within :data:`REACH` of the shoulder with the base at ``goal``."""
+    """Whether the footprint fits within :data:`ROOM_REACH` of the shoulder with the base at ``goal``."""
     fs = surface.free_space
     fits = np.asarray(fitting_cells(fs.free, fs.resolution, footprint, roll_angles()).any(axis=0))
     xy = fs.cell_centers(fits)
-    return bool(len(xy)) and bool(np.any(np.linalg.norm(xy - shoulder_xy(goal, side), axis=1) < REACH))
+    return bool(len(xy)) and bool(np.any(np.linalg.norm(xy - shoulder_xy(goal, side), axis=1) < ROOM_REACH))
 
 
 class RoomApproach(Approacher):

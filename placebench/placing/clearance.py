@@ -25,18 +25,15 @@ from placebench.perception.free_space import clearance_map, clearance_rank, fitt
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
 from placebench.placing.site_selection import (
-    MAX_SITE_REACH,
     MAX_SITES,
     SITE_SPACING,
     PlacementSite,
     SiteSelector,
     surface_point,
 )
+from placebench.robot.limits import MAX_SITE_REACH, PREFERRED_REACH
 from placebench.stable_pose.footprint import FINGER_MARGIN, object_footprint
 from placebench.stable_pose.stable_pose import StablePose
-
-#: The horizontal shoulder-to-site distance preferred among equally clear sites, metres.
-PREFERRED_REACH = 0.6
 
 
 class Clearance(SiteSelector):

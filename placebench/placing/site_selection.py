@@ -22,10 +22,9 @@ from placebench.geometry.point_cloud import thin_out
 from placebench.outcomes import FailureReason
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
+from placebench.robot.limits import MAX_SITE_REACH
 from placebench.stable_pose.stable_pose import StablePose
 
-#: Horizontal reach from the shoulder within which sites are offered, metres.
-MAX_SITE_REACH = 0.8
 #: Smallest distance between two offered sites, metres.
 SITE_SPACING = 0.05
 #: Sites offered at most.

@@ -1,4 +1,6 @@
-"""Joint velocity and effort limits of the PR2 (from ../shared/pr2_kinematics.md).
+"""The PR2's limits: joint velocities, gripper, base speeds, and the arm's reach (all in one place).
+
+From the PR2's kinematics (its URDF and manual).
 
 MJCF has no field for joint velocity limits, so the driver and the planners read them here.
 Units: rad/s for revolute joints, m/s for prismatic ones.
@@ -29,3 +31,29 @@ GRIPPER_GAP_RANGE = (0.0, 0.09)
 #: Base speed limits used by the driver: linear in m/s, angular in rad/s.
 BASE_MAX_LINEAR_SPEED = 0.5
 BASE_MAX_ANGULAR_SPEED = 1.0
+
+# -- reach: every distance the stages and the planners assume the arm can cover ----------------
+
+#: Largest distance from the shoulder-pan origin the tool frame can reach, metres
+#: (0.1 + 0.4 + 0.321 + 0.18 = 1.001 along the stretched arm, plus a margin).
+IK_MAX_REACH = 1.02
+
+#: Reach of the arm from the shoulder to beyond the fingertips, metres (bounds point speed).
+ARM_REACH = 0.82
+
+#: The shoulder's (x, y) on the base of the left arm (the right mirrors it), metres
+#: (the shoulder-pan origin).
+SHOULDER_OFFSET = (-0.05, 0.188)
+
+#: Horizontal distance from the shoulder within which a place counts as in reach, metres.
+ROOM_REACH = 0.7
+
+#: Deepest a target may lie inside the surface's outline, metres (with the stand-off and the
+#: shoulder's place on the base, about 0.75 m of horizontal reach).
+ROOM_MAX_DEPTH = 0.25
+
+#: Horizontal reach from the shoulder within which sites are offered, metres.
+MAX_SITE_REACH = 0.8
+
+#: The horizontal shoulder-to-site distance preferred among equally clear sites, metres.
+PREFERRED_REACH = 0.6

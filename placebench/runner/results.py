@@ -1,6 +1,6 @@
 """A run's output directory: one atomically written file per finished trial, and the tables.
 
-Layout (../shared/design.md): ``trials.parquet`` (one row per trial), ``summary.json``,
+Layout (README, "Running suites"): ``trials.parquet`` (one row per trial), ``summary.json``,
 ``config.toml`` (the resolved suite), ``run.json`` (what identifies the run, checked on
 ``--resume``), ``rows/`` (one JSON file per finished trial, the source of truth while the run
 goes on) and ``images/``. Every file is written to a temporary name in the same directory and

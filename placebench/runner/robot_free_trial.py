@@ -13,7 +13,8 @@ from placebench.pipeline.catalog import STABLE_POSE
 from placebench.runner.trial_spec import FAILURE, SUCCESS, TrialResult, TrialSpec, error_row
 from placebench.scene.grasp_sampler import GraspSamplingError
 from placebench.scene.ground_truth import stable_poses
-from placebench.scene.scene_builder import SceneGenerationError, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import SceneGenerationError
 from placebench.seeding import Stream, stream_rng
 
 

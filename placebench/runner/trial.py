@@ -39,7 +39,8 @@ from placebench.runner.trial_spec import (
     error_row,
 )
 from placebench.scene.ground_truth import stable_poses
-from placebench.scene.scene_builder import SceneGenerationError, SceneTruth, TrialScene, generate_scene
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import SceneGenerationError, SceneTruth, TrialScene
 from placebench.seeding import Stream, stream_rng
 from placebench.stable_pose.oracle import OracleStablePose, OracleTruth
 

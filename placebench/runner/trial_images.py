@@ -8,7 +8,7 @@ from pathlib import Path
 import mujoco
 
 from placebench.runner.trial_spec import TrialSpec
-from placebench.scene.scene_builder import START_KEYFRAME, TrialScene
+from placebench.scene.trial_scene import START_KEYFRAME, TrialScene
 from placebench.sim.simulation import Simulation
 
 logger = logging.getLogger(__name__)

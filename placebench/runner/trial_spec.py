@@ -14,7 +14,7 @@ from placebench.evaluation.trial_row import RowBuilder
 from placebench.outcomes import FailureReason, Outcome, Stage
 from placebench.pipeline.algorithms import Algorithms
 from placebench.pipeline.pipeline import PipelineResult
-from placebench.scene.scene_builder import TrialScene
+from placebench.scene.trial_scene import TrialScene
 from placebench.seeding import trial_seed
 
 #: Outcome values of a trial row.

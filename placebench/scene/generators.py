@@ -2,7 +2,7 @@
 
 Every generator takes named shape parameters in metres and returns a watertight
 :class:`trimesh.Trimesh` in the object's own frame: z up, resting on its natural base at ``z = 0``
-and centred in x and y. The sizes of ../shared/objects_reference.md are the defaults of the named
+and centred in x and y. The sizes of the YCB reference objects are the defaults of the named
 set (``objects/*.toml``); a suite draws unseen variants by changing the parameters.
 
 A generator is *primitive* when the shape is exactly a MuJoCo box or cylinder; then the collision
@@ -18,13 +18,21 @@ from enum import Enum
 
 import numpy as np
 import trimesh
-from shapely.geometry import Polygon
-from shapely.geometry import box as shapely_box
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
-
-#: Number of segments around revolved and cylindrical shapes.
-SECTIONS = 48
+from placebench.scene.mesh_blocks import (
+    SECTIONS,
+    box,
+    cylinder,
+    difference,
+    extrude,
+    on_floor,
+    revolve,
+    rotate,
+    rounded_rect,
+    tube,
+    union,
+)
 
 
 class Primitive(Enum):
@@ -112,82 +120,19 @@ def generator_names() -> list[str]:
     return sorted(_REGISTRY)
 
 
-# --------------------------------------------------------------------------- building blocks
-
-
-def _union(*meshes: trimesh.Trimesh) -> trimesh.Trimesh:
-    return trimesh.boolean.union(list(meshes), engine="manifold")
-
-
-def _difference(a: trimesh.Trimesh, b: trimesh.Trimesh) -> trimesh.Trimesh:
-    return trimesh.boolean.difference([a, b], engine="manifold")
-
-
-def _cylinder(radius: float, height: float, z0: float = 0.0) -> trimesh.Trimesh:
-    """Vertical cylinder from ``z0`` to ``z0 + height``."""
-    mesh = trimesh.creation.cylinder(radius=radius, height=height, sections=SECTIONS)
-    mesh.apply_translation([0.0, 0.0, z0 + height / 2.0])
-    return mesh
-
-
-def _box(x: float, y: float, z: float, center: tuple[float, float, float]) -> trimesh.Trimesh:
-    mesh = trimesh.creation.box(extents=[x, y, z])
-    mesh.apply_translation(center)
-    return mesh
-
-
-def _revolve(profile: list[tuple[float, float]]) -> trimesh.Trimesh:
-    """Solid of revolution about z of a (radius, z) profile running from the axis to the axis."""
-    return trimesh.creation.revolve(np.asarray(profile, dtype=float), sections=SECTIONS)
-
-
-def _extrude(polygon: Polygon, height: float, z0: float = 0.0) -> trimesh.Trimesh:
-    mesh = trimesh.creation.extrude_polygon(polygon, height)
-    mesh.apply_translation([0.0, 0.0, z0])
-    return mesh
-
-
-def _rounded_rect(x: float, y: float, radius: float) -> Polygon:
-    r = min(radius, 0.49 * min(x, y))
-    return shapely_box(-x / 2 + r, -y / 2 + r, x / 2 - r, y / 2 - r).buffer(r, quad_segs=8)
-
-
-def _rotate(mesh: trimesh.Trimesh, angle: float, axis: tuple[float, float, float]) -> trimesh.Trimesh:
-    mesh.apply_transform(trimesh.transformations.rotation_matrix(angle, axis))
-    return mesh
-
-
-def _tube(points: np.ndarray, radii: np.ndarray) -> trimesh.Trimesh:
-    """A smooth tapered tube: the union of convex hulls of consecutive spheres along a path."""
-    sphere = trimesh.creation.icosphere(subdivisions=2)
-    pieces = []
-    for i in range(len(points) - 1):
-        a = sphere.vertices * radii[i] + points[i]
-        b = sphere.vertices * radii[i + 1] + points[i + 1]
-        pieces.append(trimesh.Trimesh(np.vstack([a, b])).convex_hull)
-    return _union(*pieces)
-
-
-def _on_floor(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
-    """Centres in x, y on the bounding box and puts the lowest point at z = 0."""
-    lo, hi = mesh.bounds
-    mesh.apply_translation([-(lo[0] + hi[0]) / 2.0, -(lo[1] + hi[1]) / 2.0, -lo[2]])
-    return mesh
-
-
 # --------------------------------------------------------------------------- simple shapes
 
 
 @_register("box", {"x": 0.05, "y": 0.05, "z": 0.05}, Primitive.BOX)
 def box_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A rectangular box of extents x, y, z."""
-    return _box(p["x"], p["y"], p["z"], (0.0, 0.0, p["z"] / 2.0))
+    return box(p["x"], p["y"], p["z"], (0.0, 0.0, p["z"] / 2.0))
 
 
 @_register("cylinder", {"radius": 0.033, "height": 0.101}, Primitive.CYLINDER)
 def cylinder_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """An upright cylinder (a can)."""
-    return _cylinder(p["radius"], p["height"])
+    return cylinder(p["radius"], p["height"])
 
 
 # --------------------------------------------------------------------------- complex shapes
@@ -207,16 +152,16 @@ def cylinder_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 def mug_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A hollow cylinder with a base and a ring handle."""
     r, h, w = p["radius"], p["height"], p["wall"]
-    body = _difference(_cylinder(r, h), _cylinder(r - w, h, z0=p["base"]))
+    body = difference(cylinder(r, h), cylinder(r - w, h, z0=p["base"]))
     ring = trimesh.creation.torus(
         major_radius=p["handle"] * 0.8,
         minor_radius=p["handle_thickness"] / 2,
         major_sections=32,
         minor_sections=16,
     )
-    _rotate(ring, math.pi / 2, (1.0, 0.0, 0.0))
+    rotate(ring, math.pi / 2, (1.0, 0.0, 0.0))
     ring.apply_translation([r + p["handle"] * 0.35, 0.0, h * 0.55])
-    return _on_floor(_union(body, ring))
+    return on_floor(union(body, ring))
 
 
 @_register("bowl", {"diameter": 0.159, "height": 0.053, "wall": 0.005, "foot": 0.05})
@@ -229,13 +174,13 @@ def bowl_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     outer.apply_translation([0.0, 0.0, sphere_z])
     inner = trimesh.creation.icosphere(subdivisions=4, radius=radius - w)
     inner.apply_translation([0.0, 0.0, sphere_z])
-    shell = _difference(outer, inner)
+    shell = difference(outer, inner)
     big = 4.0 * radius
-    keep = _box(big, big, h, (0.0, 0.0, h / 2.0 + 0.004))  # cut the rim plane and a flat foot
+    keep = box(big, big, h, (0.0, 0.0, h / 2.0 + 0.004))  # cut the rim plane and a flat foot
     cap = trimesh.boolean.intersection([shell, keep], engine="manifold")
     foot_r = min(p["foot"] / 2.0, 0.45 * d)
-    foot = _cylinder(foot_r, 0.006, z0=0.002)
-    return _on_floor(_union(cap, foot))
+    foot = cylinder(foot_r, 0.006, z0=0.002)
+    return on_floor(union(cap, foot))
 
 
 @_register(
@@ -243,16 +188,16 @@ def bowl_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 )
 def mustard_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A rounded flat bottle with a shoulder and a cap."""
-    body = _extrude(_rounded_rect(p["x"], p["y"], 0.45 * p["x"]), p["height"])
+    body = extrude(rounded_rect(p["x"], p["y"], 0.45 * p["x"]), p["height"])
     shoulder_h = 0.2 * p["height"]
-    top = _extrude(_rounded_rect(0.6 * p["x"], 0.5 * p["y"], 0.25 * p["x"]), shoulder_h, z0=p["height"])
+    top = extrude(rounded_rect(0.6 * p["x"], 0.5 * p["y"], 0.25 * p["x"]), shoulder_h, z0=p["height"])
     shoulder = trimesh.Trimesh(
         np.vstack([body.vertices[body.vertices[:, 2] > p["height"] - 1e-6], top.vertices])
     ).convex_hull
     cap_z = p["height"] + shoulder_h - 0.002
-    cap = _cylinder(p["cap_radius"], p["cap_height"], z0=cap_z)
-    nozzle = _cylinder(0.4 * p["cap_radius"], 0.012, z0=cap_z + p["cap_height"] - 0.001)
-    return _on_floor(_union(body, shoulder, cap, nozzle))
+    cap = cylinder(p["cap_radius"], p["cap_height"], z0=cap_z)
+    nozzle = cylinder(0.4 * p["cap_radius"], 0.012, z0=cap_z + p["cap_height"] - 0.001)
+    return on_floor(union(body, shoulder, cap, nozzle))
 
 
 @_register(
@@ -261,16 +206,16 @@ def mustard_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 def bleach_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A bottle with an off-centre neck rising from a sloped shoulder, like a bleach cleanser."""
     x, y, h = p["x"], p["y"], p["height"]
-    body = _extrude(_rounded_rect(x, y, 0.3 * x), h)
+    body = extrude(rounded_rect(x, y, 0.3 * x), h)
     neck_y = 0.22 * y
-    neck_base = _cylinder(p["neck_radius"] * 1.6, 0.01, z0=h + 0.01)
+    neck_base = cylinder(p["neck_radius"] * 1.6, 0.01, z0=h + 0.01)
     neck_base.apply_translation([0.0, neck_y, 0.0])
     shoulder = trimesh.Trimesh(
         np.vstack([body.vertices[body.vertices[:, 2] > h - 1e-6], neck_base.vertices])
     ).convex_hull
-    neck = _cylinder(p["neck_radius"], p["neck_height"], z0=h + 0.015)
+    neck = cylinder(p["neck_radius"], p["neck_height"], z0=h + 0.015)
     neck.apply_translation([0.0, neck_y, 0.0])
-    return _on_floor(_union(body, shoulder, neck))
+    return on_floor(union(body, shoulder, neck))
 
 
 @_register("banana", {"length": 0.19, "radius": 0.018, "bend": 0.6})
@@ -283,7 +228,7 @@ def banana_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     angles = s * bend
     pts = np.stack([arc_r * np.sin(angles), np.zeros(n), arc_r * (1.0 - np.cos(angles))], axis=1)
     radii = p["radius"] * (0.45 + 0.55 * np.cos(np.pi * s) ** 0.7)
-    return _on_floor(_tube(pts, radii))
+    return on_floor(tube(pts, radii))
 
 
 @_register(
@@ -293,16 +238,16 @@ def banana_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 def power_drill_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """An L-shaped drill: battery base, handle, motor body and chuck."""
     hx, hy, hl = p["handle_x"], p["handle_y"], p["handle_length"]
-    base = _box(0.11, 0.075, 0.035, (0.0, 0.0, 0.0175))
-    handle = _box(hx, hy, hl, (0.0, 0.0, 0.035 + hl / 2.0 - 0.005))
+    base = box(0.11, 0.075, 0.035, (0.0, 0.0, 0.0175))
+    handle = box(hx, hy, hl, (0.0, 0.0, 0.035 + hl / 2.0 - 0.005))
     body_z = 0.035 + hl + p["body_radius"] * 0.7
     body = trimesh.creation.cylinder(radius=p["body_radius"], height=p["body_length"], sections=SECTIONS)
-    _rotate(body, math.pi / 2, (0.0, 1.0, 0.0))
+    rotate(body, math.pi / 2, (0.0, 1.0, 0.0))
     body.apply_translation([p["body_length"] * 0.3, 0.0, body_z])
     chuck = trimesh.creation.cylinder(radius=0.45 * p["body_radius"], height=0.05, sections=SECTIONS)
-    _rotate(chuck, math.pi / 2, (0.0, 1.0, 0.0))
+    rotate(chuck, math.pi / 2, (0.0, 1.0, 0.0))
     chuck.apply_translation([p["body_length"] * 0.8 + 0.02, 0.0, body_z])
-    return _on_floor(_union(base, handle, body, chuck))
+    return on_floor(union(base, handle, body, chuck))
 
 
 @_register(
@@ -317,13 +262,13 @@ def power_drill_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 )
 def door_handle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A lever handle on a round rose with a short neck."""
-    rose = _cylinder(p["rose_radius"], p["rose_thickness"])
-    neck = _cylinder(0.011, 0.04, z0=p["rose_thickness"] - 0.001)
+    rose = cylinder(p["rose_radius"], p["rose_thickness"])
+    neck = cylinder(0.011, 0.04, z0=p["rose_thickness"] - 0.001)
     lz = p["rose_thickness"] + 0.04 - p["lever_thickness"] / 2
-    lever = _box(
+    lever = box(
         p["lever_length"], p["lever_width"], p["lever_thickness"], (p["lever_length"] / 2 - 0.012, 0.0, lz)
     )
-    return _on_floor(_union(rose, neck, lever))
+    return on_floor(union(rose, neck, lever))
 
 
 @_register("rubber_duck", {"length": 0.09, "width": 0.07, "height": 0.05, "head_radius": 0.022})
@@ -338,27 +283,27 @@ def rubber_duck_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     beak = trimesh.creation.icosphere(subdivisions=2)
     beak.apply_scale([0.6 * hr, 0.45 * hr, 0.25 * hr])
     beak.apply_translation([0.22 * p["length"] + 0.95 * hr, 0.0, p["height"] + 0.45 * hr])
-    duck = _union(body, head, beak)
-    cut = _box(1.0, 1.0, 1.0, (0.0, 0.0, 0.5 + 0.006))
-    return _on_floor(trimesh.boolean.intersection([duck, cut], engine="manifold"))
+    duck = union(body, head, beak)
+    cut = box(1.0, 1.0, 1.0, (0.0, 0.0, 0.5 + 0.006))
+    return on_floor(trimesh.boolean.intersection([duck, cut], engine="manifold"))
 
 
 @_register("toy_car", {"length": 0.12, "width": 0.06, "height": 0.03, "wheel_radius": 0.014})
 def toy_car_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A car body with a cabin and four wheels."""
     length, width, height, wr = p["length"], p["width"], p["height"], p["wheel_radius"]
-    chassis = _box(length, width * 0.9, height, (0.0, 0.0, wr + height / 2 - 0.004))
-    cabin = _box(
+    chassis = box(length, width * 0.9, height, (0.0, 0.0, wr + height / 2 - 0.004))
+    cabin = box(
         0.5 * length, width * 0.8, 0.6 * height, (-0.05 * length, 0.0, wr + height + 0.3 * height - 0.006)
     )
     parts = [chassis, cabin]
     for sx in (-1.0, 1.0):
         for sy in (-1.0, 1.0):
             wheel = trimesh.creation.cylinder(radius=wr, height=0.012, sections=32)
-            _rotate(wheel, math.pi / 2, (1.0, 0.0, 0.0))
+            rotate(wheel, math.pi / 2, (1.0, 0.0, 0.0))
             wheel.apply_translation([sx * 0.32 * length, sy * (width / 2 - 0.006), wr])
             parts.append(wheel)
-    return _on_floor(_union(*parts))
+    return on_floor(union(*parts))
 
 
 @_register(
@@ -368,15 +313,15 @@ def toy_car_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
 def hammer_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A handle with a box head across its end, lying flat."""
     handle = trimesh.creation.cylinder(radius=p["handle_radius"], height=p["length"], sections=32)
-    _rotate(handle, math.pi / 2, (0.0, 1.0, 0.0))
+    rotate(handle, math.pi / 2, (0.0, 1.0, 0.0))
     handle.apply_translation([0.0, 0.0, p["head_height"] / 2])
-    head = _box(
+    head = box(
         p["head_width"],
         p["head_length"],
         p["head_height"],
         (p["length"] / 2 - p["head_width"] / 2, 0.0, p["head_height"] / 2),
     )
-    return _on_floor(_union(handle, head))
+    return on_floor(union(handle, head))
 
 
 @_register("flashlight", {"length": 0.16, "radius": 0.016, "head_radius": 0.025, "head_length": 0.045})
@@ -384,7 +329,7 @@ def flashlight_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A cylindrical handle widening into a head: a solid of revolution standing on its tail."""
     r, hr, length, hl = p["radius"], p["head_radius"], p["length"], p["head_length"]
     profile = [(0.0, 0.0), (r, 0.0), (r, length - hl), (hr, length - 0.3 * hl), (hr, length), (0.0, length)]
-    return _on_floor(_revolve(profile))
+    return on_floor(revolve(profile))
 
 
 @_register(
@@ -395,13 +340,13 @@ def dumbbell_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     wr, wl, bl = p["weight_radius"], p["weight_length"], p["bar_length"]
     parts = []
     bar = trimesh.creation.cylinder(radius=p["bar_radius"], height=bl + wl, sections=32)
-    parts.append(_rotate(bar, math.pi / 2, (0.0, 1.0, 0.0)))
+    parts.append(rotate(bar, math.pi / 2, (0.0, 1.0, 0.0)))
     for sx in (-1.0, 1.0):
         w = trimesh.creation.cylinder(radius=wr, height=wl, sections=SECTIONS)
-        _rotate(w, math.pi / 2, (0.0, 1.0, 0.0))
+        rotate(w, math.pi / 2, (0.0, 1.0, 0.0))
         w.apply_translation([sx * bl / 2, 0.0, 0.0])
         parts.append(w)
-    return _on_floor(_union(*parts))
+    return on_floor(union(*parts))
 
 
 @_register("spray_bottle", {"radius": 0.03, "height": 0.16, "head_length": 0.05, "head_height": 0.04})
@@ -409,11 +354,11 @@ def spray_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
     """A round bottle with a narrow neck and a trigger head overhanging one side."""
     r, h = p["radius"], p["height"]
     profile = [(0.0, 0.0), (r, 0.0), (r, 0.8 * h), (0.45 * r, 0.9 * h), (0.45 * r, h), (0.0, h)]
-    bottle = _revolve(profile)
-    head = _box(
+    bottle = revolve(profile)
+    head = box(
         p["head_length"],
         0.025,
         p["head_height"],
         (p["head_length"] / 2 - 0.012, 0.0, h + p["head_height"] / 2 - 0.003),
     )
-    return _on_floor(_union(bottle, head))
+    return on_floor(union(bottle, head))

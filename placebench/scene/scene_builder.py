@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
 from placebench.config import NonSurfaceKind, ObjectSetKind, SceneMode, SuiteConfig, SurfaceKind
-from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.robot.driver import RobotDriver
 from placebench.robot.grasp import add_grasp_welds
@@ -31,11 +29,20 @@ from placebench.scene.clutter_layout import SurfaceLayout
 from placebench.scene.furniture import Furniture, PlacementSurface, add_furniture, sample_params
 from placebench.scene.grasp_sampler import MAX_WIDTH, Grasp, GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
-from placebench.scene.object_definition import ObjectClass, ObjectDefinition
+from placebench.scene.object_definition import ObjectDefinition
 from placebench.scene.object_sets import object_pool
 from placebench.scene.physical_object import PhysicalObject, build_physical
-from placebench.scene.physics_world import physics_only_spec
-from placebench.seeding import trial_rng, trial_seed
+from placebench.scene.robot_free_scene import robot_free_scene
+from placebench.scene.trial_scene import (
+    HELD_BODY,
+    SETTLE_TIMEOUT,
+    START_KEYFRAME,
+    ClutterItem,
+    SceneGenerationError,
+    TrialScene,
+    scene_truth,
+)
+from placebench.seeding import trial_rng
 from placebench.sim.contacts import contact_bodies
 from placebench.sim.mjcf import compile_spec
 from placebench.sim.settle import wait_until_settled
@@ -43,99 +50,14 @@ from placebench.sim.simulation import Simulation
 
 logger = logging.getLogger(__name__)
 
-#: Body name of the held object.
-HELD_BODY = "held_object"
-#: Name of the keyframe every trial starts from.
-START_KEYFRAME = "start"
 #: Robot floor-plan radius kept free of furniture, metres.
 ROBOT_CLEARANCE = 0.75
 #: Draws (object, pose, heading) tried per clutter item before a surface counts as full.
 CLUTTER_DRAWS = 20
-#: Seconds of settling allowed during generation.
-SETTLE_TIMEOUT = 3.0
 #: Grasps tried before a trial's scene is given up.
 GRASP_ATTEMPTS = 20
 #: Seconds a settled grasp must hold still (< 1 mm, < 1 deg) to be accepted.
 HOLD_CHECK = 2.0
-
-
-class SceneGenerationError(PlacebenchError):
-    """A trial scene could not be generated (e.g. no grasp or no layout found)."""
-
-
-@dataclass(frozen=True)
-class ClutterItem:
-    """One clutter object (ground truth).
-
-    Attributes:
-        body: Body name.
-        object_name: Library object name.
-        surface: Body name of the surface it rests on.
-        position: Initial (settled) world position, shape (3,).
-        quaternion: Initial (settled) world orientation, shape (4,).
-    """
-
-    body: str
-    object_name: str
-    surface: str
-    position: NDArray[np.float64]
-    quaternion: NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class SceneTruth:
-    """Everything about a trial scene that only the judge and ``oracle`` stages may know.
-
-    Attributes:
-        suite: Suite name.
-        trial: Trial index.
-        master_seed: Master seed of the run.
-        seed: The trial's derived seed.
-        held_object: Library name of the held object ("" for none).
-        object_class: Its class.
-        side: Gripper holding it.
-        grasp: The object's pose in the tool frame at generation.
-        scale: Uniform scale applied to the held object.
-        surfaces: Placement surfaces.
-        non_surfaces: Names of the non-surface furniture bodies.
-        furniture: Every piece of furniture.
-        clutter: Clutter objects.
-        clutter_level: Requested clutter objects per surface.
-        clutter_coverage: Fraction of the most crowded surface's top the clutter covers.
-    """
-
-    suite: str
-    trial: int
-    master_seed: int
-    seed: int
-    held_object: str
-    object_class: ObjectClass | None
-    side: Side | None
-    grasp: Pose | None
-    scale: float
-    surfaces: tuple[PlacementSurface, ...]
-    non_surfaces: tuple[str, ...]
-    furniture: tuple[Furniture, ...]
-    clutter: tuple[ClutterItem, ...] = field(default=())
-    clutter_level: int = 0
-    clutter_coverage: float = 0.0
-
-
-@dataclass(frozen=True)
-class TrialScene:
-    """A generated trial scene.
-
-    Attributes:
-        xml: The scene's MJCF, with the ``start`` keyframe (deterministic text).
-        model: The compiled model.
-        truth: Ground truth for the judge.
-        held: The held object's physical model (None in robot-free suites without one).
-    """
-
-    xml: str
-    model: mujoco.MjModel
-    truth: SceneTruth
-    held: PhysicalObject | None
 
 
 def _scaled(definition: ObjectDefinition, scale: float) -> PhysicalObject:
@@ -263,22 +185,6 @@ def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodi
     return moved < 0.001 and turned < math.radians(1.0)
 
 
-def _truth(
-    cfg: SuiteConfig, trial: int, seed0: int, definition: ObjectDefinition, scale: float, **rest: object
-) -> SceneTruth:
-    """The scene truth with the fields every suite mode shares filled in."""
-    return SceneTruth(
-        suite=cfg.name,
-        trial=trial,
-        master_seed=seed0,
-        seed=trial_seed(seed0, cfg.name, trial),
-        held_object=definition.name,
-        object_class=definition.object_class,
-        scale=scale,
-        **rest,  # type: ignore[arg-type]
-    )
-
-
 def _held_pool(cfg: SuiteConfig, objects_dir: str | None) -> list[ObjectDefinition]:
     o = cfg.objects
     if objects_dir:
@@ -316,7 +222,7 @@ def generate_scene(
         scale = min(scale, MAX_WIDTH / smallest)
     held = _scaled(definition, scale)
     if cfg.mode is SceneMode.ROBOT_FREE:
-        return _robot_free_scene(cfg, trial, seed0, held, definition, scale, rng)
+        return robot_free_scene(cfg, trial, seed0, held, definition, scale, rng)
 
     spec = load_scene_spec()
     furniture = _layout(cfg, rng)
@@ -350,7 +256,7 @@ def generate_scene(
         ClutterItem(b, name, surf, d.xpos[model.body(b).id].copy(), d.xquat[model.body(b).id].copy())
         for b, name, surf in clutter
     )
-    truth = _truth(
+    truth = scene_truth(
         cfg,
         trial,
         seed0,
@@ -364,48 +270,5 @@ def generate_scene(
         clutter=items,
         clutter_level=level,
         clutter_coverage=coverage,
-    )
-    return TrialScene(spec.to_xml(), model, truth, held)
-
-
-def _robot_free_scene(
-    cfg: SuiteConfig,
-    trial: int,
-    seed0: int,
-    held: PhysicalObject,
-    definition: ObjectDefinition,
-    scale: float,
-    rng: np.random.Generator,
-) -> TrialScene:
-    spec = physics_only_spec()
-    spec.worldbody.add_light(name="sun", pos=[0, 0, 3], dir=[0, 0, -1])
-    spec.worldbody.add_geom(
-        name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05], rgba=[0.3, 0.4, 0.5, 1.0]
-    )
-    poses = stable_poses(held)
-    if poses:
-        pose = poses[int(rng.integers(len(poses)))]
-        quat = quaternion_for_normal(pose.support_normal, float(rng.uniform(-math.pi, math.pi)))
-    else:
-        quat = np.array([1.0, 0.0, 0.0, 0.0])
-    rest = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(held.mesh.vertices))
-    held.add_to_spec(spec, HELD_BODY, (0.0, 0.0, -float(rest[:, 2].min()) + 0.001), quat)
-    model = compile_spec(spec)
-    sim = Simulation(model)
-    sim.reset()
-    wait_until_settled(sim, [HELD_BODY], timeout=SETTLE_TIMEOUT)
-    spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist())
-    model = compile_spec(spec)
-    truth = _truth(
-        cfg,
-        trial,
-        seed0,
-        definition,
-        scale,
-        side=None,
-        grasp=None,
-        surfaces=(),
-        non_surfaces=(),
-        furniture=(),
     )
     return TrialScene(spec.to_xml(), model, truth, held)

@@ -1,4 +1,4 @@
-"""The pose-window settle rule (benchmark version 1, ../shared/design.md).
+"""The pose-window settle rule (benchmark version 1, README "Design notes").
 
 A body is settled when, over the last ``window`` seconds of simulated time, it moved less than
 ``max_translation`` and turned less than ``max_rotation``. Instantaneous speeds are not used: MuJoCo's
