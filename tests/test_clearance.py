@@ -159,8 +159,8 @@ def test_a_pose_with_no_room_falls_back_on_the_next_ranked_one() -> None:
     assert placer.site.select(surface, big, model, SHOULDER) == []
     args = (_World(), _IK(), np.zeros(7), surface)
     failures: Counter[str] = Counter()
-    found = placer.ranked_candidates(*args, [big, small], model, np.random.default_rng(0), failures)  # type: ignore[arg-type]
+    found = placer.search.ranked(*args, [big, small], model, np.random.default_rng(0), failures)  # type: ignore[arg-type]
     assert found
     assert {c.pose_rank for c in found} == {1}
     # Without an alternative there is nothing to place: the failure is no room, not a topple.
-    assert placer.ranked_candidates(*args, [big], model, np.random.default_rng(0), Counter()) == []  # type: ignore[arg-type]
+    assert placer.search.ranked(*args, [big], model, np.random.default_rng(0), Counter()) == []  # type: ignore[arg-type]

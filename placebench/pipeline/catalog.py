@@ -28,117 +28,108 @@ from placebench.stable_pose.ransac_plane import RansacPlaneStablePose
 from placebench.stable_pose.stable_pose import StablePoseAlgorithm
 from placebench.stable_pose.thesis import ThesisMarginStablePose, ThesisStablePose
 
-MODEL_OBJECT = Registry[ObjectModeller](
-    "model_object",
-    ObjectModeller,  # type: ignore[type-abstract]
-    [Entry("multiview", MultiviewModeller, "the thesis's 9-view scan (4 lateral, 1 top, 4 from below)")],
-)
-STABLE_POSE = Registry[StablePoseAlgorithm](
-    "stable_pose",
-    StablePoseAlgorithm,  # type: ignore[type-abstract]
-    [
-        Entry("thesis", ThesisStablePose, "the thesis's flat patches, largest feasible first (Alg. 2-7)"),
-        Entry(
-            "thesis-margin", ThesisMarginStablePose, "thesis patches ranked by stability margin (future work)"
+#: Every plug-in point in pipeline order: its base class and its built-ins (the thesis's first),
+#: as ``(name, class, one line)``.
+BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
+    "model_object": (
+        ObjectModeller,
+        (("multiview", MultiviewModeller, "the thesis's 9-view scan (4 lateral, 1 top, 4 from below)"),),
+    ),
+    "stable_pose": (
+        StablePoseAlgorithm,
+        (
+            ("thesis", ThesisStablePose, "the thesis's flat patches, largest feasible first (Alg. 2-7)"),
+            (
+                "thesis-margin",
+                ThesisMarginStablePose,
+                "thesis patches ranked by stability margin (future work)",
+            ),
+            ("quasi-static", QuasiStaticStablePose, "trimesh's quasi-static stable poses of the hull"),
+            ("ransac-plane", RansacPlaneStablePose, "the largest RANSAC planes of the points (UOP-Net RPF)"),
+            ("bbox", BoundingBoxStablePose, "faces of the minimum-volume bounding box, largest first (BBF)"),
+            (
+                "oracle",
+                OracleStablePose,
+                "ORACLE: the object's ground-truth stable poses (reads ground truth)",
+            ),
         ),
-        Entry(
-            "quasi-static",
-            QuasiStaticStablePose,
-            "trimesh's quasi-static stable poses of the hull, most probable first",
+    ),
+    "find_surface": (
+        SurfaceFinder,
+        (
+            (
+                "ransac",
+                RansacSurfaceFinder,
+                "the thesis's repeated RANSAC over a head sweep, regions, free space",
+            ),
+            (
+                "ransac-freespace",
+                RansacFreespaceFinder,
+                "ransac, taking the best surface the footprint fits on",
+            ),
         ),
-        Entry(
-            "ransac-plane",
-            RansacPlaneStablePose,
-            "the largest RANSAC planes of the points (UOP-Net RPF baseline)",
+    ),
+    "approach": (
+        Approacher,
+        (
+            (
+                "closest-point",
+                ClosestPointApproach,
+                "the thesis's approach to the surface point closest to the robot",
+            ),
+            (
+                "room",
+                RoomApproach,
+                "drive to where the object's footprint fits (clutter-aware, beyond the thesis)",
+            ),
         ),
-        Entry(
-            "bbox",
-            BoundingBoxStablePose,
-            "faces of the minimum-volume bounding box, largest first (BBF baseline)",
+    ),
+    "place": (
+        Placer,
+        (
+            (
+                "thesis",
+                ThesisPlacer,
+                "the thesis's Algorithms 11-12: sites x 10 rolls, IK, plan, descend, release",
+            ),
         ),
-        Entry(
-            "oracle", OracleStablePose, "ORACLE: the object's ground-truth stable poses (reads ground truth)"
+    ),
+    "site": (
+        SiteSelector,
+        (
+            (
+                "any-reachable",
+                AnyReachable,
+                "the thesis's choice: any reachable surface point, no clutter check",
+            ),
+            ("clearance", Clearance, "footprint fits between clutter, away from edges, most clearance first"),
         ),
-    ],
-)
-FIND_SURFACE = Registry[SurfaceFinder](
-    "find_surface",
-    SurfaceFinder,  # type: ignore[type-abstract]
-    [
-        Entry(
-            "ransac",
-            RansacSurfaceFinder,
-            "the thesis's repeated RANSAC over a head sweep, regions and free space",
+    ),
+    "planner": (
+        Planner,
+        (
+            ("rrt-connect", RRTConnect, "our bidirectional RRT-Connect with shortcutting (default)"),
+            (
+                "ompl-rrtconnect",
+                OmplRRTConnect,
+                "OMPL's RRTConnect (PyPI ompl) with the same validity checker",
+            ),
         ),
-        Entry(
-            "ransac-freespace",
-            RansacFreespaceFinder,
-            "ransac, taking the best surface the object's footprint fits on",
-        ),
-    ],
-)
-APPROACH = Registry[Approacher](
-    "approach",
-    Approacher,  # type: ignore[type-abstract]
-    [
-        Entry(
-            "closest-point",
-            ClosestPointApproach,
-            "the thesis's approach to the surface point closest to the robot",
-        ),
-        Entry(
-            "room",
-            RoomApproach,
-            "drive to where the object's footprint fits (clutter-aware, beyond the thesis)",
-        ),
-    ],
-)
-PLACE = Registry[Placer](
-    "place",
-    Placer,  # type: ignore[type-abstract]
-    [
-        Entry(
-            "thesis",
-            ThesisPlacer,
-            "the thesis's Algorithms 11-12: sites x 10 rolls, IK, plan, descend, release",
-        )
-    ],
-)
-SITE = Registry[SiteSelector](
-    "site",
-    SiteSelector,  # type: ignore[type-abstract]
-    [
-        Entry(
-            "any-reachable",
-            AnyReachable,
-            "the thesis's choice: any reachable surface point, no clutter/edge check",
-        ),
-        Entry(
-            "clearance", Clearance, "footprint fits between clutter, away from edges, most clearance first"
-        ),
-    ],
-)
-PLANNER = Registry[Planner](
-    "planner",
-    Planner,  # type: ignore[type-abstract]
-    [
-        Entry("rrt-connect", RRTConnect, "our bidirectional RRT-Connect with shortcutting (default)"),
-        Entry(
-            "ompl-rrtconnect", OmplRRTConnect, "OMPL's RRTConnect (PyPI ompl) with the same validity checker"
-        ),
-    ],
-)
+    ),
+}
 
 #: The registry of every plug-in point, in pipeline order.
 REGISTRIES: dict[str, Registry[Any]] = {
-    "model_object": MODEL_OBJECT,
-    "stable_pose": STABLE_POSE,
-    "find_surface": FIND_SURFACE,
-    "approach": APPROACH,
-    "place": PLACE,
-    "site": SITE,
-    "planner": PLANNER,
+    stage: Registry(stage, base, [Entry(name, cls, text) for name, cls, text in entries])
+    for stage, (base, entries) in BUILTINS.items()
 }
+MODEL_OBJECT: Registry[ObjectModeller] = REGISTRIES["model_object"]
+STABLE_POSE: Registry[StablePoseAlgorithm] = REGISTRIES["stable_pose"]
+FIND_SURFACE: Registry[SurfaceFinder] = REGISTRIES["find_surface"]
+APPROACH: Registry[Approacher] = REGISTRIES["approach"]
+PLACE: Registry[Placer] = REGISTRIES["place"]
+SITE: Registry[SiteSelector] = REGISTRIES["site"]
+PLANNER: Registry[Planner] = REGISTRIES["planner"]
 
 #: Sub-points of a plug-in point: ``place`` takes a ``site`` selection and a ``planner``.
 SUB_POINTS: dict[str, tuple[str, ...]] = {"place": ("site", "planner")}

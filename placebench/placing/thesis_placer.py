@@ -23,7 +23,7 @@ import itertools
 import logging
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -54,6 +54,20 @@ if TYPE_CHECKING:
 logger = logging.getLogger(__name__)
 
 
+@dataclass(frozen=True)
+class _Execution:
+    """What the execution of a candidate works with (one placing attempt)."""
+
+    robot: RobotInterface
+    side: Side
+    surface: Surface
+    model: ObjectModel
+    q_carry: NDArray[np.float64]
+    obstacles: NDArray[np.float64]
+    ik: ArmIK
+    rng: np.random.Generator
+
+
 class ThesisPlacer(Placer):
     """The thesis's placer (see the module docstring).
 
@@ -75,21 +89,8 @@ class ThesisPlacer(Placer):
         self.planner = planner if planner is not None else RRTConnect(PlannerConfig())
         self.config = config or PlaceConfig()
         self._self_model = RobotSelfModel()
-        self._search = CandidateSearch(self.config, self.site, self.planner.config.resolution)
-
-    def ranked_candidates(
-        self,
-        world: PlanningWorld,
-        ik: ArmIK,
-        q_now: NDArray[np.float64],
-        surface: Surface,
-        poses: Sequence[StablePose],
-        model: ObjectModel,
-        rng: np.random.Generator,
-        failures: Counter[str],
-    ) -> list[Candidate]:
-        """See :meth:`~placebench.placing.candidates.CandidateSearch.ranked`."""
-        return self._search.ranked(world, ik, q_now, surface, poses, model, rng, failures)
+        #: The candidate search (Algorithm 11) with this placer's site selection and parameters.
+        self.search = CandidateSearch(self.config, self.site, self.planner.config.resolution)
 
     def _world(
         self,
@@ -126,7 +127,7 @@ class ThesisPlacer(Placer):
         ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
         failures: Counter[str] = Counter()
         poses = (pose, *alternatives[: cfg.pose_fallbacks])
-        found = self.ranked_candidates(world, ik, q_carry, surface, poses, model, rng, failures)
+        found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures)
         tried = int(sum(failures.values())) + len(found)
         if not found:
             if tried == 0:
@@ -154,20 +155,8 @@ class ThesisPlacer(Placer):
             if not plan.success:
                 failures[FailureReason.PLAN_FAILED.value] += 1
                 continue
-            return self._execute(
-                robot,
-                side,
-                surface,
-                model,
-                candidate,
-                plan.path,
-                q_carry,
-                obstacles,
-                ik,
-                rng,
-                tried,
-                failures,
-            )
+            ex = _Execution(robot, side, surface, model, q_carry, obstacles, ik, rng)
+            return self._execute(ex, candidate, plan.path, tried, failures)
         return PlaceResult.not_released(
             tried,
             dict(failures),
@@ -177,20 +166,14 @@ class ThesisPlacer(Placer):
 
     def _execute(
         self,
-        robot: RobotInterface,
-        side: Side,
-        surface: Surface,
-        model: ObjectModel,
+        ex: _Execution,
         candidate: Candidate,
         path: NDArray[np.float64],
-        q_carry: NDArray[np.float64],
-        obstacles: NDArray[np.float64],
-        ik: ArmIK,
-        rng: np.random.Generator,
         tried: int,
         failures: Counter[str],
     ) -> PlaceResult:
         cfg = self.config
+        robot, side, ik, rng = ex.robot, ex.side, ex.ik, ex.rng
         gripper = robot.gripper(side)
 
         def failed(reason: FailureReason, message: str) -> PlaceResult:
@@ -222,7 +205,7 @@ class ThesisPlacer(Placer):
         gripper.open(min(gripper.gap() + 0.04, GRIPPER_GAP_RANGE[1]), timeout=1.0)
         release_time = robot.time
         robot.wait(cfg.release_wait)
-        self._retreat(robot, side, surface, model, candidate, q_carry, obstacles, ik, rng)
+        self._retreat(ex, candidate)
         return PlaceResult(
             True,
             candidate.site,
@@ -237,20 +220,10 @@ class ThesisPlacer(Placer):
             candidate.pose_rank,
         )
 
-    def _retreat(
-        self,
-        robot: RobotInterface,
-        side: Side,
-        surface: Surface,
-        model: ObjectModel,
-        candidate: Candidate,
-        q_carry: NDArray[np.float64],
-        obstacles: NDArray[np.float64],
-        ik: ArmIK,
-        rng: np.random.Generator,
-    ) -> None:
+    def _retreat(self, ex: _Execution, candidate: Candidate) -> None:
         """Backs out along the approach axis, lifts, and moves the arm aside (best effort)."""
         cfg = self.config
+        robot, side, surface, obstacles, ik, rng = ex.robot, ex.side, ex.surface, ex.obstacles, ex.ik, ex.rng
         arm = robot.arm(side)
         # The fingers still surround the object just placed: check the way out against the rest.
         around = self._world(robot, side, surface, obstacles, None)
@@ -269,8 +242,8 @@ class ThesisPlacer(Placer):
                 break
         if len(path) > 1:
             robot.follow_path(side, path, cfg.descent_speed)
-        world = self._world(robot, side, surface, obstacles, model, placed=candidate)
-        plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), q_carry, rng)
+        world = self._world(robot, side, surface, obstacles, ex.model, placed=candidate)
+        plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), ex.q_carry, rng)
         if plan.success:
             robot.follow_path(side, plan.path, cfg.speed_scale)
         else:
