@@ -25,6 +25,23 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def tangent_basis(normal: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Two unit vectors ``(e1, e2)`` spanning the plane normal to the unit vector ``normal``.
+
+    ``e1`` is world x (world y where ``normal`` is near x) made normal to ``normal``; ``e2`` is
+    ``normal x e1``, so ``(e1, e2, normal)`` is right-handed. Each shape (3,).
+    """
+    ref = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = ref - (ref @ normal) * normal
+    e1 /= np.linalg.norm(e1)
+    return e1, cross3(normal, e1)
+
+
+def cross3(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``a x b`` of two 3-vectors, written out (``np.cross`` is slow on one small pair; same bits)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def quat_angle(q1: ArrayLike, q2: ArrayLike) -> float:
     """Returns the rotation angle between two unit quaternions.
 

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from placebench.geometry.pose import Pose
+from placebench.geometry.pose import Pose, tangent_basis
 from placebench.stable_pose.stable_pose import StablePose
 
 
@@ -21,10 +21,7 @@ def surface_frame(point: ArrayLike, normal: ArrayLike, roll: float) -> Pose:
     """A frame at ``point`` with z along ``normal``, turned by ``roll`` about it from world x."""
     z = np.asarray(normal, dtype=float)
     z = z / np.linalg.norm(z)
-    ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x0 = ref - (ref @ z) * z
-    x0 /= np.linalg.norm(x0)
-    y0 = np.cross(z, x0)
+    x0, y0 = tangent_basis(z)
     x = math.cos(roll) * x0 + math.sin(roll) * y0
     return Pose.from_matrix(np.asarray(point, dtype=float), np.stack([x, np.cross(z, x), z], axis=1))
 

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.errors import DegenerateGeometryError
 from placebench.geometry.hull import convex_hull_2d, points_in_polygon
-from placebench.geometry.pose import Pose
+from placebench.geometry.pose import Pose, tangent_basis
 from placebench.perception.object_model import ObjectModel
 from placebench.stable_pose.gripper_model import GripperModel
 
@@ -60,10 +60,8 @@ def support_frame(normal: ArrayLike, offset: float, com: ArrayLike) -> Pose:
     z = z / np.linalg.norm(z)
     c = np.asarray(com, dtype=float)
     origin = c - (float(z @ c) + offset) * z
-    ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = ref - (ref @ z) * z
-    x /= np.linalg.norm(x)
-    return Pose.from_matrix(origin, np.stack([x, np.cross(z, x), z], axis=1))
+    x, y = tangent_basis(z)
+    return Pose.from_matrix(origin, np.stack([x, y, z], axis=1))
 
 
 def make_pose(

@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from placebench.geometry.pose import tangent_basis
 from placebench.perception.object_model import ObjectModel
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import (
@@ -47,17 +48,7 @@ MAX_CANDIDATES = 3
 
 def _plane_basis(normal: np.ndarray) -> np.ndarray:
     """Two unit vectors spanning the plane normal to ``normal``, shape (3, 2)."""
-    ref = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = ref - (ref @ normal) * normal
-    e1 /= np.linalg.norm(e1)
-    e2 = np.array(
-        [
-            normal[1] * e1[2] - normal[2] * e1[1],
-            normal[2] * e1[0] - normal[0] * e1[2],
-            normal[0] * e1[1] - normal[1] * e1[0],
-        ]
-    )
-    return np.stack([e1, e2], axis=1)
+    return np.stack(tangent_basis(normal), axis=1)
 
 
 def _com_projects_inside(contact: np.ndarray, normal: np.ndarray, com: np.ndarray) -> bool:
