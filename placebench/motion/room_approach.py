@@ -146,12 +146,7 @@ class RoomApproach(Approacher):
     ) -> ApproachResult:
         """Plans to the best goal with a path, drives (avoiding seen obstacles), looks at the surface.
 
-        Args:
-            robot: The robot.
-            surface: The found surface.
-            context: The holding side, the object's grown footprint in its chosen stable pose
-                and every point seen in the search (world frame), for obstacle avoidance.
-            rng: The stage's generator (the extra views' sensor noise).
+        The arguments are :meth:`Approacher.run`'s; ``rng`` draws the extra views' sensor noise.
 
         Raises:
             BasePathError: If no goal (nor the closest-point goal) has a path.

@@ -114,7 +114,7 @@ class ThesisPlacer(Placer):
         rng: np.random.Generator,
         alternatives: Sequence[StablePose] = (),
     ) -> PlaceResult:
-        """See the module docstring."""
+        """See the module docstring and :meth:`Placer.run`."""
         cfg = self.config
         side = context.side
         arm = robot.arm(side)

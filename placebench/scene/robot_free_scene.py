@@ -48,16 +48,6 @@ def robot_free_scene(
     wait_until_settled(sim, [HELD_BODY], timeout=SETTLE_TIMEOUT)
     spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist())
     model = compile_spec(spec)
-    truth = scene_truth(
-        cfg,
-        trial,
-        seed0,
-        definition,
-        scale,
-        side=None,
-        grasp=None,
-        surfaces=(),
-        non_surfaces=(),
-        furniture=(),
-    )
+    no_robot = {"side": None, "grasp": None, "surfaces": (), "non_surfaces": (), "furniture": ()}
+    truth = scene_truth(cfg, trial, seed0, definition, scale, **no_robot)
     return TrialScene(spec.to_xml(), model, truth, held)
