@@ -58,7 +58,7 @@ def scan_object(name: str, trial: int = 0) -> dict[str, float | str]:
     result = done.result
     metrics = object_model_metrics(
         result.model.points,
-        result.truth_geom_ids,
+        done.point_labels,
         done.scene.held.mesh,
         done.object_in_tool,
         done.object_geoms,

@@ -65,7 +65,7 @@ def main() -> None:
     sim = Simulation(load_scene_model())
     sim.reset("home")
     states = RobotDriver(sim).sensors.joint_states()
-    config = PlannerConfig(time_limit=1.0)
+    config = PlannerConfig()
     names = ("rrt-connect", "ompl-rrtconnect")
     stats = {n: {"ok": 0, "times": [], "lengths": [], "checks": 0, "check_time": 0.0} for n in names}
     problems = 0
@@ -87,7 +87,7 @@ def main() -> None:
             if r.success:
                 s["ok"] += 1
                 s["lengths"].append(r.length)
-    out = {"benchmark": "planning", "problems": problems, "time_limit_s": 1.0}
+    out = {"benchmark": "planning", "problems": problems, "max_checks": config.max_checks}
     for name in names:
         s = stats[name]
         out[name] = {

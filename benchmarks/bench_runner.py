@@ -27,11 +27,12 @@ import mujoco
 import numpy as np
 
 from placebench.config import load_suite
+from placebench.evaluation.trial_row import STAGE_TIME_COLUMNS
 from placebench.runner.suite_runner import RunOptions, run_suite
 from placebench.scene.scene_builder import generate_scene
 from placebench.scene.trial_scene import START_KEYFRAME
 
-STAGES = ("scene", "prepare", "model_object", "stable_pose", "find_surface", "approach", "place")
+STAGES = STAGE_TIME_COLUMNS[:-1]  # without "total"
 
 
 def raw_physics_seconds(suite: str, trial: int, sim_seconds: float) -> float:

@@ -105,7 +105,7 @@ class ThesisTargets:
 
 #: Version of the success definitions; stored with every result. Bump it whenever a rule or a
 #: tolerance of the judge changes, so results of different versions are never compared.
-BENCHMARK_VERSION = 1
+BENCHMARK_VERSION = 2
 
 SETTLE = SettleTolerance()
 PLACING = PlacingTolerance()

@@ -65,3 +65,7 @@ class DriverError(PlacebenchError):
 
 class GraspError(DriverError):
     """Grasp handling failed (e.g. assisted mode without a weld for the touched body)."""
+
+
+class VersionMismatchError(PlacebenchError):
+    """Results of different benchmark versions were to be compared (their verdicts differ)."""

@@ -29,8 +29,9 @@ class FailureReason(Enum):
     """Why a trial failed.
 
     Pipeline-side reasons end the pipeline at their stage; judge-side reasons are the verdict on
-    a released object; ``error`` and ``timeout`` are a stage's crash or overrun, recorded, never
-    raised.
+    a released object; ``error``, ``timeout``, ``invalid_output`` and ``wall_timeout`` are a
+    stage's crash, overrun or bad product, recorded, never raised, and each counts as a failure
+    of that stage's metric.
     """
 
     SCENE_GENERATION_FAILED = "scene_generation_failed"
@@ -55,6 +56,12 @@ class FailureReason(Enum):
     CLUTTER_DISTURBED = "clutter_disturbed"
     ERROR = "error"
     TIMEOUT = "timeout"
+    #: A plug-in returned something that is not a valid product of its stage (NaN, wrong type,
+    #: a non-unit normal, a degenerate polygon): a failure of that stage, never judged.
+    INVALID_OUTPUT = "invalid_output"
+    #: A wall-clock safety net fired (planner budgets are in collision checks; this means the
+    #: machine was far slower than any budget assumes): reported, never silently ``plan_failed``.
+    WALL_TIMEOUT = "wall_timeout"
 
 
 class StageError(PlacebenchError):

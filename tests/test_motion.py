@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -118,21 +119,49 @@ def test_planner_fails_cleanly(world: PlanningWorld) -> None:
         bad = np.array([0.0, 1.39, 0.0, -0.1, 0.0, -0.1, 0.0])
     r = RRTConnect().plan(world, start, bad, np.random.default_rng(0))
     assert not r.success
-    assert r.failure in (PlanFailure.GOAL_IN_COLLISION, PlanFailure.TIMEOUT)
+    assert r.failure in (PlanFailure.GOAL_IN_COLLISION, PlanFailure.CHECK_LIMIT)
     # A goal walled off from the start: a wall between the two tool positions that the arm
-    # cannot pass in the budget ends with a named failure within the time limit, never a hang.
+    # cannot pass in the budget ends with a named failure within its check budget, never a hang.
     a, b = world.tool_pose(start).position, world.tool_pose(goal).position
     mid = 0.5 * (a + b)
     wall = BoxObstacle(np.array([mid[0] + 0.1, mid[1], mid[2]]), np.array([0.25, 0.01, 0.45]))
     walled = PlanningWorld(_home_states(), Side.RIGHT, [TABLE, wall])
     if not walled.in_collision(start) and not walled.in_collision(goal):
-        r2 = RRTConnect(PlannerConfig(time_limit=0.3)).plan(walled, start, goal, np.random.default_rng(0))
-        assert r2.success or r2.failure is PlanFailure.TIMEOUT
-        assert r2.planning_time < 1.0
-    tiny = RRTConnect(PlannerConfig(time_limit=1e-4, max_iterations=3))
+        r2 = RRTConnect(PlannerConfig(max_checks=3000)).plan(walled, start, goal, np.random.default_rng(0))
+        assert r2.success or r2.failure is PlanFailure.CHECK_LIMIT
+        assert r2.collision_checks < 3000 + 2000  # the budget, plus the last extension's checks
+    tiny = RRTConnect(PlannerConfig(max_checks=10, max_iterations=3))
     r3 = tiny.plan(world, start, goal, np.random.default_rng(0))
     if not r3.success:
-        assert r3.failure in (PlanFailure.TIMEOUT, PlanFailure.ITERATION_LIMIT)
+        assert r3.failure in (PlanFailure.CHECK_LIMIT, PlanFailure.ITERATION_LIMIT)
+    late = RRTConnect(PlannerConfig(wall_limit=0.0)).plan(world, start, goal, np.random.default_rng(0))
+    if not late.success:  # the safety net: its own reason, never a silent planning failure
+        assert late.failure is PlanFailure.WALL_TIMEOUT
+
+
+@pytest.mark.parametrize("name", ["rrt-connect", "ompl-rrtconnect"])
+def test_a_plan_does_not_depend_on_the_clock(
+    world: PlanningWorld, name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The budget is collision checks: the same query gives the same path however slow the machine."""
+    if name.startswith("ompl"):
+        pytest.importorskip("ompl")
+    start, goal = _problem(world, np.random.default_rng(3))
+    cls = PLANNER.get(name)
+    tight = PlannerConfig(max_checks=400)
+    first = cls(tight).plan(world, start, goal, np.random.default_rng(5))
+    fast = world.in_collision
+
+    def slow(q: np.ndarray, margin: float = 0.0) -> bool:  # a loaded machine: 0.2 ms more per check
+        time.sleep(0.0002)
+        return fast(q, margin)
+
+    monkeypatch.setattr(world, "in_collision", slow)
+    second = cls(tight).plan(world, start, goal, np.random.default_rng(5))
+    assert second.planning_time > first.planning_time
+    assert first.success == second.success
+    assert first.failure == second.failure
+    np.testing.assert_array_equal(first.path, second.path)
 
 
 def _home_states():

@@ -19,7 +19,7 @@ def scan(names: list[str], trial: int):
     done = scan_held_object(names[0], trial, np.random.default_rng(trial))
     metrics = object_model_metrics(
         done.result.model.points,
-        done.result.truth_geom_ids,
+        done.point_labels,
         done.scene.held.mesh,
         done.object_in_tool,
         done.object_geoms,

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-from collections import deque
 from typing import Any
 
 import mujoco
@@ -25,6 +23,7 @@ from placebench.scene.trial_scene import START_KEYFRAME, SceneTruth, TrialScene
 from placebench.sim.simulation import Simulation
 from placebench.stable_pose.footprint import footprint_area
 from tests.plugins.my_poses import LowestCom
+from tests.reach import leaks, reachable
 
 FORBIDDEN = (mujoco.MjData, mujoco.MjModel, Simulation, SceneTruth, TrialScene, RobotDriver)
 
@@ -74,76 +73,32 @@ def test_bad_choices_say_what_is_valid(choice: str, error: type[Exception], word
         Algorithms().with_choices([choice])
 
 
-def _reachable(root: Any, depth: int = 6) -> list[tuple[str, Any]]:
-    """Every object reachable from ``root`` through public attributes, properties and containers."""
-    seen: set[int] = set()
-    out: list[tuple[str, Any]] = []
-    queue: deque[tuple[str, Any, int]] = deque([("robot", root, 0)])
-    while queue:
-        path, obj, level = queue.popleft()
-        if id(obj) in seen or level > depth or isinstance(obj, (str, bytes, int, float, np.ndarray)):
-            continue
-        seen.add(id(obj))
-        out.append((path, obj))
-        children: list[tuple[str, Any]] = []
-        if isinstance(obj, dict):
-            children = [(f"{path}[{k!r}]", v) for k, v in obj.items()]
-        elif isinstance(obj, (list, tuple, set, frozenset, deque)):
-            children = [(f"{path}[{i}]", v) for i, v in enumerate(obj)]
-        elif (not isinstance(obj, type) and hasattr(obj, "__dict__")) or hasattr(obj, "__slots__"):
-            for name in dir(obj):
-                if name.startswith("_"):
-                    continue
-                try:
-                    value = getattr(obj, name)
-                except Exception:
-                    continue
-                if callable(value) and not dataclasses.is_dataclass(value):
-                    continue
-                children.append((f"{path}.{name}", value))
-        queue.extend((p, v, level + 1) for p, v in children)
-    return out
-
-
 def test_a_stage_cannot_reach_the_simulator_or_the_truth(robot: RobotInterface) -> None:
-    roots: list[tuple[str, Any]] = [("robot", robot)]
+    roots: dict[str, Any] = {"robot": robot}
     for side in Side:
-        roots += [
-            (f"robot.arm({side.value})", robot.arm(side)),
-            (f"robot.gripper({side.value})", robot.gripper(side)),
-        ]
-    roots += [
-        ("robot.joint_states()", robot.joint_states()),
-        ("robot.capture()", robot.capture(np.random.default_rng(0))),
-    ]
-    leaks = [
-        path
-        for name, root in roots
-        for path, obj in _reachable(root)
-        if isinstance(obj, FORBIDDEN)
-        for path in [path.replace("robot", name, 1)]
-    ]
-    assert leaks == []
-    # The walk does find the simulator where it is public (the driver the interface wraps).
-    assert any(
-        isinstance(obj, Simulation)
-        for _, obj in _reachable(
-            RobotDriver(
-                Simulation(robot.arm(Side.LEFT).joints and generate_scene(load_suite("basic"), 0).model)
-            )
-        )
-    )
+        roots[f"arm({side.value})"] = robot.arm(side)
+        roots[f"gripper({side.value})"] = robot.gripper(side)
+    roots.update({"base": robot.base, "head": robot.head, "torso": robot.torso})
+    roots.update({"joint_states": robot.joint_states(), "capture": robot.capture()})
+    found = reachable(roots)
+    assert len(found) > 50  # the walk goes through attributes, properties and methods
+    assert leaks(found, FORBIDDEN) == []
+    # The same walk from the driver the interface wraps does find the simulator and its ids.
+    driver = RobotDriver(Simulation(generate_scene(load_suite("basic"), 0).model))
+    assert any("sim" in path for path in leaks(reachable({"driver": driver}), FORBIDDEN))
     # What it offers is what a real PR2 offers: actuators, joint states, gripper forces, the Kinect.
     assert {"base", "torso", "head", "arm", "gripper", "joint_states", "capture", "time", "wait"} <= set(
         dir(robot)
     )
+    assert not hasattr(robot.gripper(Side.LEFT), "touched_bodies")
+    assert not hasattr(robot.capture(), "truth_geom_ids")
 
 
 def test_a_stage_that_raises_is_recorded_not_raised(robot: RobotInterface) -> None:
     pipeline = Pipeline(Algorithms().with_choices(["stable_pose=tests.plugins.scenarios:BrokenPose"]))
     side = generate_scene(load_suite("basic"), 0).truth.side
     assert side is not None
-    result = pipeline.run(robot, side, np.random.default_rng(0))
+    result = pipeline.run(robot, side, np.random.SeedSequence(0))
     failed = result.failed
     assert failed is not None
     assert failed.stage is Stage.STABLE_POSE

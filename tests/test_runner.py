@@ -15,6 +15,7 @@ import pytest
 
 from placebench.cli import main
 from placebench.config import ConfigError
+from placebench.constants import BENCHMARK_VERSION
 from placebench.exceptions import InvalidChoiceError
 from placebench.runner.isolation import TrialLimits
 from placebench.runner.suite_runner import RunOptions, algorithm_groups, format_progress, run_suite
@@ -120,10 +121,12 @@ def test_resume_refuses_another_run_and_a_rerun_needs_resume(tmp_path: Path) -> 
 def test_outputs_follow_the_contract(tmp_path: Path) -> None:
     result = run_suite(RunOptions("stable-pose", tmp_path, trials=4, workers=2))
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["benchmark_version"] == 1
+    assert summary["benchmark_version"] == BENCHMARK_VERSION == 2
     assert summary["suite"] == "stable-pose"
     metric = summary["groups"][0]["metrics"]["stable_pose"]
-    assert set(metric) == {"successes", "trials", "rate", "ci_low", "ci_high", "target", "met"}
+    # The contract's fields, and (benchmark version 2) which trials the denominator counts.
+    assert set(metric) == {"successes", "trials", "rate", "ci_low", "ci_high", "target", "met", "denominator"}
+    assert metric["denominator"].startswith("every trial")
     assert metric["trials"] == 4
     assert metric["target"] == 0.7
     assert "placing" not in summary["groups"][0]["metrics"]  # the suite does not exercise it

@@ -31,9 +31,9 @@ def test_the_robot_vanishes_from_its_own_view(driver: RobotDriver) -> None:
     driver.head.look_at(driver.arm("right").tool_pose().position)
     mujoco.mj_camlight(sim.model, sim.data)
     cam = DepthCamera(sim.model, 160, 120, noise=KinectNoise(enabled=False))
-    frame = cam.capture(sim.data, np.random.default_rng(0))
+    frame, labels = cam.capture_labelled(sim.data, np.random.default_rng(0))
     pts, pix = frame.world_points()
-    ids = frame.truth_geom_ids.reshape(-1)[pix]
+    ids = labels.reshape(-1)[pix]
     root = sim.model.body("base_footprint").id
     on_robot = np.array([sim.model.body_rootid[sim.model.geom_bodyid[i]] == root for i in ids])
     assert on_robot.sum() > 100

@@ -3,8 +3,9 @@
 ``summarize`` turns a trials table (one row per trial, see :func:`placebench.runner.trial.run_trial`)
 into the run's ``summary.json`` (README, "Running suites"): one group per combination of algorithms, each
 metric with successes, trials, rate, ci_low, ci_high, target (None where the thesis set none)
-and met. A metric is computed over the rows where its stage ran (the column is not missing); a
-metric no row exercises is absent.
+and met. Benchmark version 2's denominators: a metric counts every trial in which its stage started (the
+column is set then); an error, timeout, crash or invalid output inside the stage is a failure
+of that metric (:data:`DENOMINATOR_RULE`); each summary entry says which trials it counts.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ class Metric:
         target: The thesis's target rate (None where it set none).
         object_class: Restrict to rows of this object class ("" for all).
         label: Human-readable name.
+        denominator: Which trials count (benchmark version 2: every trial where the stage
+            started; an error, timeout or invalid output inside it is a failure, never dropped).
     """
 
     name: str
@@ -39,6 +42,7 @@ class Metric:
     target: float | None
     object_class: str = ""
     label: str = ""
+    denominator: str = ""
 
 
 _S = StageMetric
@@ -47,16 +51,56 @@ _T = THESIS_TARGETS
 #: The metrics, in the order of the thesis's acceptance criteria.
 METRICS: tuple[Metric, ...] = (
     Metric(
-        _S.SURFACE_DETECTION.value, _S.SURFACE_DETECTION.value, _T.surface_detection, label="surface found"
+        _S.SURFACE_DETECTION.value,
+        _S.SURFACE_DETECTION.value,
+        _T.surface_detection,
+        label="surface found",
+        denominator="every trial whose surface search started (a true 'none' counts when none exists)",
     ),
-    Metric(_S.OBJECT_MODEL.value, _S.OBJECT_MODEL.value, _T.object_model, label="object model obtained"),
-    Metric(_S.STABLE_POSE.value, _S.STABLE_POSE.value, _T.stable_pose, label="stable pose right"),
-    Metric(_S.BASE_APPROACH.value, _S.BASE_APPROACH.value, None, label="base approach"),
-    Metric(_S.PLACING.value, _S.PLACING.value, None, label="placing (all)"),
-    Metric("placing_simple", _S.PLACING.value, _T.placing_simple, ObjectClass.SIMPLE.value, "placing simple"),
     Metric(
-        "placing_complex", _S.PLACING.value, _T.placing_complex, ObjectClass.COMPLEX.value, "placing complex"
+        _S.OBJECT_MODEL.value,
+        _S.OBJECT_MODEL.value,
+        _T.object_model,
+        label="object model obtained",
+        denominator="every trial whose scan started (the robot held the object)",
     ),
+    Metric(
+        _S.STABLE_POSE.value,
+        _S.STABLE_POSE.value,
+        _T.stable_pose,
+        label="stable pose right",
+        denominator="every trial where a model was obtained (robot-free suites: every trial)",
+    ),
+    Metric(
+        _S.BASE_APPROACH.value,
+        _S.BASE_APPROACH.value,
+        None,
+        label="base approach",
+        denominator="every trial whose approach started",
+    ),
+    Metric(_S.PLACING.value, _S.PLACING.value, None, label="placing (all)", denominator="every trial"),
+    Metric(
+        "placing_simple",
+        _S.PLACING.value,
+        _T.placing_simple,
+        ObjectClass.SIMPLE.value,
+        "placing simple",
+        "every trial holding a simple object",
+    ),
+    Metric(
+        "placing_complex",
+        _S.PLACING.value,
+        _T.placing_complex,
+        ObjectClass.COMPLEX.value,
+        "placing complex",
+        "every trial holding a complex object",
+    ),
+)
+
+#: The rule behind every denominator, said wherever rates are shown.
+DENOMINATOR_RULE = (
+    "each metric counts every trial in which its stage started; an error, timeout, crash or "
+    "invalid output inside the stage is a failure of that metric, never left out"
 )
 
 
@@ -90,7 +134,10 @@ def metrics_of(frame: pd.DataFrame) -> dict[str, dict[str, Any]]:
         values = rows[m.column].dropna()
         if len(values) == 0:
             continue
-        out[m.name] = rate_entry(int(values.astype(bool).sum()), len(values), m.target)
+        out[m.name] = {
+            **rate_entry(int(values.astype(bool).sum()), len(values), m.target),
+            "denominator": m.denominator,
+        }
     return out
 
 
@@ -132,4 +179,5 @@ def acceptance_table(summary: dict[str, Any]) -> str:
                 f"  {labels.get(name, name):24s} {m['successes']:5d}/{m['trials']:<5d} {rate:>7s} {ci:>17s} "
                 f"{target:>7s}  {met}"
             )
+    lines.append(f"denominators: {DENOMINATOR_RULE} (see summary.json)")
     return "\n".join(lines)

@@ -10,11 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from placebench.config import load_suite
 from placebench.evaluation.trial_world import build_trial_world
 from placebench.geometry.pose import Pose
 from placebench.perception.multiview import MultiviewConfig, MultiviewModeller, ScanResult
+from placebench.robot.capture_log import CaptureLog
 from placebench.robot.driver import RobotDriver
 from placebench.scene.scene_builder import generate_scene
 from placebench.scene.trial_scene import HELD_BODY, TrialScene
@@ -29,6 +31,7 @@ class HeldObjectScan:
         driver: The robot after the scan.
         result: The scan.
         object_in_tool: True pose of the object in the tool frame after the scan.
+        point_labels: Geom behind each model point, shape (N,) (from the judge's capture log).
         object_geoms: Geom ids of the held object.
     """
 
@@ -36,6 +39,7 @@ class HeldObjectScan:
     driver: RobotDriver
     result: ScanResult
     object_in_tool: Pose
+    point_labels: NDArray[np.int32]
     object_geoms: tuple[int, ...]
 
 
@@ -54,9 +58,10 @@ def scan_held_object(
     """
     cfg = load_suite("basic", ["objects.set='named'", f"objects.names=['{name}']"])
     scene = generate_scene(cfg, trial, master_seed)
-    world = build_trial_world(scene, cfg.robot.grasp_mode)
+    log = CaptureLog()
+    world = build_trial_world(scene, cfg.robot.grasp_mode, log=log)
     result = MultiviewModeller(config).run(world.robot, world.side, rng)
+    labels = log.labels_in_tool(world.side, result.model.points)
     m = scene.model
-    bid = m.body(HELD_BODY).id
-    geoms = tuple(g for g in range(m.ngeom) if m.geom_bodyid[g] == bid)
-    return HeldObjectScan(scene, world.driver, result, world.object_in_tool(), geoms)
+    geoms = tuple(g for g in range(m.ngeom) if m.geom_bodyid[g] == m.body(HELD_BODY).id)
+    return HeldObjectScan(scene, world.driver, result, world.object_in_tool(), labels, geoms)

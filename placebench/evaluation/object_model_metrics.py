@@ -2,7 +2,8 @@
 
 - coverage: fraction of the true surface within 5 mm of a model point;
 - Chamfer distance: the mean of the model-to-surface and surface-to-model nearest distances;
-- contamination: fraction of model points whose ray hit the robot or the scene, not the object.
+- contamination: fraction of model points whose ray hit the robot or the scene, not the object
+  (labels from the judge's capture log, :mod:`placebench.robot.capture_log`; a stage never sees them).
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ class ObjectModelMetrics:
 
 def object_model_metrics(
     model_points: NDArray[np.float64],
-    truth_geom_ids: NDArray[np.int32],
+    point_labels: NDArray[np.int32],
     true_mesh: trimesh.Trimesh,
     object_in_tool: Pose,
     object_geoms: Collection[int],
@@ -55,7 +56,7 @@ def object_model_metrics(
 
     Args:
         model_points: Model points in the tool frame, shape (N, 3).
-        truth_geom_ids: Geom behind each model point, shape (N,).
+        point_labels: Geom behind each model point, shape (N,) (the judge's capture log).
         true_mesh: The object's true mesh, object frame.
         object_in_tool: True pose of the object in the tool frame at the scan.
         object_geoms: Geom ids of the object.
@@ -65,7 +66,7 @@ def object_model_metrics(
     surface = object_in_tool.transform_points(np.asarray(samples))
     to_model, _ = nearest_neighbors(model_points, surface)
     to_surface, _ = nearest_neighbors(surface, model_points)
-    on_object = np.isin(truth_geom_ids, np.fromiter(object_geoms, dtype=int))
+    on_object = np.isin(point_labels, np.fromiter(object_geoms, dtype=int))
     return ObjectModelMetrics(
         coverage=float(np.mean(to_model <= COVERAGE_RADIUS)),
         chamfer=float(0.5 * (to_model.mean() + to_surface.mean())),

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 import trimesh
 
+from placebench.constants import BENCHMARK_VERSION, THESIS_TARGETS
 from placebench.evaluation.held_object_scan import scan_held_object
 from placebench.evaluation.stable_pose_check import ModelInput, check_prediction
 from placebench.evaluation.statistics import wilson
@@ -41,8 +42,8 @@ from placebench.stable_pose.gripper_model import GripperModel
 
 logger = logging.getLogger(__name__)
 
-#: The thesis's acceptance target for stable poses.
-STABLE_POSE_TARGET = 0.70
+#: The thesis's target for the stable pose being right.
+STABLE_POSE_TARGET = THESIS_TARGETS.stable_pose
 SUITE = "stable-pose"
 
 
@@ -141,6 +142,7 @@ def run_benchmark(
                         "support_normal_y": float(check.outward[1]),
                         "support_normal_z": float(check.outward[2]),
                         "failure_reason": check.failure.value if check.failure else "",
+                        "success_v1": check.success_v1,
                     }
                 )
             if progress:
@@ -173,7 +175,10 @@ def summarize(table: pd.DataFrame) -> dict[str, Any]:
                 "by_class": {c: metric(f) for c, f in frame.groupby("class", sort=False)},
                 "by_object": {o: metric(f) for o, f in frame.groupby("object", sort=False)},
                 "face_in_truth_rate": float(frame["face_in_truth"].mean()),
+                "version_1_rate": float(frame["success_v1"].fillna(False).astype(bool).mean())
+                if "success_v1" in frame
+                else None,
                 "median_time_ms": float(frame["time_ms"].median()) if "time_ms" in frame else None,
             }
         )
-    return {"benchmark_version": 1, "suite": SUITE, "groups": groups}
+    return {"benchmark_version": BENCHMARK_VERSION, "suite": SUITE, "groups": groups}

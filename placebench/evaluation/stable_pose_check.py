@@ -14,10 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from placebench.evaluation.stable_pose_judge import face_in_truth, judge_resting
+from placebench.evaluation.stable_pose_judge import face_in_truth, judge_resting, judge_resting_v1
 from placebench.geometry.pose import Pose
 from placebench.outcomes import FailureReason
 from placebench.perception.object_model import ObjectModel
+from placebench.pipeline.output_checks import InvalidOutputError, check_stable_poses
 from placebench.scene.ground_truth import StablePoseTruth
 from placebench.scene.physical_object import PhysicalObject
 from placebench.stable_pose.gripper_model import GripperModel
@@ -47,7 +48,9 @@ class PredictionCheck:
     Attributes:
         success: The best-ranked face settled with drift below the limit.
         failure: Why not (None on success): ``no_stable_pose``, ``wrong_pose`` (settled, turned too
-            far), ``unstable_after_release`` (did not settle) or ``error`` (the plug-in raised).
+            far), ``unstable_after_release`` (did not settle), ``invalid_output`` (not a valid list
+            of stable poses: NaN, a non-unit normal, a degenerate polygon) or ``error`` (the plug-in
+            raised).
         message: What happened (the exception for ``error``).
         time_s: Wall seconds the prediction took.
         outward: The predicted face's outward normal in the object's own frame, shape (3,)
@@ -55,6 +58,8 @@ class PredictionCheck:
         settled: Whether the object settled (False without a prediction).
         drift: Rotation between set-down and settled pose, radians (nan without a prediction).
         face_in_truth: Whether the predicted face is one of the true stable faces.
+        success_v1: Benchmark version 1's verdict on the same face (undisturbed set-down), for
+            measuring how the versions differ (None without a prediction).
     """
 
     success: bool
@@ -65,6 +70,7 @@ class PredictionCheck:
     settled: bool = False
     drift: float = float("nan")
     face_in_truth: bool = False
+    success_v1: bool | None = None
 
 
 def check_prediction(
@@ -93,10 +99,15 @@ def check_prediction(
             False, FailureReason.ERROR, f"{type(exc).__name__}: {exc}", time.perf_counter() - t
         )
     elapsed = time.perf_counter() - t
+    try:
+        check_stable_poses(poses)
+    except InvalidOutputError as exc:
+        return PredictionCheck(False, FailureReason.INVALID_OUTPUT, exc.message, elapsed)
     if not poses:
         return PredictionCheck(False, FailureReason.NO_STABLE_POSE, "no stable pose", elapsed)
     outward = given.object_in_tool.rotation.T @ (-poses[0].normal)
     verdict = judge_resting(obj, outward, rng)
+    v1 = judge_resting_v1(obj, outward, rng)  # after the version 2 draws: they stay as they were
     failure = None
     if not verdict.success:
         failure = FailureReason.WRONG_POSE if verdict.settled else FailureReason.UNSTABLE_AFTER_RELEASE
@@ -109,4 +120,5 @@ def check_prediction(
         verdict.settled,
         verdict.drift,
         face_in_truth(outward, truth),
+        v1.success,
     )

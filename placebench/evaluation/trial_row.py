@@ -29,6 +29,16 @@ class StageMetric(Enum):
     PLACING = "placing"
 
 
+#: The per-trial metric of each stage that has one (its denominator: every trial where it started).
+STAGE_METRIC: Mapping[Stage, StageMetric] = MappingProxyType(
+    {
+        Stage.MODEL_OBJECT: StageMetric.OBJECT_MODEL,
+        Stage.STABLE_POSE: StageMetric.STABLE_POSE,
+        Stage.FIND_SURFACE: StageMetric.SURFACE_DETECTION,
+        Stage.APPROACH: StageMetric.BASE_APPROACH,
+    }
+)
+
 #: The fixed columns of a trial's row and what each holds.
 COLUMNS: Mapping[str, str] = MappingProxyType(
     {
@@ -61,7 +71,8 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         },
         # Measurements.
         "model_points": "points of the object model",
-        "stable_pose_drift_deg": "rotation of the robot-free check, degrees",
+        "stable_pose_drift_deg": "largest rotation of the robot-free check's draws, degrees",
+        "stable_pose_v1": "benchmark version 1's robot-free verdict (undisturbed set-down), for comparison",
         "rotation_deg": "rotation between intended and final pose, degrees",
         "clutter_moved": "largest clutter displacement, metres",
         "collisions": "robot-scene contacts during motion, comma-separated",

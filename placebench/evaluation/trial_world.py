@@ -11,8 +11,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import Pose
+from placebench.robot.capture_log import CaptureLog
+from placebench.robot.capture_noise import CaptureNoise
 from placebench.robot.driver import RobotDriver
 from placebench.robot.grasp import GraspMode
 from placebench.robot.interface import RobotInterface
@@ -53,16 +57,24 @@ class TrialWorld:
         return self.driver.arm(self.side).tool_pose().inverse() @ obj
 
 
-def build_trial_world(scene: TrialScene, grasp_mode: GraspMode | str = GraspMode.PHYSICAL) -> TrialWorld:
+def build_trial_world(
+    scene: TrialScene,
+    grasp_mode: GraspMode | str = GraspMode.PHYSICAL,
+    sensors: np.random.SeedSequence | None = None,
+    log: CaptureLog | None = None,
+) -> TrialWorld:
     """The world of ``scene``, reset to its start keyframe.
 
     Args:
         scene: A robot scene (with the PR2 holding the object).
         grasp_mode: How the grippers hold (the suite's ``robot.grasp_mode``).
+        sensors: The trial's sensor seed (``Stream.SENSORS``): one noise stream per capture.
+        log: The judge's capture log, where the judge needs the captures' labels.
     """
     sim = Simulation(scene.model)
     sim.reset(START_KEYFRAME)
     driver = RobotDriver(sim, grasp_mode=grasp_mode)
     monitor = TrialMonitor(scene.model, HELD_BODY)
     sim.add_controller(monitor)
-    return TrialWorld(scene, sim, driver, RobotInterface(sim, driver), monitor)
+    robot = RobotInterface(sim, driver, noise=CaptureNoise(sensors), log=log)
+    return TrialWorld(scene, sim, driver, robot, monitor)

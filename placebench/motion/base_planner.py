@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import PlanarPose
 from placebench.robot.base import Base
+from placebench.robot.stage_views import BaseView
 
 #: Radius of the PR2's footprint with its arms folded, metres.
 ROBOT_RADIUS = 0.45
@@ -120,7 +121,7 @@ def plan_base_path(
     return out or [goal]
 
 
-def drive_along(base: Base, path: list[PlanarPose]) -> bool:
+def drive_along(base: Base | BaseView, path: list[PlanarPose]) -> bool:
     """Drives the base through the waypoints; returns whether the last was reached."""
     result = None
     for waypoint in path:

@@ -169,7 +169,7 @@ class RoomApproach(Approacher):
         fs = surface.free_space
         for target in surface.survey_points()[:LOOKS]:
             robot.head.look_at(target)
-            fs = fs.seen_again(surface.plane, capture_cloud(robot, self._self_model, rng, fs.resolution / 2))
+            fs = fs.seen_again(surface.plane, capture_cloud(robot, self._self_model, fs.resolution / 2))
         return replace(surface, free_space=fs)
 
     @staticmethod

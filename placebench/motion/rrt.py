@@ -28,8 +28,12 @@ class PlanFailure(Enum):
 
     START_IN_COLLISION = "start_in_collision"
     GOAL_IN_COLLISION = "goal_in_collision"
-    TIMEOUT = "timeout"
+    #: The collision-check budget ran out (the deterministic limit).
+    CHECK_LIMIT = "check_limit"
     ITERATION_LIMIT = "iteration_limit"
+    #: The wall-clock safety net fired (the machine was far slower than expected): never a
+    #: silent ``plan_failed``, the trial reports ``wall_timeout``.
+    WALL_TIMEOUT = "wall_timeout"
 
 
 @dataclass(frozen=True)
@@ -69,16 +73,20 @@ class PlannerConfig:
             (default: 5 mm of arm motion).
         max_step: Longest tree extension, radians.
         goal_bias: Probability of extending toward the other tree's root instead of a sample.
-        time_limit: Wall-time limit, seconds.
+        max_checks: Budget of collision checks per query: the limit that decides an outcome, the
+            same on any machine and under any load (about 1 s of checking on an idle core).
         max_iterations: Iteration limit.
+        wall_limit: Wall-clock safety net, seconds: a query still running then ends with
+            ``wall_timeout`` (reported as its own reason, never as a planning failure).
         shortcut_iterations: Random shortcut attempts.
     """
 
     resolution: float = joint_step_for(0.005)
     max_step: float = 0.35
     goal_bias: float = 0.05
-    time_limit: float = 1.0
+    max_checks: int = 20000
     max_iterations: int = 20000
+    wall_limit: float = 60.0
     shortcut_iterations: int = 60
 
 
@@ -204,8 +212,10 @@ class RRTConnect(Planner):
             return tree.add(q_new, near), reached
 
         for it in range(1, cfg.max_iterations + 1):
-            if time.perf_counter() - t0 > cfg.time_limit:
-                return result(False, empty, it, PlanFailure.TIMEOUT)
+            if world.checks - checks0 > cfg.max_checks:
+                return result(False, empty, it, PlanFailure.CHECK_LIMIT)
+            if time.perf_counter() - t0 > cfg.wall_limit:
+                return result(False, empty, it, PlanFailure.WALL_TIMEOUT)
             a, b = trees if it % 2 else trees[::-1]
             sample = b.nodes[0] if rng.random() < cfg.goal_bias else rng.uniform(lo, hi)
             new, _ = extend(a, sample)
@@ -283,9 +293,12 @@ class OmplRRTConnect(Planner):
         planner.setRange(cfg.max_step)
         planner.setProblemDefinition(pdef)
         planner.setup()
-        planner.solve(cfg.time_limit)
+        budget = ob.PlannerTerminationCondition(lambda: world.checks - checks0 > cfg.max_checks)
+        wall = ob.timedPlannerTerminationCondition(cfg.wall_limit)
+        planner.solve(ob.plannerOrTerminationCondition(budget, wall))
         if not pdef.hasExactSolution():
-            return result(False, empty, PlanFailure.TIMEOUT)
+            late = time.perf_counter() - t0 > cfg.wall_limit
+            return result(False, empty, PlanFailure.WALL_TIMEOUT if late else PlanFailure.CHECK_LIMIT)
         states = pdef.getSolutionPath().getStates()
         path = np.array([[st[i] for i in range(n)] for st in states])
         path = shortcut(world, path, rng, cfg.shortcut_iterations, cfg.resolution)

@@ -30,16 +30,14 @@ logger = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class ScanResult:
-    """A scan: the model, and per-point ground-truth labels kept for the judge only.
+    """A scan: the model and how long it took.
 
     Attributes:
         model: The object model.
-        truth_geom_ids: Geom hit by the ray behind each model point, shape (N,). Judge only.
         duration: Simulated seconds the scan took.
     """
 
     model: ObjectModel
-    truth_geom_ids: NDArray[np.int32]
     duration: float
 
 
@@ -112,27 +110,22 @@ class MultiviewModeller(ObjectModeller):
         if not views:
             raise ObjectModelError(f"the {side.value} arm can reach none of the scanning views")
         merged: list[NDArray[np.float64]] = []
-        labels: list[NDArray[np.int32]] = []
         for view in views:
             arm.move_to(view.joints, speed_scale=cfg.speed_scale)
             tool = arm.tool_pose()
             robot.head.look_at(tool.position)
             robot.wait(0.2)  # let the arm and head come to rest
-            frame = robot.capture(rng, DepthMode.NEAR)
-            pts, pix = frame.world_points()
-            ids = frame.truth_geom_ids.reshape(-1)[pix]
+            frame = robot.capture(DepthMode.NEAR)
+            pts, _ = frame.world_points()
             tool = arm.tool_pose()
-            box = np.all(np.abs(pts - tool.position) <= cfg.crop / 2.0, axis=1)
-            pts, ids = pts[box], ids[box]
+            pts = pts[np.all(np.abs(pts - tool.position) <= cfg.crop / 2.0, axis=1)]
             self._robot.update(robot.joint_states())
-            keep = self_filter_mask(self._robot, pts, cfg.padding)
-            pts, ids = pts[keep], ids[keep]
+            pts = pts[self_filter_mask(self._robot, pts, cfg.padding)]
             if len(pts) == 0:
                 logger.debug("view %s: no object points", view.name)
                 continue
             sel = voxel_downsample_indices(pts, cfg.view_voxel)
             merged.append(tool.inverse().transform_points(pts[sel]))
-            labels.append(ids[sel])
             if not robot.gripper(side).state().in_contact:
                 raise ObjectDroppedError(
                     f"the {side.value} gripper lost contact with the object during view {view.name} "
@@ -141,10 +134,7 @@ class MultiviewModeller(ObjectModeller):
         if not merged:
             raise ObjectModelError("no view saw anything but the robot: nothing to model")
         points = np.vstack(merged)
-        ids = np.concatenate(labels)
-        sel = voxel_downsample_indices(points, cfg.merged_voxel)
-        points, ids = points[sel], ids[sel]
-        keep = statistical_outlier_mask(points, k=12, std_ratio=2.5)
-        points, ids = points[keep], ids[keep]
+        points = points[voxel_downsample_indices(points, cfg.merged_voxel)]
+        points = points[statistical_outlier_mask(points, k=12, std_ratio=2.5)]
         model = ObjectModel.from_points(points, side, views=len(views))
-        return ScanResult(model, ids.astype(np.int32), robot.time - t0)
+        return ScanResult(model, robot.time - t0)

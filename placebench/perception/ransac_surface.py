@@ -214,13 +214,13 @@ class RansacSurfaceFinder(SurfaceFinder):
         found.sort(key=lambda s: (-s.free_space.free_area, float(np.linalg.norm(s.centroid[:2]))))
         return found
 
-    def _sweep(self, robot: RobotInterface, rng: np.random.Generator) -> NDArray[np.float64]:
+    def _sweep(self, robot: RobotInterface) -> NDArray[np.float64]:
         cfg = self.config
         clouds = []
         for tilt in cfg.tilts:
             for pan in cfg.pans:
                 robot.head.move_to(pan, tilt)
-                clouds.append(capture_cloud(robot, self._robot, rng, cfg.voxel))
+                clouds.append(capture_cloud(robot, self._robot, cfg.voxel))
         cloud = np.vstack([c for c in clouds if len(c)]) if any(len(c) for c in clouds) else np.zeros((0, 3))
         return voxel_downsample(cloud, cfg.voxel) if len(cloud) else cloud
 
@@ -237,12 +237,12 @@ class RansacSurfaceFinder(SurfaceFinder):
         cfg = self.config
         footprint = context.footprint
         footprint_area = footprint.area
-        cloud = self._sweep(robot, rng)
+        cloud = self._sweep(robot)
         found = self.candidates(cloud, footprint_area, rng)
         if not found and cfg.turn_around:
             pose = robot.base.pose()
             robot.base.go_to(PlanarPose(pose.x, pose.y, pose.yaw + math.pi))
-            cloud = np.vstack([cloud, self._sweep(robot, rng)])
+            cloud = np.vstack([cloud, self._sweep(robot)])
             found = self.candidates(cloud, footprint_area, rng)
         if not found:
             raise SurfaceNotFoundError(
@@ -252,7 +252,7 @@ class RansacSurfaceFinder(SurfaceFinder):
         chosen = self.choose(found, footprint)
         for _ in range(cfg.refinements):
             robot.head.look_at(chosen.centroid)
-            view = capture_cloud(robot, self._robot, rng, cfg.voxel)
+            view = capture_cloud(robot, self._robot, cfg.voxel)
             merged = voxel_downsample(np.vstack([cloud, view]), cfg.voxel) if len(view) else cloud
             again = self.candidates(merged, footprint_area, rng)
             same = [

@@ -35,11 +35,9 @@ SURFACE_BAND = 0.015
 BASE_CEILING = 2.0
 
 
-def robot_free_points(
-    robot: RobotInterface, self_model: RobotSelfModel, rng: np.random.Generator
-) -> NDArray[np.float64]:
+def robot_free_points(robot: RobotInterface, self_model: RobotSelfModel) -> NDArray[np.float64]:
     """One head view (world frame, shape (N, 3)) with the robot's own body filtered out."""
-    frame = robot.capture(rng, DepthMode.NORMAL)
+    frame = robot.capture(DepthMode.NORMAL)
     pts, _ = frame.world_points()
     self_model.update(robot.joint_states())
     return pts[self_filter_mask(self_model, pts)]
@@ -53,11 +51,9 @@ def without_hands(robot: RobotInterface, pts: NDArray[np.float64]) -> NDArray[np
     return pts
 
 
-def capture_cloud(
-    robot: RobotInterface, self_model: RobotSelfModel, rng: np.random.Generator, voxel: float
-) -> NDArray[np.float64]:
+def capture_cloud(robot: RobotInterface, self_model: RobotSelfModel, voxel: float) -> NDArray[np.float64]:
     """One head view in the world frame: self-filtered, without what the hands hold, downsampled."""
-    pts = without_hands(robot, robot_free_points(robot, self_model, rng))
+    pts = without_hands(robot, robot_free_points(robot, self_model))
     return voxel_downsample(pts, voxel) if len(pts) else pts
 
 

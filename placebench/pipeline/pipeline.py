@@ -43,17 +43,27 @@ from placebench.pipeline.catalog import (
     SITE,
     STABLE_POSE,
 )
+from placebench.pipeline.output_checks import (
+    check_approach,
+    check_place,
+    check_scan,
+    check_stable_poses,
+    check_surface_search,
+)
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
+from placebench.seeding import child_rng
 from placebench.stable_pose.footprint import stage_footprint
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, StablePoseError
 
 logger = logging.getLogger(__name__)
 
-#: Called after each stage that succeeded (the judge snapshots ground truth there).
-StageObserver = Callable[[Stage], None]
+#: Called after each stage that succeeded, with its product (the judge judges it there).
+StageObserver = Callable[[Stage, Any], None]
+#: Called as each stage starts.
+StartObserver = Callable[[Stage], None]
 
 
 @dataclass(frozen=True)
@@ -140,22 +150,31 @@ class Pipeline:
         self,
         robot: RobotInterface,
         side: Side,
-        rng: np.random.Generator,
+        seed: np.random.SeedSequence,
         observer: StageObserver | None = None,
+        on_start: StartObserver | None = None,
     ) -> PipelineResult:
         """Runs every stage until one fails.
 
         Args:
             robot: The robot (the only thing the stages see).
             side: The gripper holding the object (the robot knows what it holds).
-            rng: The trial's generator.
+            seed: The trial's pipeline seed: each stage draws from its own child stream, keyed
+                by the stage's name (:func:`placebench.seeding.child_rng`), so changing one stage
+                leaves the others' draws as they were.
             observer: Called after each successful stage.
+            on_start: Called as each stage starts (the runner records which stage is running,
+                so a crash or a hang is charged to it).
         """
         records: list[StageRecord] = []
         products: dict[str, Any] = {}
         a = self.algorithms
+        rngs = {s: child_rng(seed, s.value) for s in Stage}
 
         def stage(which: Stage, name: str, body: Callable[[], Any]) -> Any:
+            if on_start is not None:
+                on_start(which)
+            robot.begin_stage(which.value)
             wall0, sim0 = time.perf_counter(), robot.time
             failure: FailureReason | None = None
             message = ""
@@ -183,7 +202,7 @@ class Pipeline:
                 )
             )
             if failure is None and observer is not None:
-                observer(which)
+                observer(which, value)
             return value if failure is None else None
 
         def result() -> PipelineResult:
@@ -194,7 +213,11 @@ class Pipeline:
         if q_carry is None:
             return result()
         # Stage 1.
-        scan = stage(Stage.MODEL_OBJECT, a.model_object, lambda: self._model(robot, side, rng, q_carry))
+        scan = stage(
+            Stage.MODEL_OBJECT,
+            a.model_object,
+            lambda: self._model(robot, side, rngs[Stage.MODEL_OBJECT], q_carry),
+        )
         if scan is None:
             return result()
         products["scan"] = scan
@@ -205,14 +228,20 @@ class Pipeline:
         products["poses"] = tuple(poses)
         # Stage 3.
         context = StageContext(side, stage_footprint(scan.model, poses[0]))
-        search = stage(Stage.FIND_SURFACE, a.find_surface, lambda: self._find_surface(robot, context, rng))
+        search = stage(
+            Stage.FIND_SURFACE,
+            a.find_surface,
+            lambda: self._find_surface(robot, context, rngs[Stage.FIND_SURFACE]),
+        )
         if search is None:
             return result()
         surface = search.surface
         products["surface"] = surface
         context = context.with_seen(search.seen)
         # Stage 4.
-        approach = stage(Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, context, rng))
+        approach = stage(
+            Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, context, rngs[Stage.APPROACH])
+        )
         if approach is None:
             return result()
         products["approach"] = approach
@@ -220,8 +249,11 @@ class Pipeline:
             surface = approach.surface
         # Stage 5.
         holder: list[PlaceResult] = []
+        place_rng = rngs[Stage.PLACE]
         stage(
-            Stage.PLACE, a.place, lambda: self._place(robot, context, surface, poses, scan.model, rng, holder)
+            Stage.PLACE,
+            a.place,
+            lambda: self._place(robot, context, surface, poses, scan.model, place_rng, holder),
         )
         if holder:
             products["place"] = holder[0]
@@ -246,6 +278,7 @@ class Pipeline:
             raise StageError(FailureReason.DROPPED_IN_TRANSIT, str(exc)) from None
         except ObjectModelError as exc:
             raise StageError(FailureReason.MODEL_FAILED, str(exc)) from None
+        check_scan(scan)
         robot.arm(side).move_to(q_carry)  # back to carrying, close to the body
         if not robot.gripper(side).state().in_contact:
             raise StageError(FailureReason.DROPPED_IN_TRANSIT, "the object slipped out after the scan")
@@ -257,6 +290,7 @@ class Pipeline:
             poses = self.stable_pose.compute(model, gripper)
         except (StablePoseError, DegenerateGeometryError) as exc:
             raise StageError(FailureReason.NO_STABLE_POSE, str(exc)) from None
+        check_stable_poses(poses)
         if not poses:
             raise StageError(
                 FailureReason.NO_STABLE_POSE,
@@ -273,11 +307,7 @@ class Pipeline:
             raise StageError(FailureReason.NO_ROOM, str(exc)) from None
         except SurfaceNotFoundError as exc:
             raise StageError(FailureReason.SURFACE_NOT_FOUND, str(exc)) from None
-        if not isinstance(found, SurfaceSearch):
-            raise TypeError(
-                f"find_surface plug-in {self.algorithms.find_surface!r} returned {type(found).__name__}, "
-                "not a SurfaceSearch (the surface and the points seen)"
-            )
+        check_surface_search(found)
         return found
 
     def _approach(
@@ -291,6 +321,7 @@ class Pipeline:
             result = self.approach.run(robot, surface, context, rng)
         except BasePathError as exc:
             raise StageError(FailureReason.APPROACH_FAILED, str(exc)) from None
+        check_approach(result)
         if not result.reached:
             raise StageError(
                 FailureReason.APPROACH_FAILED,
@@ -310,6 +341,7 @@ class Pipeline:
         holder: list[PlaceResult],
     ) -> PlaceResult:
         result = self.place.run(robot, context, surface, poses[0], model, rng, tuple(poses[1:]))
+        check_place(result)
         holder.append(result)
         if not result.released:
             assert result.failure is not None

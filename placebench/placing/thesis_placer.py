@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
-from placebench.motion.rrt import Planner, PlannerConfig, RRTConnect
+from placebench.motion.rrt import PlanFailure, Planner, PlannerConfig, RRTConnect
 from placebench.outcomes import FailureReason
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
@@ -119,7 +119,7 @@ class ThesisPlacer(Placer):
         side = context.side
         arm = robot.arm(side)
         q_carry = arm.joint_positions()
-        view = sensed_view(robot, side, surface, model, rng, self._self_model, cfg.views, cfg.object_margin)
+        view = sensed_view(robot, side, surface, model, self._self_model, cfg.views, cfg.object_margin)
         obstacles = obstacle_points(view, surface.plane)
         # What the robot sees from here updates the surface's free-space map before sites are chosen.
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
@@ -152,6 +152,13 @@ class ThesisPlacer(Placer):
             )
         for candidate in found:
             plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), candidate.q_pre, rng)
+            if plan.failure is PlanFailure.WALL_TIMEOUT:
+                return PlaceResult.not_released(
+                    tried,
+                    dict(failures),
+                    FailureReason.WALL_TIMEOUT,
+                    "the planner's wall-clock safety net fired",
+                )
             if not plan.success:
                 failures[FailureReason.PLAN_FAILED.value] += 1
                 continue

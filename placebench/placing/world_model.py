@@ -30,7 +30,6 @@ def sensed_view(
     side: Side,
     surface: Surface,
     model: ObjectModel,
-    rng: np.random.Generator,
     self_model: RobotSelfModel,
     views: int,
     object_margin: float,
@@ -42,7 +41,6 @@ def sensed_view(
         side: The gripper holding the object.
         surface: The surface (its survey points are where the head looks).
         model: The modelled held object (tool frame).
-        rng: Generator of the sensor noise.
         self_model: The robot's self-filter.
         views: How many of the surface's survey points to look at.
         object_margin: Points this close to the modelled object are its own, metres.
@@ -53,7 +51,7 @@ def sensed_view(
     found = []
     for target in surface.survey_points()[:views]:
         robot.head.look_at(target)
-        found.append(robot_free_points(robot, self_model, rng))
+        found.append(robot_free_points(robot, self_model))
     return without_held(np.vstack(found), robot.arm(side).tool_pose(), model, object_margin)
 
 

@@ -19,6 +19,7 @@ from scipy import stats
 
 from placebench.evaluation.statistics import Z95
 from placebench.evaluation.trial_row import StageMetric
+from placebench.report.regression import check_same_version
 
 
 @dataclass(frozen=True)
@@ -93,6 +94,8 @@ def compare_table(
     Returns:
         ``(group value or "all", comparison)`` pairs.
     """
+    if "benchmark_version" in table:
+        check_same_version({f"rows of version {v}": v for v in table["benchmark_version"].unique()})
     column = f"algo_{stage}"
     names = list(dict.fromkeys(table[column]))
     out: list[tuple[Any, PairedComparison]] = []

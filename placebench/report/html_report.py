@@ -25,11 +25,11 @@ from typing import Any
 import pandas as pd
 
 from placebench.config import ConfigError
-from placebench.evaluation.acceptance import METRICS
+from placebench.evaluation.acceptance import DENOMINATOR_RULE, METRICS
 from placebench.evaluation.trial_row import STAGE_TIME_COLUMNS, StageMetric
 from placebench.outcomes import Outcome
 from placebench.report import figures
-from placebench.report.regression import Change, changes
+from placebench.report.regression import Change, changes, check_same_version
 
 STAGES = STAGE_TIME_COLUMNS
 #: The per-trial success column of the whole pipeline.
@@ -107,7 +107,7 @@ def acceptance_html(run: RunData) -> str:
         parts.append(f"<h3>{html.escape(key)}</h3>")
         parts.append(
             "<table><tr><th class='l'>metric</th><th>successes</th><th>trials</th><th>rate</th>"
-            "<th>95% CI</th><th>target</th><th>met</th></tr>"
+            "<th>95% CI</th><th>target</th><th>met</th><th class='l'>trials counted</th></tr>"
         )
         for name, m in group["metrics"].items():
             attrs = (
@@ -122,9 +122,11 @@ def acceptance_html(run: RunData) -> str:
                 f'<td {attrs} data-field="rate">{_pct(m["rate"])}</td>'
                 f'<td {attrs} data-field="ci">[{_pct(m["ci_low"])}, {_pct(m["ci_high"])}]</td>'
                 f'<td {attrs} data-field="target">{_pct(m["target"])}</td>'
-                f'<td {attrs} data-field="met">{met}</td></tr>'
+                f'<td {attrs} data-field="met">{met}</td>'
+                f"<td class='l'>{html.escape(str(m.get('denominator', '')))}</td></tr>"
             )
         parts.append("</table>")
+    parts.append(f"<p>Denominators (benchmark version 2): {html.escape(DENOMINATOR_RULE)}.</p>")
     return "\n".join(parts)
 
 
@@ -316,6 +318,11 @@ def write_report(dirs: Sequence[Path], out: Path, baseline: Path | None = None) 
     """
     runs = [load_run(d) for d in dirs]
     base = load_run(baseline) if baseline is not None else None
+    for suite in {r.suite for r in runs}:
+        same = [r for r in runs if r.suite == suite] + (
+            [base] if base is not None and base.suite == suite else []
+        )
+        check_same_version({r.label: r.summary.get("benchmark_version") for r in same})
     page, found = build_report(runs, base)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import logging
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -29,10 +30,13 @@ from typing import Any
 
 from placebench.atomic_io import atomic_write
 from placebench.config import ConfigError
+from placebench.constants import BENCHMARK_VERSION
 from placebench.report.html_report import write_report
 from placebench.report.regression import Change
 from placebench.runner.executor import ExecutorKind
 from placebench.runner.suite_runner import Progress, RunOptions, git_revision, run_suite
+
+logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -132,4 +136,17 @@ def run_nightly(
         for n in index["nights"]
         if (root / n["night"] / s.name / "summary.json").is_file()
     ]
+    # Nights of another benchmark version are not comparable: the trends start at this version.
+    older = [d for d in dirs if _version(d) != BENCHMARK_VERSION]
+    if older:
+        logger.warning(
+            "%d earlier result(s) are of another benchmark version and are left out of the trends: %s",
+            len(older),
+            ", ".join(str(d) for d in older),
+        )
+    dirs = [d for d in dirs if d not in older]
     return write_report(dirs, out / "report")
+
+
+def _version(result: Path) -> Any:
+    return json.loads((result / "summary.json").read_text()).get("benchmark_version")

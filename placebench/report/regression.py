@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from placebench.evaluation.statistics import wilson
+from placebench.exceptions import VersionMismatchError
 
 
 @dataclass(frozen=True)
@@ -64,8 +65,33 @@ def _groups(summary: dict[str, Any]) -> dict[str, dict[str, Any]]:
     }
 
 
+def check_same_version(versions: dict[str, Any]) -> None:
+    """Refuses to compare results of different benchmark versions.
+
+    Args:
+        versions: ``{label: benchmark_version}`` of the results to be compared.
+
+    Raises:
+        VersionMismatchError: Naming each result's version.
+    """
+    if len(set(versions.values())) > 1:
+        listed = ", ".join(f"{label}: version {v}" for label, v in versions.items())
+        raise VersionMismatchError(
+            f"cannot compare results of different benchmark versions ({listed}): their success "
+            "definitions differ; re-run the older results with this placebench, or compare each "
+            "version's results among themselves"
+        )
+
+
 def changes(baseline: dict[str, Any], current: dict[str, Any]) -> list[Change]:
-    """Every metric present in both summaries, with its change."""
+    """Every metric present in both summaries, with its change.
+
+    Raises:
+        VersionMismatchError: If the two summaries are of different benchmark versions.
+    """
+    check_same_version(
+        {"baseline": baseline.get("benchmark_version"), "current": current.get("benchmark_version")}
+    )
     out = []
     base = _groups(baseline)
     for key, metrics in _groups(current).items():

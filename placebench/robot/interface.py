@@ -1,8 +1,9 @@
 """The narrow robot interface every pipeline stage works through.
 
 A stage gets a :class:`RobotInterface`, never the :class:`~placebench.sim.simulation.Simulation`:
-it can command the base, torso, head, arms and grippers, read joint states, the gripper pads'
-forces and the head camera's depth images, wait, and read the clock. It holds the simulator only
+it can command the base, torso, head, arms and grippers (through the narrow views of
+:mod:`placebench.robot.stage_views`), read joint states, the gripper pads' forces and the head
+camera's depth images (no labels), wait, and read the clock. It holds the simulator only
 in private slots, and no public attribute of it (or of the parts it hands out) leads to the
 simulator's model or data, so a stage cannot read the object's, a table's or the clutter's true
 pose through it (``tests/test_pipeline.py`` walks the attribute graph to prove it).
@@ -14,15 +15,14 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
-from placebench.robot.arm import Arm, TrackingResult
-from placebench.robot.base import Base
+from placebench.robot.arm import TrackingResult
+from placebench.robot.capture_log import CaptureLog, LoggedCapture
+from placebench.robot.capture_noise import CaptureNoise
 from placebench.robot.driver import RobotDriver
-from placebench.robot.gripper import Gripper
-from placebench.robot.head import Head
 from placebench.robot.kinect import DepthCamera, DepthFrame, DepthMode
 from placebench.robot.names import Side
 from placebench.robot.sensors import JointStates
-from placebench.robot.torso import Torso
+from placebench.robot.stage_views import ArmView, BaseView, GripperView, HeadView, TorsoView
 from placebench.robot.trajectory import JointTrajectory
 from placebench.sim.simulation import Simulation
 
@@ -41,43 +41,49 @@ class RobotInterface:
         sim: The simulation (kept private).
         driver: The robot driver on ``sim``.
         resolution: Image size per depth mode, ``(width, height)`` pixels.
+        noise: The captures' noise streams (default: a fixed seed).
+        log: The judge's capture log (kept private; None: nothing is logged).
     """
 
-    __slots__ = ("_cameras", "_driver", "_resolution", "_sim")
+    __slots__ = ("_cameras", "_driver", "_log", "_noise", "_resolution", "_sim")
 
     def __init__(
         self,
         sim: Simulation,
         driver: RobotDriver,
         resolution: dict[DepthMode, tuple[int, int]] | None = None,
+        noise: CaptureNoise | None = None,
+        log: CaptureLog | None = None,
     ) -> None:
         self._sim = sim
         self._driver = driver
         self._resolution = dict(DEFAULT_RESOLUTION if resolution is None else resolution)
         self._cameras: dict[DepthMode, DepthCamera] = {}
+        self._noise = noise if noise is not None else CaptureNoise()
+        self._log = log
 
     @property
-    def base(self) -> Base:
+    def base(self) -> BaseView:
         """The omnidirectional base (odometry is its pose)."""
-        return self._driver.base
+        return BaseView(self._driver.base)
 
     @property
-    def torso(self) -> Torso:
+    def torso(self) -> TorsoView:
         """The torso lift."""
-        return self._driver.torso
+        return TorsoView(self._driver.torso)
 
     @property
-    def head(self) -> Head:
+    def head(self) -> HeadView:
         """The pan/tilt head."""
-        return self._driver.head
+        return HeadView(self._driver.head)
 
-    def arm(self, side: Side | str) -> Arm:
+    def arm(self, side: Side | str) -> ArmView:
         """The arm on ``side``."""
-        return self._driver.arm(side)
+        return ArmView(self._driver.arm(side))
 
-    def gripper(self, side: Side | str) -> Gripper:
+    def gripper(self, side: Side | str) -> GripperView:
         """The gripper on ``side`` (its state includes the pads' forces)."""
-        return self._driver.gripper(side)
+        return GripperView(self._driver.gripper(side))
 
     def joint_states(self) -> JointStates:
         """Every robot joint's position, velocity and effort."""
@@ -92,39 +98,50 @@ class RobotInterface:
         """Lets ``seconds`` of simulated time pass with the current commands."""
         self._sim.run_for(seconds)
 
-    def capture(self, rng: np.random.Generator, mode: DepthMode = DepthMode.NEAR) -> DepthFrame:
+    def begin_stage(self, stage: str) -> None:
+        """Names the stage whose captures follow (their noise streams are keyed by it)."""
+        self._noise.begin(stage)
+
+    def capture(self, mode: DepthMode = DepthMode.NEAR) -> DepthFrame:
         """A depth image from the head Kinect at the current state.
 
+        Its noise comes from this capture's own stream (:mod:`placebench.robot.capture_noise`).
+
         Args:
-            rng: Generator of the sensor noise.
             mode: The Kinect's range mode.
         """
+        rng = self._noise.next()
         camera = self._cameras.get(mode)
         if camera is None:
             width, height = self._resolution[mode]
             camera = DepthCamera(self._sim.model, width, height, mode=mode)
             self._cameras[mode] = camera
         mujoco.mj_camlight(self._sim.model, self._sim.data)
-        return camera.capture(self._sim.data, rng)
+        frame, labels = camera.capture_labelled(self._sim.data, rng)
+        if self._log is not None and mode is DepthMode.NEAR:  # the judge's labels, by its own route
+            pts, pix = frame.world_points()
+            poses = {s: self._driver.arm(s).tool_pose() for s in Side}
+            self._log.record(LoggedCapture(pts, labels.reshape(-1)[pix], poses))
+        return frame
 
     def _timed(self, side: Side, path: ArrayLike, speed_scale: float) -> JointTrajectory:
-        arm = self.arm(side)
+        arm = self._driver.arm(side)
         waypoints = np.array(path, dtype=float).reshape(-1, len(arm.joints))
         waypoints[0] = arm.joints.clip(arm.joint_positions())
         return JointTrajectory.through(waypoints, arm.joints.velocity_limits, speed_scale)
 
     def follow_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> TrackingResult:
         """Times a joint path (shape (N, 7)) within the velocity limits and follows it."""
-        return self.arm(side).follow(self._timed(side, path, speed_scale))
+        return self._driver.arm(side).follow(self._timed(side, path, speed_scale))
 
     def start_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> float:
         """Starts following a joint path and returns at once; returns its duration, seconds."""
         trajectory = self._timed(side, path, speed_scale)
-        self.arm(side).follow(trajectory, wait=False)
+        self._driver.arm(side).follow(trajectory, wait=False)
         return trajectory.duration
 
     def hold_arm(self, side: Side) -> None:
         """Stops the arm where it is."""
-        arm = self.arm(side)
+        arm = self._driver.arm(side)
         here = arm.joints.clip(arm.joint_positions())
         arm.follow(JointTrajectory.through(here[None, :], arm.joints.velocity_limits), wait=False)

@@ -4,8 +4,9 @@ The camera is ``head_mount_kinect_rgb_optical_frame``. Depth comes from ``mj_mul
 geoms a camera sees (groups 0-2: the robot's and the objects' visual geoms, furniture, floor), so it
 runs anywhere; :func:`render_depth` gives MuJoCo's OpenGL depth of the same view for comparison.
 
-The ray cast also knows which geom each pixel hit. Those ids are ground truth: they are kept in
-:attr:`DepthFrame.truth_geom_ids` for the judge's metrics only, and no pipeline stage may read them.
+The ray cast also knows which geom each pixel hit. Those ids are ground truth: a
+:class:`DepthFrame` never carries them (it is what a stage gets); tests and tools that need them
+call :meth:`DepthCamera.capture_labelled`, which the robot interface does not offer.
 """
 
 from __future__ import annotations
@@ -50,14 +51,12 @@ class DepthFrame:
             shape (H, W, 3), metres; NaN where there is no return.
         camera_pose: Pose of the optical frame in the world at capture time.
         time: Simulated time of the capture, seconds.
-        truth_geom_ids: Geom hit by each pixel's ray (-1: none), shape (H, W). Judge only.
     """
 
     depth: NDArray[np.float64]
     points: NDArray[np.float64]
     camera_pose: Pose
     time: float
-    truth_geom_ids: NDArray[np.int32]
 
     @property
     def valid(self) -> NDArray[np.bool_]:
@@ -131,7 +130,16 @@ class DepthCamera:
 
         Args:
             data: Simulation data (kinematics must be current, e.g. after a step).
-            rng: The trial's generator (for the noise).
+            rng: The capture's generator (for the noise).
+        """
+        return self.capture_labelled(data, rng)[0]
+
+    def capture_labelled(
+        self, data: mujoco.MjData, rng: np.random.Generator
+    ) -> tuple[DepthFrame, NDArray[np.int32]]:
+        """The frame and the geom each pixel's ray hit (-1: none), shape (H, W): ground truth.
+
+        For tests and tools only; the robot interface offers :meth:`capture` alone.
         """
         pose = self.pose(data)
         dirs = self._dirs_optical @ pose.rotation.T
@@ -160,9 +168,8 @@ class DepthCamera:
         depth = np.where((depth >= lo) & (depth <= hi), depth, 0.0)
         points = self._rays_optical.reshape(self.height, self.width, 3) * depth[..., None]
         points[depth <= 0] = np.nan
-        return DepthFrame(
-            depth, points, pose, float(data.time), self._geomid.reshape(self.height, self.width).copy()
-        )
+        labels = self._geomid.reshape(self.height, self.width).copy()
+        return DepthFrame(depth, points, pose, float(data.time)), labels
 
 
 def render_depth(model: mujoco.MjModel, data: mujoco.MjData, camera: DepthCamera) -> NDArray[np.float64]:

@@ -73,15 +73,19 @@ def _context() -> Any:
 def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None) -> None:
     if memory_limit is not None:
         resource.setrlimit(resource.RLIMIT_AS, (memory_limit, memory_limit))
+
+    def progress(stage: Stage, partial: dict[str, Any]) -> None:  # the parent keeps the last
+        conn.send(("progress", stage.value, partial))
+
     try:
-        row = run_trial(spec).row
+        row = run_trial(spec, progress).row
     except MemoryError:
         limit = f"{memory_limit / 1024**3:.1f} GiB" if memory_limit else "the machine's memory"
         row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, f"out of memory (limit {limit})")
     except BaseException as exc:  # anything else the trial let through is its error, with the trace
         text = "".join(traceback.format_exception(exc, limit=-4)).replace("\n", " | ")
         row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, f"{type(exc).__name__}: {exc} | {text}")
-    conn.send(row)
+    conn.send(("row", row))
     conn.close()
 
 
@@ -106,21 +110,31 @@ def run_isolated(spec: TrialSpec, limits: TrialLimits) -> dict[str, Any]:
     proc.start()
     child.close()
     row: dict[str, Any] | None = None
+    running: Stage = Stage.TRIAL  # the stage running, and the row as it stood when it started
+    partial: dict[str, Any] = {}
+    deadline = wall0 + limits.time_limit
     try:
-        if parent.poll(limits.time_limit):
+        while row is None:
+            left = deadline - time.perf_counter()
+            if left <= 0 or not parent.poll(left):
+                proc.kill()
+                proc.join(5.0)
+                row = error_row(
+                    spec,
+                    running,
+                    FailureReason.TIMEOUT,
+                    f"killed after the {limits.time_limit:.0f} s time limit",
+                    partial,
+                )
+                break
             try:
-                row = parent.recv()
-            except EOFError:  # died before sending (segfault, kill)
-                row = None
-        else:
-            proc.kill()
-            proc.join(5.0)
-            row = error_row(
-                spec,
-                Stage.TRIAL,
-                FailureReason.TIMEOUT,
-                f"killed after the {limits.time_limit:.0f} s time limit",
-            )
+                message = parent.recv()
+            except EOFError:  # died before sending its row (segfault, kill)
+                break
+            if message[0] == "progress":
+                running, partial = Stage(message[1]), message[2]
+            else:
+                row = message[1]
     finally:
         parent.close()
     proc.join(10.0)
@@ -133,7 +147,7 @@ def run_isolated(spec: TrialSpec, limits: TrialLimits) -> dict[str, Any]:
         if code == -signal.SIGKILL:
             what += "; killed from outside, possibly for memory"
         row = error_row(
-            spec, Stage.TRIAL, FailureReason.ERROR, f"the trial's process {what} without a result"
+            spec, running, FailureReason.ERROR, f"the trial's process {what} without a result", partial
         )
     row.setdefault("time_total", time.perf_counter() - wall0)
     return row

@@ -10,6 +10,7 @@ from placebench.evaluation.stable_pose_check import check_prediction
 from placebench.evaluation.trial_row import RowBuilder
 from placebench.outcomes import FailureReason, Stage
 from placebench.pipeline.catalog import STABLE_POSE
+from placebench.runner.stage_metrics import ProgressHook
 from placebench.runner.trial_spec import FAILURE, SUCCESS, TrialResult, TrialSpec, error_row
 from placebench.scene.grasp_sampler import GraspSamplingError
 from placebench.scene.ground_truth import stable_poses
@@ -18,8 +19,18 @@ from placebench.scene.trial_scene import SceneGenerationError
 from placebench.seeding import Stream, stream_rng
 
 
-def robot_free_trial(spec: TrialSpec, row: RowBuilder, wall0: float) -> TrialResult:
-    """A trial of a robot-free suite (``stable-pose``): predict on a perfect model, set down, judge."""
+def robot_free_trial(
+    spec: TrialSpec, row: RowBuilder, wall0: float, on_progress: ProgressHook | None = None
+) -> TrialResult:
+    """A trial of a robot-free suite (``stable-pose``): predict on a perfect model, release, judge.
+
+    Args:
+        spec: The trial.
+        row: Its row so far (identity columns).
+        wall0: Wall time the trial started (``time.perf_counter``).
+        on_progress: Told when the prediction starts, so that a crash or hang of the plug-in is
+            charged to ``stable_pose`` by the isolating runner.
+    """
     try:
         scene = generate_scene(spec.suite, spec.trial, spec.master_seed, spec.objects_dir)
     except SceneGenerationError as exc:
@@ -41,6 +52,8 @@ def robot_free_trial(spec: TrialSpec, row: RowBuilder, wall0: float) -> TrialRes
         )
     algorithm = STABLE_POSE.create(spec.algorithms.stable_pose)
     judge_rng = stream_rng(spec.master_seed, spec.suite.name, spec.trial, Stream.JUDGE)
+    if on_progress is not None:
+        on_progress(Stage.STABLE_POSE, row.freeze().as_dict())
     check = check_prediction(algorithm, model_input, obj, stable_poses(obj), judge_rng)
     if check.failure is FailureReason.ERROR:
         return TrialResult(
@@ -50,6 +63,7 @@ def robot_free_trial(spec: TrialSpec, row: RowBuilder, wall0: float) -> TrialRes
     if check.outward is not None:
         row.update({f"support_normal_{a}": float(v) for a, v in zip("xyz", check.outward, strict=True)})
         row["stable_pose_drift_deg"] = math.degrees(check.drift)
+        row["stable_pose_v1"] = check.success_v1
     row.update(
         {
             "stable_pose": check.success,

@@ -15,18 +15,15 @@ import math
 import time
 from typing import Any
 
-import numpy as np
-
 from placebench.config import SceneMode
 from placebench.evaluation.placing_judge import PlacingVerdict, judge_placing
-from placebench.evaluation.stable_pose_judge import judge_resting
-from placebench.evaluation.surface_metrics import judge_surface
 from placebench.evaluation.trial_row import RowBuilder
 from placebench.evaluation.trial_world import TrialWorld, build_trial_world
 from placebench.geometry.pose import Pose
 from placebench.outcomes import FailureReason, Stage
 from placebench.pipeline.pipeline import Pipeline, PipelineResult
 from placebench.runner.robot_free_trial import robot_free_trial
+from placebench.runner.stage_metrics import ProgressHook, StageJudge
 from placebench.runner.trial_images import save_images
 from placebench.runner.trial_spec import (
     ERROR,
@@ -38,11 +35,9 @@ from placebench.runner.trial_spec import (
     base_row,
     error_row,
 )
-from placebench.scene.ground_truth import stable_poses
 from placebench.scene.scene_builder import generate_scene
-from placebench.scene.trial_scene import SceneGenerationError, SceneTruth, TrialScene
-from placebench.seeding import Stream, stream_rng
-from placebench.stable_pose.oracle import OracleStablePose, OracleTruth
+from placebench.scene.trial_scene import SceneGenerationError, SceneTruth
+from placebench.seeding import Stream, stream_seed
 
 
 def _pose_columns(prefix: str, pose: Pose) -> dict[str, float]:
@@ -51,20 +46,26 @@ def _pose_columns(prefix: str, pose: Pose) -> dict[str, float]:
     return cols
 
 
-def run_trial(spec: TrialSpec) -> TrialResult:
+def run_trial(spec: TrialSpec, on_progress: ProgressHook | None = None) -> TrialResult:
     """Runs and judges one trial; never raises for anything that happens inside the trial.
 
     The row holds the ids, the algorithms (``algo_<stage>``), ``outcome`` (success, failure,
     error), ``failure_stage``/``failure_reason``/``message``, per-stage ``time_<stage>`` (wall s)
     and ``sim_<stage>`` (simulated s), the stage metrics (``surface_detection``, ``object_model``,
-    ``stable_pose``, ``base_approach``, ``placing``; missing where the stage did not run), the
+    ``stable_pose``, ``base_approach``, ``placing``; missing where the stage did not start), the
     predicted support normal in the object's frame, the intended and final object poses, and the
     judge's measurements (the columns: :mod:`placebench.evaluation.trial_row`).
+
+    Args:
+        spec: The trial.
+        on_progress: Called as each pipeline stage starts, with the row so far (the isolating
+            runner keeps it, so that a crash or a hang of the trial's process is charged to the
+            stage that was running and loses nothing judged before).
     """
     wall0 = time.perf_counter()
     row = base_row(spec)
     if spec.suite.mode is SceneMode.ROBOT_FREE:
-        return robot_free_trial(spec, row, wall0)
+        return robot_free_trial(spec, row, wall0, on_progress)
     try:
         scene = generate_scene(spec.suite, spec.trial, spec.master_seed, spec.objects_dir)
     except SceneGenerationError as exc:
@@ -73,26 +74,19 @@ def run_trial(spec: TrialSpec) -> TrialResult:
         return TrialResult(row.freeze().as_dict())
     row.update(_scene_columns(scene.truth))
     row["time_scene"] = time.perf_counter() - wall0
-    world = build_trial_world(scene, spec.suite.robot.grasp_mode)
-    pipeline = Pipeline(spec.algorithms)
     seed = (spec.master_seed, spec.suite.name, spec.trial)
-    snapshots: dict[Stage, Pose] = {}
-
-    def observe(stage: Stage) -> None:  # the judge's snapshots of the truth between stages
-        snapshots[stage] = world.object_in_tool()
-        if stage is Stage.MODEL_OBJECT and isinstance(pipeline.stable_pose, OracleStablePose):
-            assert scene.held is not None
-            pipeline.stable_pose.bind(
-                OracleTruth(scene.held.mesh, snapshots[stage], scene.held.com, stable_poses(scene.held))
-            )
-
-    result = pipeline.run(world.robot, world.side, stream_rng(*seed, Stream.PIPELINE), observe)
+    world = build_trial_world(scene, spec.suite.robot.grasp_mode, stream_seed(*seed, Stream.SENSORS))
+    pipeline = Pipeline(spec.algorithms)
+    judge = StageJudge(row, world, stream_seed(*seed, Stream.JUDGE), pipeline.stable_pose, on_progress)
+    result = pipeline.run(
+        world.robot, world.side, stream_seed(*seed, Stream.PIPELINE), judge.succeeded, judge.started
+    )
     for record in result.records:
         row[f"time_{record.stage.value}"] = record.wall_time
         row[f"sim_{record.stage.value}"] = record.sim_time
-    object_in_tool = snapshots.get(Stage.MODEL_OBJECT)
-    surface_body = _stage_metrics(row, result, scene, object_in_tool, stream_rng(*seed, Stream.JUDGE))
-    verdict = _verdict(row, spec, world, result, object_in_tool, surface_body)
+    if result.failed is not None:
+        judge.failed(result.failed)
+    verdict = _verdict(row, spec, world, result, judge.object_in_tool, judge.surface_body)
     row["sim_total"] = world.sim.time
     if spec.images is ImagePolicy.ALL or (
         spec.images is ImagePolicy.FAILURES and row.get("outcome") != SUCCESS
@@ -113,38 +107,6 @@ def _scene_columns(truth: SceneTruth) -> dict[str, Any]:
         "clutter_coverage": round(truth.clutter_coverage, 4),
         "surfaces": len(truth.surfaces),
     }
-
-
-def _stage_metrics(
-    row: RowBuilder,
-    result: PipelineResult,
-    scene: TrialScene,
-    object_in_tool: Pose | None,
-    judge_rng: np.random.Generator,
-) -> str | None:
-    """Writes each stage's metric; returns the true surface the found one matched (None if none)."""
-    assert scene.held is not None
-    stages = {r.stage: r for r in result.records}
-    if Stage.MODEL_OBJECT in stages:
-        row["object_model"] = result.scan is not None
-    if result.scan is not None:
-        row["model_points"] = len(result.scan.model.points)
-    if result.pose is not None and object_in_tool is not None:
-        outward = object_in_tool.rotation.T @ (-result.pose.normal)
-        row.update({f"support_normal_{a}": float(v) for a, v in zip("xyz", outward, strict=True)})
-        resting = judge_resting(scene.held, outward, judge_rng)
-        row["stable_pose"] = resting.success
-        row["stable_pose_drift_deg"] = math.degrees(resting.drift)
-    elif Stage.STABLE_POSE in stages:
-        row["stable_pose"] = False
-    surface_body: str | None = None
-    if Stage.FIND_SURFACE in stages:
-        surface_verdict = judge_surface(result.surface, scene.truth)
-        row["surface_detection"] = surface_verdict.success
-        surface_body = surface_verdict.matched
-    if Stage.APPROACH in stages:
-        row["base_approach"] = result.approach is not None and result.approach.reached
-    return surface_body
 
 
 def _verdict(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -10,7 +11,7 @@ from placebench.choices import parse_choice
 from placebench.config import SuiteConfig
 from placebench.constants import BENCHMARK_VERSION
 from placebench.evaluation.placing_judge import PlacingVerdict
-from placebench.evaluation.trial_row import RowBuilder
+from placebench.evaluation.trial_row import STAGE_METRIC, RowBuilder
 from placebench.outcomes import FailureReason, Outcome, Stage
 from placebench.pipeline.algorithms import Algorithms
 from placebench.pipeline.pipeline import PipelineResult
@@ -92,21 +93,43 @@ def base_row(spec: TrialSpec) -> RowBuilder:
     return row
 
 
-def error_row(spec: TrialSpec, stage: Stage, reason: FailureReason, message: str) -> dict[str, Any]:
+#: Failures that are a crash, hang or overrun of a stage or the trial, not a named outcome.
+BROKEN = (FailureReason.ERROR, FailureReason.TIMEOUT, FailureReason.WALL_TIMEOUT)
+
+
+def error_row(
+    spec: TrialSpec,
+    stage: Stage,
+    reason: FailureReason,
+    message: str,
+    partial: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
     """The row of a trial that could not run to its verdict (crash, timeout, no scene).
 
-    A crash or a timeout counts as a placing failure; a scene that could not be generated is no
-    trial of the pipeline at all (no ``placing`` value).
+    A crash or a timeout counts as a placing failure and as a failure of the metric of the stage
+    that was running (benchmark version 2: it never leaves that metric's denominator); a scene
+    that could not be generated is no trial of the pipeline at all (no ``placing`` value).
+
+    Args:
+        spec: The trial.
+        stage: The stage that was running (``trial`` when unknown).
+        reason: Why the trial ended.
+        message: What happened.
+        partial: The row as it stood when the stage started (what was judged before survives).
     """
     row = base_row(spec)
+    row.update(dict(partial or {}))
     row.update(
         {
-            "outcome": ERROR if reason in (FailureReason.ERROR, FailureReason.TIMEOUT) else FAILURE,
+            "outcome": ERROR if reason in BROKEN else FAILURE,
             "failure_stage": stage.value,
             "failure_reason": reason.value,
             "message": message[:1000],
         }
     )
+    metric = STAGE_METRIC.get(stage)
+    if metric is not None:
+        row[metric.value] = False
     if reason is not FailureReason.SCENE_GENERATION_FAILED:
         row["placing"] = False
     return row.freeze().as_dict()

@@ -28,7 +28,7 @@ from placebench.scene.physics_world import physics_only_spec
 from placebench.sim.settle import SettleMonitor
 
 #: Version of the ground-truth procedure; part of the cache key.
-GROUND_TRUTH_VERSION = 2
+GROUND_TRUTH_VERSION = 3
 #: Support normals closer than this belong to one stable pose, radians.
 CLUSTER_ANGLE = math.radians(8.0)
 #: Number of largest convex-hull facets the object is also dropped from.
@@ -38,6 +38,11 @@ HULL_FACET_DROPS = 24
 KICK_SPEED = 1.5
 #: A perturbed pose that turns more than this has not survived, radians.
 SURVIVAL_ANGLE = math.radians(10.0)
+#: Tilt of the perturbation, radians.
+TILT = math.radians(3.0)
+#: Perturbed drops per pose: horizontal axes 45 deg apart, so a pose that rolls about some
+#: horizontal axis (a can on its side) is always caught.
+PERTURBATIONS = 4
 
 
 @dataclass(frozen=True)
@@ -58,9 +63,15 @@ class StablePoseTruth:
     probability: float
 
 
-def resting_world(obj: PhysicalObject) -> mujoco.MjModel:
-    """A model of the object alone (free body ``object``) above a horizontal plane."""
-    spec = physics_only_spec()
+def resting_world(obj: PhysicalObject, v1_world: bool = False) -> mujoco.MjModel:
+    """A model of the object alone (free body ``object``) above a horizontal plane.
+
+    Args:
+        obj: The object.
+        v1_world: Benchmark version 1's world (only ``scene.xml``'s timestep, integrator and
+            cone), for measuring how the versions differ; never used for a version 2 verdict.
+    """
+    spec = physics_only_spec(v1_world)
     spec.worldbody.add_geom(
         name="plane", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], friction=[1.0, 0.005, 0.0001]
     )
@@ -202,6 +213,39 @@ def compute_stable_poses(
     return tuple(poses)
 
 
+def perturbation_axes(rng: np.random.Generator, count: int = PERTURBATIONS) -> list[NDArray[np.float64]]:
+    """``count`` horizontal unit axes 180/``count`` deg apart, from a random offset, shape (3,) each."""
+    offset = float(rng.uniform(0.0, math.pi))
+    angles = [offset + k * math.pi / count for k in range(count)]
+    return [np.array([math.cos(a), math.sin(a), 0.0]) for a in angles]
+
+
+def perturbed_release(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    obj: PhysicalObject,
+    quat: NDArray[np.float64],
+    axis: NDArray[np.float64],
+    timeout: float,
+) -> bool:
+    """Releases the object at ``quat`` tilted by :data:`TILT` about ``axis``, kicked about it.
+
+    The object's lowest point touches the plane; the kick is :data:`KICK_SPEED` about the (world)
+    tilt axis. This is the disturbance a real release gives (a small tilt, an angular kick).
+
+    Returns:
+        Whether it settled within ``timeout`` seconds (its final pose is in ``data``).
+    """
+    tilt = np.concatenate([[math.cos(TILT / 2)], math.sin(TILT / 2) * axis])
+    tilted = np.zeros(4)
+    mujoco.mju_mulQuat(tilted, tilt, quat)
+    place_on_plane(model, data, obj, tilted, gap=0.0)
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, tilted)
+    data.qvel[3:6] = rot.reshape(3, 3).T @ (KICK_SPEED * axis)  # free-joint angular velocity is local
+    return settle_on_plane(model, data, timeout=timeout)
+
+
 def _survives(
     model: mujoco.MjModel,
     data: mujoco.MjData,
@@ -209,26 +253,14 @@ def _survives(
     normal: NDArray[np.float64],
     rng: np.random.Generator,
 ) -> bool:
-    """Whether the pose resting on ``normal`` returns to itself after a tilt and a kick.
+    """Whether the pose resting on ``normal`` keeps its face after each perturbed release.
 
-    Four trials, with horizontal perturbation axes 45 deg apart, so a pose that rolls about some
-    horizontal axis (a can on its side) is always caught.
+    A pose that wobbles but keeps its face (a can on its rim) survives; one that topples or rolls
+    away does not.
     """
-    offset = float(rng.uniform(0.0, math.pi))
-    for k in range(4):
-        angle = offset + k * math.pi / 4
-        axis = np.array([math.cos(angle), math.sin(angle), 0.0])
-        tilt = np.concatenate([[math.cos(math.radians(3.0) / 2)], math.sin(math.radians(3.0) / 2) * axis])
-        quat = np.zeros(4)
-        mujoco.mju_mulQuat(quat, tilt, quaternion_for_normal(normal, float(rng.uniform(-math.pi, math.pi))))
-        place_on_plane(model, data, obj, quat, gap=0.0)
-        rot = np.zeros(9)
-        mujoco.mju_quat2Mat(rot, quat)
-        # A kick about the (world) tilt axis; free-joint angular velocity is local.
-        data.qvel[3:6] = rot.reshape(3, 3).T @ (KICK_SPEED * axis)
-        # A pose that wobbles but keeps its face (a can on its rim) survives; one that topples or
-        # rolls away does not.
-        settle_on_plane(model, data, timeout=6.0)
+    for axis in perturbation_axes(rng):
+        quat = quaternion_for_normal(normal, float(rng.uniform(-math.pi, math.pi)))
+        perturbed_release(model, data, obj, quat, axis, timeout=6.0)
         n = support_normal_of(data.qpos[3:7])
         if math.acos(float(np.clip(np.dot(n, normal), -1.0, 1.0))) > SURVIVAL_ANGLE:
             return False

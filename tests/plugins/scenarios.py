@@ -6,13 +6,19 @@ import math
 
 import numpy as np
 
-from placebench.motion.approach import Approacher, ApproachResult
+from placebench.motion.approach import Approacher, ApproachResult, ClosestPointApproach
+from placebench.motion.rrt import Planner
 from placebench.perception.context import StageContext
 from placebench.perception.multiview import MultiviewModeller, ScanResult
 from placebench.perception.object_model import ObjectModel
-from placebench.perception.surface import Surface
+from placebench.perception.ransac_surface import RansacSurfaceFinder
+from placebench.perception.surface import Surface, SurfaceFinder, SurfaceSearch
+from placebench.placing.place_config import PlaceConfig
+from placebench.placing.site_selection import SiteSelector
+from placebench.placing.thesis_placer import ThesisPlacer
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
+from placebench.stable_pose.bbox import BoundingBoxStablePose
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, support_frame
 from placebench.stable_pose.thesis import ThesisStablePose
@@ -63,3 +69,130 @@ class BrokenPose(StablePoseAlgorithm):
 
     def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
         raise RuntimeError("this plug-in has a bug")
+
+
+class NanPose(StablePoseAlgorithm):
+    """Returns a stable pose made of NaN (an invalid output, never to be judged)."""
+
+    name = "nan"
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        best = BoundingBoxStablePose().compute(model, GripperModel.none())[0]
+        nan = np.full(3, np.nan)
+        return [StablePose(nan, float("nan"), best.polygon, best.com, 1.0, best.support_in_tool)]
+
+
+class RaisesOnSome(StablePoseAlgorithm):
+    """The thesis's algorithm, but it raises on objects whose model is taller than it is wide.
+
+    A crashing algorithm must not beat an honest one by leaving its hard cases out of the
+    denominator.
+    """
+
+    name = "raises-on-some"
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        extent = np.ptp(model.points, axis=0)
+        if extent.max() > 1.4 * np.median(extent):
+            raise RuntimeError("elongated objects are not supported")
+        return ThesisStablePose().compute(model, gripper)
+
+
+class OnItsSide(StablePoseAlgorithm):
+    """Always lays the object on a side of its bounding box parallel to its longest axis.
+
+    A can ends up on its curved side: it does not roll when set down exactly, but it does under
+    a real release's disturbance.
+    """
+
+    name = "on-its-side"
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        poses = BoundingBoxStablePose().compute(model, GripperModel.none())
+        centred = model.points - model.points.mean(axis=0)
+        axis = np.linalg.svd(centred, full_matrices=False)[2][0]  # the longest principal axis
+        return sorted(poses, key=lambda p: abs(float(p.normal @ axis)))[:1]
+
+
+class Hangs(StablePoseAlgorithm):
+    """Never returns (a hang inside stage 2)."""
+
+    name = "hangs"
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        import time
+
+        while True:
+            time.sleep(0.05)
+
+
+class Segfaults(SurfaceFinder):
+    """Kills its own process with SIGSEGV (a crash inside stage 3)."""
+
+    name = "segfaults"
+
+    def run(self, robot: RobotInterface, context: StageContext, rng: np.random.Generator) -> SurfaceSearch:
+        import os
+        import signal
+
+        os.kill(os.getpid(), signal.SIGSEGV)
+        raise AssertionError("unreachable")
+
+
+class OneViewPlacer(ThesisPlacer):
+    """The thesis's placer with one view of the surface instead of three.
+
+    An irrelevant change for every other stage, and for the placer's own IK and planner draws.
+    """
+
+    name = "one-view"
+
+    def __init__(self, site: SiteSelector | None = None, planner: Planner | None = None) -> None:
+        super().__init__(site, planner, PlaceConfig(views=1))
+
+
+#: What each walking plug-in could reach from what it was handed: ``{plug-in: [(path, object)]}``.
+REACHED: dict[str, list[tuple[str, object]]] = {}
+
+
+class WalkingPose(ThesisStablePose):
+    """``thesis``, after walking everything it is handed (for the honesty test)."""
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        from tests.reach import reachable
+
+        REACHED["stable_pose"] = reachable({"model": model, "gripper": gripper})
+        return super().compute(model, gripper)
+
+
+class WalkingFinder(RansacSurfaceFinder):
+    """``ransac``, after walking everything it is handed."""
+
+    def run(self, robot: RobotInterface, context: StageContext, rng: np.random.Generator) -> SurfaceSearch:
+        from tests.reach import reachable
+
+        REACHED["find_surface"] = reachable({"robot": robot, "context": context, "rng": rng})
+        return super().run(robot, context, rng)
+
+
+class WalkingApproach(ClosestPointApproach):
+    """``closest-point``, after walking everything it is handed."""
+
+    def run(
+        self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
+    ) -> ApproachResult:
+        from tests.reach import reachable
+
+        REACHED["approach"] = reachable({"robot": robot, "surface": surface, "context": context})
+        return super().run(robot, surface, context, rng)
+
+
+class WalkingPlacer(ThesisPlacer):
+    """The thesis's placer, after walking everything it is handed."""
+
+    def run(self, robot, context, surface, pose, model, rng, alternatives=()):  # type: ignore[no-untyped-def]
+        from tests.reach import reachable
+
+        handed = {"robot": robot, "context": context, "surface": surface, "pose": pose, "model": model}
+        REACHED["place"] = reachable({**handed, "alternatives": alternatives})
+        return super().run(robot, context, surface, pose, model, rng, alternatives)

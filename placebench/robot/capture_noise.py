@@ -1,0 +1,37 @@
+"""The head Kinect's noise streams: one independent generator per capture.
+
+A trial hands its :class:`~placebench.robot.interface.RobotInterface` a :class:`CaptureNoise`
+made from its ``SENSORS`` seed. The pipeline names the running stage (:meth:`CaptureNoise.begin`);
+the k-th capture of that stage draws its noise from the child stream (stage, k). Taking one view
+more in one stage therefore changes no other capture's noise and no stage's own draws.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from placebench.seeding import child_rng
+
+
+class CaptureNoise:
+    """Per-capture noise generators, keyed by (stage, capture index).
+
+    Args:
+        seed: The trial's sensor seed (default: a fixed seed, for tools and tests).
+    """
+
+    def __init__(self, seed: np.random.SeedSequence | None = None) -> None:
+        self._seed = seed if seed is not None else np.random.SeedSequence(0)
+        self._stage = ""
+        self._count = 0
+
+    def begin(self, stage: str) -> None:
+        """Starts the captures of ``stage`` (its first capture is index 0)."""
+        self._stage = stage
+        self._count = 0
+
+    def next(self) -> np.random.Generator:
+        """The generator of the next capture."""
+        rng = child_rng(self._seed, self._stage, self._count)
+        self._count += 1
+        return rng
