@@ -48,53 +48,30 @@ class Metric:
 _S = StageMetric
 _T = THESIS_TARGETS
 
-#: The metrics, in the order of the thesis's acceptance criteria.
-METRICS: tuple[Metric, ...] = (
-    Metric(
-        _S.SURFACE_DETECTION.value,
-        _S.SURFACE_DETECTION.value,
-        _T.surface_detection,
-        label="surface found",
-        denominator="every trial whose surface search started (a true 'none' counts when none exists)",
-    ),
-    Metric(
-        _S.OBJECT_MODEL.value,
-        _S.OBJECT_MODEL.value,
-        _T.object_model,
-        label="object model obtained",
-        denominator="every trial whose scan started (the robot held the object)",
-    ),
-    Metric(
-        _S.STABLE_POSE.value,
-        _S.STABLE_POSE.value,
-        _T.stable_pose,
-        label="stable pose right",
-        denominator="every trial where a model was obtained (robot-free suites: every trial)",
-    ),
-    Metric(
-        _S.BASE_APPROACH.value,
-        _S.BASE_APPROACH.value,
-        None,
-        label="base approach",
-        denominator="every trial whose approach started",
-    ),
-    Metric(_S.PLACING.value, _S.PLACING.value, None, label="placing (all)", denominator="every trial"),
-    Metric(
-        "placing_simple",
-        _S.PLACING.value,
-        _T.placing_simple,
-        ObjectClass.SIMPLE.value,
-        "placing simple",
-        "every trial holding a simple object",
-    ),
-    Metric(
-        "placing_complex",
-        _S.PLACING.value,
-        _T.placing_complex,
-        ObjectClass.COMPLEX.value,
-        "placing complex",
-        "every trial holding a complex object",
-    ),
+_SURFACE, _MODEL, _POSE = _S.SURFACE_DETECTION.value, _S.OBJECT_MODEL.value, _S.STABLE_POSE.value
+_APPROACH, _PLACING = _S.BASE_APPROACH.value, _S.PLACING.value
+_SIMPLE, _COMPLEX = ObjectClass.SIMPLE.value, ObjectClass.COMPLEX.value
+
+#: The metrics, in the order of the thesis's acceptance criteria:
+#: (name, column, target, object class, label, denominator).
+METRICS: tuple[Metric, ...] = tuple(
+    Metric(*row)
+    for row in (
+        (_SURFACE, _SURFACE, _T.surface_detection, "", "surface found", "every trial whose search started"),
+        (_MODEL, _MODEL, _T.object_model, "", "object model obtained", "every trial whose scan started"),
+        (_POSE, _POSE, _T.stable_pose, "", "stable pose right", "every trial where a model was obtained"),
+        (_APPROACH, _APPROACH, None, "", "base approach", "every trial whose approach started"),
+        (_PLACING, _PLACING, None, "", "placing (all)", "every trial"),
+        ("placing_simple", _PLACING, _T.placing_simple, _SIMPLE, "placing simple", "every simple-object trial"),
+        (
+            "placing_complex",
+            _PLACING,
+            _T.placing_complex,
+            _COMPLEX,
+            "placing complex",
+            "every complex object's",
+        ),
+    )
 )
 
 #: The rule behind every denominator, said wherever rates are shown.
