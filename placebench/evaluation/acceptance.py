@@ -62,15 +62,8 @@ METRICS: tuple[Metric, ...] = tuple(
         (_POSE, _POSE, _T.stable_pose, "", "stable pose right", "every trial where a model was obtained"),
         (_APPROACH, _APPROACH, None, "", "base approach", "every trial whose approach started"),
         (_PLACING, _PLACING, None, "", "placing (all)", "every trial"),
-        ("placing_simple", _PLACING, _T.placing_simple, _SIMPLE, "placing simple", "every simple-object trial"),
-        (
-            "placing_complex",
-            _PLACING,
-            _T.placing_complex,
-            _COMPLEX,
-            "placing complex",
-            "every complex object's",
-        ),
+        ("placing_simple", _PLACING, _T.placing_simple, _SIMPLE, "placing simple", "every simple one"),
+        ("placing_complex", _PLACING, _T.placing_complex, _COMPLEX, "placing complex", "every complex one"),
     )
 )
 
