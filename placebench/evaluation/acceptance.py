@@ -62,8 +62,15 @@ METRICS: tuple[Metric, ...] = tuple(
         (_POSE, _POSE, _T.stable_pose, "", "stable pose right", "every trial where a model was obtained"),
         (_APPROACH, _APPROACH, None, "", "base approach", "every trial whose approach started"),
         (_PLACING, _PLACING, None, "", "placing (all)", "every trial"),
-        ("placing_simple", _PLACING, _T.placing_simple, _SIMPLE, "placing simple", "every simple one"),
-        ("placing_complex", _PLACING, _T.placing_complex, _COMPLEX, "placing complex", "every complex one"),
+        ("placing_simple", _PLACING, _T.placing_simple, _SIMPLE, "placing simple", "simple-object trials"),
+        (
+            "placing_complex",
+            _PLACING,
+            _T.placing_complex,
+            _COMPLEX,
+            "placing complex",
+            "complex-object trials",
+        ),
     )
 )
 
