@@ -105,6 +105,19 @@ def test_a_crash_is_charged_to_its_stage() -> None:
     assert "stable_pose" in row  # judged when stage 2 ended, before the crash
 
 
+def test_a_run_where_every_trial_crashed_is_still_summarized() -> None:
+    from placebench.evaluation.acceptance import summarize
+
+    table = pd.DataFrame(
+        {"trial": [0, 1], "algo_place": ["thesis"] * 2, "outcome": ["error"] * 2, "placing": [False] * 2}
+    )
+    metrics = summarize(table, "basic")["groups"][0]["metrics"]
+    assert metrics["placing"]["trials"] == 2
+    assert metrics["placing"]["successes"] == 0
+    assert "placing_simple" not in metrics  # the object class of a trial that never got a scene is unknown
+    assert DENOMINATOR_RULE in acceptance_table(summarize(table, "basic"))
+
+
 # -- a robot-free check that predicts placing -------------------------------------------------------
 
 

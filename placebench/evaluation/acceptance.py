@@ -107,7 +107,9 @@ def metrics_of(frame: pd.DataFrame) -> dict[str, dict[str, Any]]:
     for m in METRICS:
         if m.column not in frame:
             continue
-        rows = frame if not m.object_class else frame[frame.get("object_class") == m.object_class]
+        if m.object_class and "object_class" not in frame:
+            continue  # no trial got as far as its scene: the object class is unknown
+        rows = frame if not m.object_class else frame[frame["object_class"] == m.object_class]
         values = rows[m.column].dropna()
         if len(values) == 0:
             continue
