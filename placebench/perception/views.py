@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from placebench.geometry.point_cloud import voxel_downsample
 from placebench.geometry.pose import Pose
 from placebench.geometry.ransac import Plane
+from placebench.perception.free_space import STANDING_BAND
 from placebench.perception.self_filter import RobotSelfModel, self_filter_mask
 from placebench.robot.kinect import DepthMode
 from placebench.robot.names import Side
@@ -29,8 +30,6 @@ if TYPE_CHECKING:
 HAND_RADIUS = 0.25
 #: Points below this height are the floor, metres.
 FLOOR_HEIGHT = 0.05
-#: Points this close to a surface's plane are its own top, not obstacles on it, metres.
-SURFACE_BAND = 0.015
 #: Points above this height are out of the base's way, metres.
 BASE_CEILING = 2.0
 
@@ -70,11 +69,15 @@ def without_held(
 
 
 def obstacle_points(view: NDArray[np.float64], plane: Plane) -> NDArray[np.float64]:
-    """The points of ``view`` that are obstacles: neither the floor nor the surface itself."""
+    """The points of ``view`` that are obstacles: neither the floor nor the surface itself.
+
+    A point counts as standing on (or below) the surface from the free-space map's standing band
+    on (:data:`~placebench.perception.free_space.STANDING_BAND`, 1.5 cm from the plane).
+    """
     if len(view) == 0:
         return view
     height = plane.distances(view)
-    return view[(view[:, 2] > FLOOR_HEIGHT) & (np.abs(height) > SURFACE_BAND)]
+    return view[(view[:, 2] > FLOOR_HEIGHT) & (np.abs(height) > STANDING_BAND[0])]
 
 
 def base_obstacles(seen: NDArray[np.float64]) -> NDArray[np.float64]:

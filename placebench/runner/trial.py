@@ -26,6 +26,7 @@ from placebench.runner.robot_free_trial import robot_free_trial
 from placebench.runner.stage_metrics import ProgressHook, StageJudge
 from placebench.runner.trial_images import save_images
 from placebench.runner.trial_spec import (
+    BROKEN,
     ERROR,
     FAILURE,
     SUCCESS,
@@ -125,7 +126,7 @@ def _verdict(
             row.update(
                 {
                     "placing": False,
-                    "outcome": ERROR if failed.failure is FailureReason.ERROR else FAILURE,
+                    "outcome": ERROR if failed.failure in BROKEN else FAILURE,
                     "failure_stage": failed.stage.value,
                     "failure_reason": failed.failure.value,
                     "message": failed.message[:1000],
