@@ -18,16 +18,13 @@ from enum import Enum
 from pathlib import Path
 from typing import Any
 
-from placebench.exceptions import InvalidChoiceError, PlacebenchError
+from placebench.exceptions import InvalidChoiceError
 from placebench.robot.grasp import GraspMode
 from placebench.robot.names import Side
+from placebench.suite_checks import ConfigError, validate
 
 #: Environment variable overriding where suite files live.
 TASKS_DIR_ENV = "PLACEBENCH_TASKS_DIR"
-
-
-class ConfigError(PlacebenchError, ValueError):
-    """A suite file or override is malformed."""
 
 
 class SurfaceKind(Enum):
@@ -231,37 +228,6 @@ def _build(cls: type, table: Mapping[str, Any], where: str) -> Any:
     return cls(**kwargs)
 
 
-def _validate(cfg: SuiteConfig, where: str) -> None:
-    def check_range(r: Sequence[float], label: str, lo: float = -math.inf) -> None:
-        if len(r) != 2 or r[0] > r[1] or r[0] < lo:
-            raise ConfigError(f"{where}: {label} must be [min, max] with {lo} <= min <= max, got {list(r)}")
-
-    if cfg.trials < 1:
-        raise ConfigError(f"{where}: trials must be >= 1, got {cfg.trials}")
-    if cfg.seed < 0:
-        raise ConfigError(f"{where}: seed must be >= 0, got {cfg.seed}")
-    s = cfg.surfaces
-    check_range(s.count, "surfaces.count", 0)
-    check_range(s.non_surface_count, "surfaces.non_surface_count", 0)
-    check_range(s.distance, "surfaces.distance", 0.5)
-    check_range(s.bearing, "surfaces.bearing", -math.pi)
-    check_range(s.table_height, "surfaces.table_height", 0.3)
-    check_range(s.table_size, "surfaces.table_size", 0.3)
-    check_range(cfg.objects.scale, "objects.scale", 0.1)
-    if not 0.0 <= s.none_probability <= 1.0:
-        raise ConfigError(f"{where}: surfaces.none_probability must be in [0, 1]")
-    if s.count[1] > 0 and not s.kinds:
-        raise ConfigError(f"{where}: surfaces.kinds is empty but surfaces.count > 0")
-    if not cfg.clutter.levels or any(n < 0 for n in cfg.clutter.levels):
-        raise ConfigError(f"{where}: clutter.levels must be a non-empty list of counts >= 0")
-    if cfg.objects.set is ObjectSetKind.NAMED and not cfg.objects.names:
-        raise ConfigError(f"{where}: objects.set = 'named' needs objects.names")
-    if cfg.objects.set is ObjectSetKind.DIRECTORY and not cfg.objects.directory:
-        raise ConfigError(f"{where}: objects.set = 'directory' needs objects.directory (or --objects)")
-    if not cfg.robot.sides:
-        raise ConfigError(f"{where}: robot.sides must be a non-empty subset of ['left', 'right']")
-
-
 def parse_suite(data: Mapping[str, Any], name: str, where: str) -> SuiteConfig:
     """Builds a suite from a parsed TOML table.
 
@@ -283,8 +249,40 @@ def parse_suite(data: Mapping[str, Any], name: str, where: str) -> SuiteConfig:
                 raise ConfigError(f"{where}: [{key}] must be a table")
             kwargs[key] = _build(cls, data[key], f"{where}: [{key}]")
     cfg = SuiteConfig(**kwargs)
-    _validate(cfg, where)
+    validate(cfg, where)
     return cfg
+
+
+def _override_value(key: str, raw: str) -> Any:
+    """The value of ``key=raw``: TOML, a bare word as a string, or a list of bare words.
+
+    The shell strips the quotes of ``--set surfaces.kinds=['cabinet']`` unless the whole argument
+    is quoted; ``[cabinet]`` is read as the list of strings it was meant to be.
+    """
+    try:
+        return tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        pass
+    if raw.startswith("[") and raw.endswith("]"):
+        items = [item.strip() for item in raw[1:-1].split(",") if item.strip()]
+        out: list[Any] = []
+        for item in items:
+            try:
+                out.append(tomllib.loads(f"v = {item}")["v"])
+            except tomllib.TOMLDecodeError:
+                if not item.replace("_", "").replace("-", "").isalnum():
+                    raise ConfigError(
+                        f"override {key}={raw}: {item!r} is neither a TOML value nor a bare word; "
+                        f"quote the whole argument for the shell, e.g. --set '{key}=[\"{item}\"]'"
+                    ) from None
+                out.append(item)
+        return out
+    if raw.startswith(("[", "{", '"', "'")):
+        raise ConfigError(
+            f"override {key}={raw} is not valid TOML; quote the whole argument for the shell, "
+            f'e.g. --set \'{key}=["a", "b"]\''
+        )
+    return raw  # a bare string
 
 
 def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
@@ -298,10 +296,7 @@ def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str,
         if "=" not in item:
             raise ConfigError(f"override {item!r} must be key=value, e.g. trials=10 or clutter.levels=[0, 4]")
         key, raw = (s.strip() for s in item.split("=", 1))
-        try:
-            value = tomllib.loads(f"v = {raw}")["v"]
-        except tomllib.TOMLDecodeError:
-            value = raw  # a bare string
+        value = _override_value(key, raw)
         parts = key.split(".")
         if len(parts) > 2 or not all(parts):
             raise ConfigError(f"override key {key!r} must be KEY or SECTION.KEY")
@@ -322,6 +317,11 @@ def load_suite(name: str, overrides: Sequence[str] = ()) -> SuiteConfig:
         InvalidChoiceError: If there is no such suite.
         ConfigError: If the file or an override is malformed.
     """
+    if not name or "/" in name or "\\" in name or name.startswith(".") or name.endswith(".toml"):
+        raise ConfigError(
+            f"--suite takes a suite name from {tasks_dir()} (one of {', '.join(suite_names())}), "
+            f"got {name!r}; for a suite file elsewhere use --suite-file PATH"
+        )
     path = tasks_dir() / f"{name}.toml"
     if not path.is_file():
         raise InvalidChoiceError("suite", name, suite_names())
@@ -329,12 +329,25 @@ def load_suite(name: str, overrides: Sequence[str] = ()) -> SuiteConfig:
 
 
 def load_suite_file(path: Path, overrides: Sequence[str] = ()) -> SuiteConfig:
-    """Loads a suite from any TOML file (its stem is the suite name)."""
+    """Loads a suite from any TOML file (its stem is the suite name).
+
+    Raises:
+        ConfigError: If the file cannot be read, is not TOML, or holds a bad value (with
+            ``--set`` named when an override is involved).
+    """
+    path = Path(path)
     try:
         data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such suite file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read the suite file: {exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: malformed TOML: {exc}") from None
-    return parse_suite(apply_overrides(data, overrides), path.stem, str(path))
+    where = str(path) + (f" with --set {' '.join(overrides)}" if overrides else "")
+    if not path.stem or not path.stem.replace("_", "").replace("-", "").isalnum():
+        raise ConfigError(f"{path}: a suite's file name must be a plain name (letters, digits, - and _)")
+    return parse_suite(apply_overrides(data, overrides), path.stem, where)
 
 
 def _toml_value(value: Any) -> str:

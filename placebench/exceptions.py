@@ -69,3 +69,26 @@ class GraspError(DriverError):
 
 class VersionMismatchError(PlacebenchError):
     """Results of different benchmark versions were to be compared (their verdicts differ)."""
+
+
+class RunInterruptedError(PlacebenchError):
+    """A run was stopped (Ctrl-C, SIGTERM) after what had finished was stored and summarized.
+
+    Attributes:
+        finished: Trials of the run with a stored row.
+        total: Trials of the run.
+        resume: The command that finishes the run.
+    """
+
+    def __init__(self, finished: int, total: int, resume: str) -> None:
+        self.finished = finished
+        self.total = total
+        self.resume = resume
+        super().__init__(
+            f"interrupted: {finished} of {total} trials are stored (rows, trials.parquet and "
+            f"summary.json written); finish the run with:\n  {resume}"
+        )
+
+
+class StorageError(PlacebenchError):
+    """A result file could not be written or read (read-only directory, full disk, damaged file)."""

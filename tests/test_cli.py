@@ -23,10 +23,9 @@ def test_version(capsys: pytest.CaptureFixture[str]) -> None:
     assert "MuJoCo" in capsys.readouterr().out
 
 
-def test_bad_arguments_exit_2() -> None:
-    with pytest.raises(SystemExit) as exc:
-        main(["demo", "--side", "middle"])
-    assert exc.value.code == 2
+def test_bad_arguments_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["demo", "--side", "middle"]) == 2
+    assert "invalid choice: 'middle'" in capsys.readouterr().err
 
 
 def test_driver_errors_become_exit_code_2(capsys: pytest.CaptureFixture[str]) -> None:

@@ -28,6 +28,7 @@ LAYERS: dict[str, float] = {
     "geometry": 0,
     "sim": 1,
     "robot": 2,
+    "suite_checks": 2.4,
     "config": 2.5,
     "scene": 3,
     "perception": 3,

@@ -18,7 +18,8 @@ from placebench.config import ConfigError
 from placebench.constants import BENCHMARK_VERSION
 from placebench.exceptions import InvalidChoiceError
 from placebench.runner.isolation import TrialLimits
-from placebench.runner.suite_runner import RunOptions, algorithm_groups, format_progress, run_suite
+from placebench.runner.progress import format_progress
+from placebench.runner.suite_runner import RunOptions, algorithm_groups, run_suite
 
 ROOT = Path(__file__).resolve().parents[1]
 CRASHING = "tests.plugins.crashing"
@@ -163,7 +164,7 @@ def test_several_names_for_a_stage_are_compared_on_the_same_trials() -> None:
         (["--suite", "basic", "--set", "clutter.levels=[-1]"], "clutter"),
         (["--suite", "basic", "--images", "some"], "Valid choices: none, failures, all"),
         (["--suite", "basic", "--executor", "cloud"], "Valid choices: local"),
-        (["--suite", "basic", "--trials", "0"], "--trials must be >= 1"),
+        (["--suite", "basic", "--trials", "0"], "argument --trials: '0' is out of range"),
     ],
 )
 def test_bad_input_exits_2_before_any_trial(
@@ -187,7 +188,7 @@ def test_a_malformed_suite_file_is_named(
 
 
 def test_progress_line_has_counts_and_eta() -> None:
-    from placebench.runner.suite_runner import Progress
+    from placebench.runner.progress import Progress
 
     line = format_progress(Progress(5, 20, 4, 1, 65.0, 195.0))
     assert "5/20 trials" in line

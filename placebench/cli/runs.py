@@ -3,22 +3,26 @@
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
+
+from placebench.cli.arguments import bounded_float, bounded_int
 
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from placebench.runner.suite_runner import Progress, RunOptions
+    from placebench.runner.progress import Progress
+    from placebench.runner.suite_runner import RunOptions
 
 
 def _progress_printer(quiet: bool) -> Callable[[Progress], None] | None:
     """The progress bar on stderr: redrawn in place on a terminal, a line per trial in a log."""
     if quiet:
         return None
-    from placebench.runner.suite_runner import format_progress
+    from placebench.runner.progress import format_progress
 
     interactive = sys.stderr.isatty()
 
@@ -39,6 +43,7 @@ def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOpt
 
     return RunOptions(
         suite=args.suite,
+        suite_file=args.suite_file,
         out=out,
         trials=args.trials,
         master_seed=args.seed,
@@ -47,8 +52,38 @@ def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOpt
         overrides=tuple(args.set),
         executor=ExecutorKind.parse(args.executor),
         address=args.address,
+        resume_command=_resume_command(out),
         **specific,
     )
+
+
+def _resume_command(out: Path, argv: Sequence[str] | None = None) -> str:
+    """The command that finishes the run in ``out``: this one, with ``--out`` and ``--resume``."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    if not words or words[0] not in ("run", "compare"):  # called as a library: the essentials
+        words = ["run"]
+    kept: list[str] = []
+    skip = False
+    for word in words:
+        if skip:
+            skip = False
+            continue
+        if word == "--resume":
+            continue
+        if word == "--out":
+            skip = True
+            continue
+        if word.startswith("--out="):
+            continue
+        kept.append(word)
+    extra = ["--out", str(out)] + (["--resume"] if kept[0] == "run" else [])
+    return shlex.join(["placebench", *kept, *extra])
+
+
+def _suite_label(args: argparse.Namespace) -> str:
+    from pathlib import Path
+
+    return Path(args.suite_file).stem if args.suite_file else args.suite
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -59,7 +94,8 @@ def _run(args: argparse.Namespace) -> int:
     from placebench.runner.suite_runner import run_suite
     from placebench.runner.trial_spec import ImagePolicy
 
-    out = Path(args.out) if args.out else Path("results") / f"{args.suite}-{time.strftime('%Y%m%d-%H%M%S')}"
+    label = _suite_label(args)
+    out = Path(args.out) if args.out else Path("results") / f"{label}-{time.strftime('%Y%m%d-%H%M%S')}"
     options = _run_options(
         args,
         out,
@@ -78,7 +114,7 @@ def _compare(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.pipeline.algorithms import AlgorithmSpecError, parse_choice
-    from placebench.report.compare import compare_table, format_comparisons
+    from placebench.report.compare import check_columns, compare_table, format_comparisons
     from placebench.runner.suite_runner import run_suite
     from placebench.runner.trial_spec import ImagePolicy
 
@@ -89,7 +125,8 @@ def _compare(args: argparse.Namespace) -> int:
             f"(got {args.algo or 'none'}); other stages may be fixed with STAGE=NAME"
         )
     stage, _ = parse_choice(compared[0])
-    out = Path(args.out) if args.out else Path("results") / f"compare-{args.suite}-{stage}"
+    check_columns(args.metric, args.by)  # before any trial, not after an hour
+    out = Path(args.out) if args.out else Path("results") / f"compare-{_suite_label(args)}-{stage}"
     options = _run_options(
         args,
         out,
@@ -98,6 +135,7 @@ def _compare(args: argparse.Namespace) -> int:
     )
 
     result = run_suite(options, _progress_printer(args.quiet))
+    check_columns(args.metric, args.by, result.table)
     rows = compare_table(result.table, stage, args.metric, args.by)
     text = format_comparisons(rows, args.by, args.metric)
     print(text)
@@ -106,15 +144,31 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _suite_arguments(parser: argparse.ArgumentParser) -> None:
+    suite = parser.add_mutually_exclusive_group()
+    suite.add_argument(
+        "--suite", default="basic", help="suite name from tasks/ (default basic; 'placebench list suites')"
+    )
+    suite.add_argument("--suite-file", default=None, metavar="PATH", help="a suite TOML file elsewhere")
+
+
+def _count_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--trials", type=bounded_int(1, 10**7), default=None, help="number of trials (default: the suite's)"
+    )
+    parser.add_argument(
+        "--seed", type=bounded_int(0, 2**63 - 1), default=None, help="master seed (default: the suite's)"
+    )
+    parser.add_argument(
+        "--workers", type=bounded_int(1, 1024), default=None, help="trials in parallel (default: the cores)"
+    )
+
+
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds run and compare to the ``placebench`` command's subparsers."""
     run = sub.add_parser("run", help="run a suite of placing trials and judge them")
-    run.add_argument(
-        "--suite", default="basic", help="suite name (default basic; see 'placebench list suites')"
-    )
-    run.add_argument("--trials", type=int, default=None, help="number of trials (default: the suite's)")
-    run.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
-    run.add_argument("--workers", type=int, default=None, help="trials in parallel (default: the cores)")
+    _suite_arguments(run)
+    _count_arguments(run)
     run.add_argument(
         "--algo",
         action="append",
@@ -125,10 +179,15 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     run.add_argument("--objects", default=None, help="directory of user meshes to hold instead")
     run.add_argument("--out", default=None, help="output directory (default: results/SUITE-DATE-TIME)")
     run.add_argument("--resume", action="store_true", help="run only the trials missing in --out")
-    run.add_argument("--time-limit", type=float, default=600.0, help="wall seconds per trial (default 600)")
+    run.add_argument(
+        "--time-limit",
+        type=bounded_float(0.0, 86400.0, low_open=True, unit="s"),
+        default=600.0,
+        help="wall seconds per trial (default 600)",
+    )
     run.add_argument(
         "--memory-limit",
-        type=float,
+        type=bounded_float(0.0, 1024.0, unit="GiB"),
         default=8.0,
         help="GiB of address space per trial, 0 for none (default 8)",
     )
@@ -143,7 +202,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     run.add_argument("-q", "--quiet", action="store_true", help="no progress bar (for CI logs)")
     run.set_defaults(func=_run)
     cmp = sub.add_parser("compare", help="run (or read) the same trials for several algorithms; paired stats")
-    cmp.add_argument("--suite", default="basic", help="suite name (default basic)")
+    _suite_arguments(cmp)
     cmp.add_argument(
         "--algo",
         action="append",
@@ -151,9 +210,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         metavar="STAGE=A,B[,C...]",
         help="the alternatives to compare (once); other stages may be fixed with STAGE=NAME",
     )
-    cmp.add_argument("--trials", type=int, default=None, help="number of trials (default: the suite's)")
-    cmp.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
-    cmp.add_argument("--workers", type=int, default=None, help="trials in parallel (default: the cores)")
+    _count_arguments(cmp)
     cmp.add_argument("--out", default=None, help="output directory (default: results/compare-SUITE-STAGE)")
     cmp.add_argument("--by", default=None, help="also break down by a trials column, e.g. clutter_level")
     cmp.add_argument("--metric", default="placing", help="per-trial success column (default placing)")

@@ -18,7 +18,8 @@ import pandas as pd
 from scipy import stats
 
 from placebench.evaluation.statistics import Z95
-from placebench.evaluation.trial_row import StageMetric
+from placebench.evaluation.trial_row import COLUMNS, StageMetric, UnknownColumnError, check_column
+from placebench.exceptions import InvalidChoiceError
 from placebench.report.regression import check_same_version
 
 
@@ -78,6 +79,32 @@ def paired(a: str, b: str, outcome_a: pd.Series, outcome_b: pd.Series) -> Paired
     discordant = only_a + only_b
     p = float(stats.binomtest(only_b, discordant, 0.5).pvalue) if discordant else 1.0
     return PairedComparison(a, b, n, both, only_a, only_b, neither, diff, low, high, p)
+
+
+def check_columns(metric: str, by: str | None, table: pd.DataFrame | None = None) -> None:
+    """Checks ``--metric`` and ``--by`` name columns a comparison can use.
+
+    Args:
+        metric: A per-trial success column (a :class:`StageMetric` value).
+        by: A column of the trials table to break down by, or None.
+        table: The trials table, when it exists; otherwise the row schema is checked.
+
+    Raises:
+        InvalidChoiceError: Listing the valid metrics, or the columns of the table.
+    """
+    metrics = [m.value for m in StageMetric]
+    if metric not in metrics:
+        raise InvalidChoiceError("--metric", metric, metrics)
+    if by is None:
+        return
+    if table is not None:
+        if by not in table.columns:
+            raise InvalidChoiceError("--by column", by, sorted(table.columns))
+    else:
+        try:
+            check_column(by)
+        except UnknownColumnError:
+            raise InvalidChoiceError("--by column", by, sorted(COLUMNS)) from None
 
 
 def compare_table(

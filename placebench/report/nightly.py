@@ -34,7 +34,9 @@ from placebench.constants import BENCHMARK_VERSION
 from placebench.report.html_report import write_report
 from placebench.report.regression import Change
 from placebench.runner.executor import ExecutorKind
-from placebench.runner.suite_runner import Progress, RunOptions, git_revision, run_suite
+from placebench.runner.progress import Progress
+from placebench.runner.suite_runner import RunOptions, run_suite
+from placebench.runner.versions import git_revision
 
 logger = logging.getLogger(__name__)
 

@@ -6,15 +6,23 @@ package imported already (cheap to start, no locks inherited from the runner's t
 sets its address-space limit, runs :func:`~placebench.runner.trial.run_trial` and sends the row
 back through a pipe. The parent waits at most the wall-time limit; a child that is still running
 is killed, one that dies without a row is recorded with the signal that killed it.
+
+Stopping: :func:`abort_all` (the runner calls it on Ctrl-C) kills every running trial process at
+once and makes every :func:`run_isolated` call return within a fraction of a second, with no row
+(:class:`TrialAbortedError`): an interrupted trial is not a result and runs again on ``--resume``.
+Trial processes ignore SIGINT (the runner decides) and die with the runner
+(:mod:`placebench.runner.orphan_guard`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import multiprocessing as mp
 import os
 import resource
 import signal
+import threading
 import time
 import traceback
 from dataclasses import dataclass
@@ -22,13 +30,16 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 from placebench.outcomes import FailureReason, Stage
+from placebench.runner.orphan_guard import die_with_parent
 from placebench.runner.trial import run_trial
 from placebench.runner.trial_spec import TrialSpec, error_row
 
 logger = logging.getLogger(__name__)
 
 #: Modules the fork server imports once, so each trial's process starts warm.
-PRELOAD = ["placebench.runner.trial", "placebench.pipeline.pipeline"]
+PRELOAD = ["placebench.runner.orphan_guard", "placebench.runner.trial", "placebench.pipeline.pipeline"]
+#: Seconds between checks for an abort while a trial runs.
+POLL = 0.1
 #: One thread per trial for the numeric libraries: K trials in parallel on K cores must not start
 #: K x cores BLAS/OpenMP threads and fight over the cores (Ray sets the same for its tasks).
 SINGLE_THREAD = {
@@ -53,6 +64,42 @@ class TrialLimits:
 
 
 _CONTEXT: Any = None
+_ABORT = threading.Event()
+_LIVE: set[Any] = set()
+_LIVE_LOCK = threading.Lock()
+
+
+class TrialAbortedError(Exception):
+    """The trial was killed by :func:`abort_all`; it has no row and runs again on resume."""
+
+
+def abort_all() -> int:
+    """Kills every running trial process and makes new ones refuse to start; returns how many."""
+    _ABORT.set()
+    with _LIVE_LOCK:
+        live = list(_LIVE)
+    for proc in live:
+        with contextlib.suppress(OSError, ValueError):  # already gone
+            proc.kill()
+    return len(live)
+
+
+def allow_trials() -> None:
+    """Lets trials run again after :func:`abort_all` (a new run in the same process)."""
+    _ABORT.clear()
+
+
+def start_fork_server() -> None:
+    """Starts the fork server from the calling thread (the runner's main thread).
+
+    Its parent-death signal is tied to the thread that started it, so it must not be a worker
+    thread that ends with the run's executor.
+    """
+    ctx = _context()
+    if ctx.get_start_method() == "forkserver":
+        from multiprocessing import forkserver
+
+        forkserver.ensure_running()
 
 
 def _context() -> Any:
@@ -70,7 +117,9 @@ def _context() -> Any:
     return _CONTEXT
 
 
-def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None) -> None:
+def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: int) -> None:
+    die_with_parent(parent)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the runner, which kills us
     if memory_limit is not None:
         resource.setrlimit(resource.RLIMIT_AS, (memory_limit, memory_limit))
 
@@ -102,21 +151,45 @@ def run_isolated(spec: TrialSpec, limits: TrialLimits) -> dict[str, Any]:
     Args:
         spec: The trial.
         limits: Its wall-time and memory limits.
+
+    Raises:
+        TrialAbortedError: If :func:`abort_all` was called before or while it ran.
     """
+    if _ABORT.is_set():
+        raise TrialAbortedError
     ctx = _context()
     wall0 = time.perf_counter()
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(spec, child, limits.memory_limit), daemon=True)
-    proc.start()
+    proc = ctx.Process(target=_child, args=(spec, child, limits.memory_limit, os.getpid()), daemon=True)
+    with _LIVE_LOCK:
+        proc.start()
+        _LIVE.add(proc)
     child.close()
+    try:
+        return _collect(spec, limits, proc, parent, wall0)
+    finally:
+        with _LIVE_LOCK:
+            _LIVE.discard(proc)
+
+
+def _collect(
+    spec: TrialSpec, limits: TrialLimits, proc: Any, parent: Connection, wall0: float
+) -> dict[str, Any]:
+    """Waits for a trial's row (at most its time limit), then reaps its process."""
     row: dict[str, Any] | None = None
     running: Stage = Stage.TRIAL  # the stage running, and the row as it stood when it started
     partial: dict[str, Any] = {}
     deadline = wall0 + limits.time_limit
     try:
         while row is None:
+            if _ABORT.is_set():
+                proc.kill()
+                proc.join(5.0)
+                raise TrialAbortedError
             left = deadline - time.perf_counter()
-            if left <= 0 or not parent.poll(left):
+            if left > 0 and not parent.poll(min(left, POLL)):
+                continue
+            if left <= 0:
                 proc.kill()
                 proc.join(5.0)
                 row = error_row(
@@ -130,6 +203,9 @@ def run_isolated(spec: TrialSpec, limits: TrialLimits) -> dict[str, Any]:
             try:
                 message = parent.recv()
             except EOFError:  # died before sending its row (segfault, kill)
+                if _ABORT.is_set():
+                    proc.join(5.0)
+                    raise TrialAbortedError from None
                 break
             if message[0] == "progress":
                 running, partial = Stage(message[1]), message[2]

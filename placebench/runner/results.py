@@ -11,7 +11,10 @@ either there, whole, or not at all.
 from __future__ import annotations
 
 import json
+import logging
 import math
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +24,41 @@ import pandas as pd
 from placebench.atomic_io import atomic_path, atomic_write
 from placebench.config import ConfigError
 from placebench.evaluation.trial_row import TrialRow
+from placebench.exceptions import StorageError
+
+logger = logging.getLogger(__name__)
+
+#: A row file's name: group and trial index.
+ROW_NAME = re.compile(r"g(\d{3})-t(\d{6})\.json")
+#: Sub-directory of ``rows/`` where damaged row files are moved (and their trials run again).
+QUARANTINE = "quarantine"
+#: Columns a row must have to be a finished trial of this run.
+REQUIRED = ("group", "trial", "suite", "master_seed", "outcome")
+
+
+@dataclass
+class RowScan:
+    """What ``rows/`` holds, each file checked.
+
+    Attributes:
+        rows: The finished trials' rows by (group, trial).
+        quarantined: Damaged row files (truncated, not JSON, wrong content), moved to
+            ``rows/quarantine/``; their trials run again.
+        ignored: Files that are not rows of this run, with why; left where they are, never counted.
+    """
+
+    rows: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
+    quarantined: list[Path] = field(default_factory=list)
+    ignored: list[tuple[Path, str]] = field(default_factory=list)
+
+    def report(self) -> list[str]:
+        """One line per file that was not taken as a row."""
+        lines = [
+            f"{p}: damaged, moved to {p.parent / QUARANTINE}/ and its trial runs again"
+            for p in self.quarantined
+        ]
+        lines += [f"{p}: ignored, {why}" for p, why in self.ignored]
+        return lines
 
 
 def _jsonable(value: Any) -> Any:
@@ -63,12 +101,22 @@ class ResultStore:
             ConfigError: If the directory holds a run and ``resume`` is off, or holds another run.
         """
         path = self.out / "run.json"
+        if self.out.exists() and not self.out.is_dir():
+            raise ConfigError(f"--out {self.out} is a file, not a directory")
+        if not path.is_file() and self.rows_dir.is_dir() and any(self.rows_dir.glob("*.json")):
+            raise ConfigError(
+                f"{self.out} holds trial rows but no run.json, the file saying which run they belong to; "
+                "they cannot be resumed safely: move them away or choose another --out"
+            )
         if path.is_file():
             if not resume:
                 raise ConfigError(
                     f"{self.out} already holds a run: pass --resume to finish it, or choose another --out"
                 )
-            there = json.loads(path.read_text())
+            try:
+                there = json.loads(path.read_text())
+            except (OSError, ValueError) as exc:
+                raise StorageError(f"{path} is damaged ({exc}); the run cannot be resumed") from None
             if there != identity:
                 diff = sorted(k for k in set(there) | set(identity) if there.get(k) != identity.get(k))
                 raise ConfigError(
@@ -76,28 +124,62 @@ class ResultStore:
                     "--resume needs the same suite, seed, trials, algorithms, objects and overrides"
                 )
             return
-        atomic_write(path, json.dumps(identity, indent=1, sort_keys=True).encode())
+        try:
+            atomic_write(path, json.dumps(identity, indent=1, sort_keys=True).encode())
+        except OSError as exc:
+            raise StorageError(f"cannot write to --out {self.out}: {exc.strerror or exc}") from None
 
-    def completed(self) -> set[tuple[int, int]]:
-        """(group, trial) of every finished trial."""
+    def scan(self, suite: str, master_seed: int, trials: int, groups: int) -> RowScan:
+        """Reads and checks every file of ``rows/`` (see :class:`RowScan`).
+
+        A file whose name is a row's but whose content is not a whole row of this run's suite and
+        seed, for the group and trial its name says, is damaged; a row outside the run's trials or
+        groups, or any other file, is ignored. Both are reported, never counted.
+        """
+        found = RowScan()
         if not self.rows_dir.is_dir():
-            return set()
-        done = set()
-        for p in self.rows_dir.glob("g*-t*.json"):
-            g, t = p.stem.split("-")
-            done.add((int(g[1:]), int(t[1:])))
-        return done
+            return found
+        for path in sorted(p for p in self.rows_dir.iterdir() if p.is_file()):
+            if path.name.startswith(".") and path.name.endswith(".tmp"):
+                path.unlink(missing_ok=True)  # a write the runner did not finish
+                continue
+            match = ROW_NAME.fullmatch(path.name)
+            if match is None:
+                found.ignored.append((path, "not a row file (rows are named gGGG-tTTTTTT.json)"))
+                continue
+            g, t = int(match[1]), int(match[2])
+            if g >= groups or t >= trials:
+                found.ignored.append((path, f"outside this run ({trials} trials x {groups} groups)"))
+                continue
+            why = _damage(path, suite, master_seed, g, t)
+            if why:
+                target = self.rows_dir / QUARANTINE / path.name
+                target.parent.mkdir(exist_ok=True)
+                path.replace(target)
+                found.quarantined.append(path)
+                logger.warning("%s is damaged (%s): moved to %s, its trial runs again", path, why, target)
+                continue
+            found.rows[(g, t)] = json.loads(path.read_text())
+        return found
 
     def add(self, row: dict[str, Any]) -> dict[str, Any]:
-        """Stores a finished trial's row (atomically); returns it as stored (JSON values)."""
+        """Stores a finished trial's row (atomically); returns it as stored (JSON values).
+
+        Raises:
+            OSError: If it cannot be written (the runner stops the run, keeping what is stored).
+        """
         data = json.dumps({k: _jsonable(v) for k, v in TrialRow(row).items()}, sort_keys=True).encode()
         atomic_write(self.rows_dir / self.row_name(int(row["group"]), int(row["trial"])), data)
         stored: dict[str, Any] = json.loads(data)
         return stored
 
     def rows(self) -> list[dict[str, Any]]:
-        """Every finished trial's row, as stored."""
-        return [json.loads(p.read_text()) for p in sorted(self.rows_dir.glob("g*-t*.json"))]
+        """Every row file's row, as stored (unchecked: :meth:`scan` checks them against a run)."""
+        return [
+            json.loads(p.read_text())
+            for p in sorted(self.rows_dir.glob("g*-t*.json"))
+            if ROW_NAME.fullmatch(p.name)
+        ]
 
     @staticmethod
     def frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
@@ -124,3 +206,21 @@ class ResultStore:
         path = self.out / name
         atomic_write(path, text.encode())
         return path
+
+
+def _damage(path: Path, suite: str, master_seed: int, group: int, trial: int) -> str:
+    """Why a row file is not a whole row of this run's (group, trial), or "" if it is."""
+    try:
+        row = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        return f"not readable JSON: {exc}"
+    if not isinstance(row, dict):
+        return "not a JSON object"
+    missing = [k for k in REQUIRED if k not in row]
+    if missing:
+        return f"missing {', '.join(missing)}"
+    if (row["group"], row["trial"]) != (group, trial):
+        return f"holds group {row['group']} trial {row['trial']}, not the one its name says"
+    if row["suite"] != suite or row["master_seed"] != master_seed:
+        return f"a row of suite {row['suite']!r} seed {row['master_seed']}, not of this run"
+    return ""

@@ -17,9 +17,12 @@ def object_pool(
         UserObjectError: If a user directory holds a broken mesh.
     """
     if kind is ObjectSetKind.DIRECTORY:
-        from placebench.scene.user_objects import load_directory
+        from placebench.scene.user_objects import UserObjectError, directory_definitions
 
-        return load_directory(directory)
+        definitions, problems = directory_definitions(directory)  # meshes checked before the run
+        if problems:
+            raise UserObjectError("; ".join(problems))
+        return definitions
     library = named_objects()
     if kind is ObjectSetKind.NAMED:
         missing = [n for n in names if n not in library]

@@ -77,7 +77,12 @@ def _scaled(definition: ObjectDefinition, scale: float) -> PhysicalObject:
     )
 
 
-def _layout(cfg: SuiteConfig, rng: np.random.Generator) -> list[Furniture]:
+def furniture_layout(cfg: SuiteConfig, rng: np.random.Generator) -> list[Furniture]:
+    """The furniture of a trial: kinds, sizes and places drawn from the suite's ranges.
+
+    A piece with no free place after 200 draws is left out (a suite that asks for more than
+    fits is refused before the run, :mod:`placebench.scene.layout_capacity`).
+    """
     s = cfg.surfaces
     if s.count[1] == 0 or rng.random() < s.none_probability:
         n_surfaces = 0
@@ -225,7 +230,7 @@ def generate_scene(
         return robot_free_scene(cfg, trial, seed0, held, definition, scale, rng)
 
     spec = load_scene_spec()
-    furniture = _layout(cfg, rng)
+    furniture = furniture_layout(cfg, rng)
     surfaces = [s for s in (add_furniture(spec, f) for f in furniture) if s is not None]
     level = cfg.clutter.levels[trial % len(cfg.clutter.levels)]
     clutter_pool = object_pool(cfg.clutter.set)

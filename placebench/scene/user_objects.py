@@ -1,8 +1,11 @@
 """User objects: ``--objects DIR`` meshes (.obj, .stl, .ply) with optional ``NAME.toml`` sidecars.
 
 Each mesh is checked before use: readable, non-empty, finite, watertight (or repairable by
-trimesh), non-zero volume, at most 0.40 m across, and graspable (some width fits the 0.09 m gap).
-Every problem raises :class:`UserObjectError` naming the file and what is wrong.
+trimesh), non-zero volume, at most 0.40 m across, one piece, graspable by the scene generator's
+own grasp rules, with a plausible mass, density, friction and centre of mass
+(:mod:`placebench.scene.user_object_checks`). :func:`load_directory` checks every file of a
+directory and raises one :class:`UserObjectError` listing every problem with its file; two meshes
+with one name and a sidecar without a mesh are problems too.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from placebench.scene.object_definition import (
     ObjectDefinitionError,
     parse_definition,
 )
+from placebench.scene.user_object_checks import physical_problems
 
 #: Mesh file types accepted.
 MESH_SUFFIXES = (".obj", ".stl", ".ply")
@@ -27,8 +31,6 @@ MESH_SUFFIXES = (".obj", ".stl", ".ply")
 MAX_SIZE = 0.40
 #: Smallest volume accepted, m^3 (1 cm^3).
 MIN_VOLUME = 1e-6
-#: The gripper's largest finger gap, metres.
-MAX_GAP = 0.09
 #: Sidecar keys a user may set.
 SIDECAR_KEYS = ("scale", "density", "mass", "class", "friction", "com_offset")
 
@@ -56,8 +58,9 @@ def definition_for(mesh_path: Path) -> ObjectDefinition:
     data: dict[str, object] = {"name": mesh_path.stem.replace(" ", "_"), "mesh": str(mesh_path)}
     data.update(_sidecar(mesh_path))
     data.setdefault("class", "complex")
+    side = mesh_path.with_suffix(".toml")
     try:
-        return parse_definition(data, str(mesh_path))
+        return parse_definition(data, str(side if side.is_file() else mesh_path))
     except ObjectDefinitionError as exc:
         raise UserObjectError(str(exc)) from None
 
@@ -103,34 +106,82 @@ def load_user_mesh(definition: ObjectDefinition) -> trimesh.Trimesh:
             f"{path}: the object is {size:.2f} m across; at most {MAX_SIZE} m is allowed. "
             "If the file is in millimetres, set scale = 0.001 in its sidecar TOML"
         )
-    if float(np.min(mesh.extents)) >= MAX_GAP:
-        raise UserObjectError(
-            f"{path}: the object is at least {float(np.min(mesh.extents)):.3f} m wide in every "
-            f"direction and cannot fit the gripper's {MAX_GAP} m gap"
-        )
     lo, hi = mesh.bounds
     mesh.apply_translation([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
     return mesh
 
 
-def load_directory(directory: str | Path) -> list[ObjectDefinition]:
-    """The definitions of every mesh in a directory, each loaded once to check it.
+def check_user_mesh(definition: ObjectDefinition) -> list[str]:
+    """Every problem of one user mesh and its sidecar (empty if it is usable)."""
+    try:
+        mesh = load_user_mesh(definition)
+    except UserObjectError as exc:
+        return [str(exc)]
+    return physical_problems(definition, mesh)
+
+
+def directory_definitions(directory: str | Path) -> tuple[list[ObjectDefinition], list[str]]:
+    """The definitions of a directory's meshes, without loading the meshes (cheap, per trial).
+
+    Returns:
+        The definitions that parsed, and the problems found so far (duplicate names, orphan
+        sidecars, bad sidecars), each naming its file.
 
     Raises:
-        UserObjectError: If the directory is missing or empty, or a mesh is broken.
+        UserObjectError: If the directory is missing or has no meshes.
     """
     root = Path(directory)
     if not root.is_dir():
         raise UserObjectError(f"{root}: not a directory")
-    paths = sorted(p for p in root.iterdir() if p.suffix.lower() in MESH_SUFFIXES)
+    paths = sorted(p for p in root.iterdir() if p.suffix.lower() in MESH_SUFFIXES and p.is_file())
     if not paths:
         raise UserObjectError(f"{root}: no mesh files ({', '.join(MESH_SUFFIXES)})")
+    problems: list[str] = []
+    stems: dict[str, list[Path]] = {}
+    for path in paths:
+        stems.setdefault(path.stem.replace(" ", "_"), []).append(path)
+    for name, same in stems.items():
+        if len(same) > 1:
+            problems.append(
+                f"{root}: {len(same)} meshes are named {name!r} ({', '.join(p.name for p in same)}); "
+                "object names must be unique, rename or remove all but one"
+            )
+    for side in sorted(root.glob("*.toml")):
+        if not any(side.stem == p.stem for p in paths):
+            problems.append(
+                f"{side}: a sidecar without a mesh (expected {side.stem}.obj, .stl or .ply beside it)"
+            )
     definitions = []
     for path in paths:
-        definition = definition_for(path)
-        load_user_mesh(definition)
-        definitions.append(definition)
+        try:
+            definitions.append(definition_for(path))
+        except UserObjectError as exc:
+            problems.append(str(exc))
+    return definitions, problems
+
+
+def load_directory(directory: str | Path) -> list[ObjectDefinition]:
+    """The definitions of every mesh in a directory, each loaded and checked (before a run).
+
+    Raises:
+        UserObjectError: If the directory is missing or has no meshes, or listing every problem of
+            every file (unreadable meshes, bad sidecars, duplicate names, orphan sidecars).
+    """
+    definitions, problems = directory_definitions(directory)
+    for definition in definitions:
+        problems += check_user_mesh(definition)
+    if problems:
+        count = f"{len(problems)} problem{'s' if len(problems) > 1 else ''}"
+        raise UserObjectError(f"{directory}: {count} with the user objects:\n  " + "\n  ".join(problems))
     return definitions
 
 
-__all__ = ["ObjectClass", "UserObjectError", "definition_for", "load_directory", "load_user_mesh"]
+__all__ = [
+    "ObjectClass",
+    "UserObjectError",
+    "check_user_mesh",
+    "definition_for",
+    "directory_definitions",
+    "load_directory",
+    "load_user_mesh",
+]

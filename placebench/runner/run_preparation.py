@@ -1,0 +1,178 @@
+"""Everything a run checks before its first trial, and the run's output directory.
+
+A bad command fails in a second with a message naming what is wrong and what is valid, not after
+an hour: the suite (a name from ``tasks/``, or ``--suite-file``) and its overrides with their
+ranges, the floor plan's capacity, every held object (each user mesh loaded and checked, all
+problems listed at once), the algorithm names and their optional dependencies, the numbers of the
+command, the executor, and the output directory (writable; holding no other run; its rows
+checked on ``--resume``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from placebench.config import (
+    ConfigError,
+    ObjectSetKind,
+    SuiteConfig,
+    load_suite,
+    load_suite_file,
+    suite_to_toml,
+)
+from placebench.constants import BENCHMARK_VERSION
+from placebench.pipeline.algorithms import Algorithms, parse_choice
+from placebench.runner.executor import ExecutorKind, check_available
+from placebench.runner.isolation import TrialLimits
+from placebench.runner.results import ResultStore
+from placebench.runner.trial_spec import ImagePolicy
+from placebench.scene.layout_capacity import check_layout_capacity
+from placebench.scene.object_sets import object_pool
+from placebench.scene.user_objects import load_directory
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """A ``placebench run`` command.
+
+    Attributes:
+        suite: Suite name.
+        out: Output directory.
+        trials: Number of trials (the suite's default if None).
+        master_seed: Master seed (the suite's default if None).
+        workers: Trials in parallel (the machine's cores if None).
+        algorithms: ``stage=name`` choices; several for one stage (or ``stage=a,b``) run each on
+            the same trials.
+        overrides: ``key=value`` suite overrides.
+        objects_dir: A user mesh directory replacing the suite's held objects.
+        resume: Finish the run already in ``out``.
+        limits: Per-trial time and memory limits.
+        images: Which trials get start/end PNGs.
+        executor: Where trials run.
+        address: The Ray cluster's address (``--executor ray``; None starts a local instance).
+        suite_file: A suite TOML file outside ``tasks/`` (instead of ``suite``).
+        resume_command: The command that resumes this run, printed when it is interrupted.
+    """
+
+    suite: str
+    out: Path
+    trials: int | None = None
+    master_seed: int | None = None
+    workers: int | None = None
+    algorithms: tuple[str, ...] = ()
+    overrides: tuple[str, ...] = ()
+    objects_dir: str | None = None
+    resume: bool = False
+    limits: TrialLimits = field(default_factory=TrialLimits)
+    images: ImagePolicy = ImagePolicy.NONE
+    executor: ExecutorKind = ExecutorKind.LOCAL
+    address: str | None = None
+    suite_file: str | None = None
+    resume_command: str = ""
+
+
+def algorithm_groups(choices: Iterable[str]) -> list[Algorithms]:
+    """Every combination of the alternatives given per stage (defaults elsewhere).
+
+    Raises:
+        AlgorithmSpecError, InvalidChoiceError, PluginError: For a bad choice (before any trial).
+    """
+    per_stage: dict[str, list[str]] = {}
+    for choice in choices:
+        stage, names = parse_choice(choice)
+        for name in (n.strip() for n in names.split(",")):
+            if name and name not in per_stage.setdefault(stage, []):
+                per_stage[stage].append(name)
+    stages = list(per_stage)
+    groups = []
+    for combo in itertools.product(*(per_stage[s] for s in stages)):
+        groups.append(Algorithms().with_choices([f"{s}={n}" for s, n in zip(stages, combo, strict=True)]))
+    return groups or [Algorithms().validate()]
+
+
+def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, ResultStore]:
+    """Resolves and checks everything before the first trial.
+
+    Returns:
+        The resolved suite, the algorithm groups, the master seed, and the result store.
+
+    Raises:
+        PlacebenchError: For any bad input, naming it and what is valid.
+    """
+    cfg = load_options_suite(options)
+    seed = cfg.seed
+    _check_numbers(options)
+    check_objects(cfg, options.objects_dir)
+    if options.address is not None and options.executor is not ExecutorKind.RAY:
+        raise ConfigError("--address is for --executor ray")
+    groups = algorithm_groups(options.algorithms)
+    check_available(options.executor)
+    store = ResultStore(options.out)
+    identity = {
+        "suite": cfg.name,
+        "config": suite_to_toml(cfg),
+        "master_seed": seed,
+        "trials": cfg.trials,
+        "groups": [g.as_dict() for g in groups],
+        "objects_dir": options.objects_dir,
+        "benchmark_version": BENCHMARK_VERSION,
+    }
+    store.check_identity(identity, options.resume)
+    store.write_text("config.toml", suite_to_toml(cfg))
+    return cfg, groups, seed, store
+
+
+def load_options_suite(options: RunOptions) -> SuiteConfig:
+    """The command's suite: from ``tasks/`` or ``--suite-file``, with overrides, trials and seed.
+
+    Raises:
+        ConfigError, InvalidChoiceError: For a bad name, file, value or override.
+    """
+    overrides = list(options.overrides)
+    if options.suite_file is not None:
+        cfg = load_suite_file(Path(options.suite_file), overrides)
+    else:
+        cfg = load_suite(options.suite, overrides)
+    if options.trials is not None:
+        if options.trials < 1:
+            raise ConfigError(f"--trials must be >= 1, got {options.trials}")
+        cfg = replace(cfg, trials=options.trials)
+    if options.master_seed is not None:
+        if options.master_seed < 0:
+            raise ConfigError(f"--seed must be >= 0, got {options.master_seed}")
+        cfg = replace(cfg, seed=options.master_seed)
+    where = f"suite {cfg.name}" + (f" with --set {' '.join(overrides)}" if overrides else "")
+    check_layout_capacity(cfg, where)
+    return cfg
+
+
+def _check_numbers(options: RunOptions) -> None:
+    """The command's numbers, for callers that bypass the command line's checks."""
+    if options.workers is not None and options.workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {options.workers}")
+    limit = options.limits.time_limit
+    if not (math.isfinite(limit) and limit > 0):
+        raise ConfigError(f"--time-limit must be a finite number of seconds > 0, got {limit}")
+    memory = options.limits.memory_limit
+    if memory is not None and memory <= 0:
+        raise ConfigError(f"--memory-limit must be > 0 GiB (or 0 for none), got {memory / 1024**3:g} GiB")
+
+
+def check_objects(cfg: SuiteConfig, objects_dir: str | None) -> None:
+    """Checks the held and clutter objects exist and every user mesh is usable (all at once).
+
+    Raises:
+        UserObjectError: Listing every problem of every user mesh, with its file.
+        InvalidChoiceError: For an unknown object name.
+    """
+    directory = objects_dir or (cfg.objects.directory if cfg.objects.set is ObjectSetKind.DIRECTORY else None)
+    if directory is not None:
+        load_directory(directory)
+    else:
+        object_pool(cfg.objects.set, cfg.objects.names, cfg.objects.directory)
+    if any(cfg.clutter.levels):
+        object_pool(cfg.clutter.set)

@@ -1,0 +1,107 @@
+"""The physical plausibility of a user object: mass, density, friction, centre of mass, one piece.
+
+A sidecar value that parses but is physically absurd (a mass of 1e-9 kg or a tonne, a friction of
+1e9, a centre of mass 5 m outside the object) would otherwise surface in a trial as "simulation
+became unstable" or "no grasp held still", naming neither the file nor the key. Each check here
+returns the problems it found as messages naming the file and the key, so one pass over a
+directory lists them all.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from placebench.scene.grasp_sampler import MAX_WIDTH, GraspSamplingError, sample_grasp
+from placebench.scene.object_definition import ObjectDefinition
+from placebench.suite_checks import Limits
+
+#: Held-object masses, kg: a few grams up to the PR2 arm's 1.8 kg payload.
+MASS = Limits(0.005, 1.8, "kg", "up to the PR2 arm's payload")
+#: Densities, kg/m^3: from rigid foam to tungsten.
+DENSITY = Limits(20.0, 20000.0, "kg/m^3", "rigid foam to tungsten")
+#: Sliding friction coefficients (MuJoCo's first friction value).
+FRICTION = Limits(0.05, 2.0, "", "ice to rubber")
+
+
+def _where(definition: ObjectDefinition) -> str:
+    side = definition.mesh_path.with_suffix(".toml") if definition.mesh_path else None
+    return str(side) if side is not None and side.is_file() else str(definition.mesh_path)
+
+
+def min_width(mesh: trimesh.Trimesh) -> float:
+    """The object's smallest width over the directions normal to its convex hull's facets, metres.
+
+    Unlike the axis-aligned extents, this is the same however the mesh is turned in its file (a
+    17 mm plate tilted by 45 degrees is 17 mm thin, not 95 mm).
+    """
+    hull = mesh.convex_hull
+    normals = np.asarray(hull.facets_normal if len(hull.facets) else hull.face_normals, dtype=float)
+    normals = np.vstack([normals, np.asarray(hull.face_normals, dtype=float)])
+    proj = np.asarray(hull.vertices, dtype=float) @ normals.T
+    return float(np.min(proj.max(axis=0) - proj.min(axis=0)))
+
+
+def physical_problems(definition: ObjectDefinition, mesh: trimesh.Trimesh) -> list[str]:
+    """What is implausible about a loaded user object (empty if nothing).
+
+    Args:
+        definition: The object's definition (its sidecar's values).
+        mesh: Its checked, scaled mesh in metres.
+
+    Returns:
+        One message per problem, each naming the file and the key.
+    """
+    where = _where(definition)
+    problems = []
+    parts = mesh.split(only_watertight=False)
+    if len(parts) > 1:
+        problems.append(
+            f"{definition.mesh_path}: the mesh has {len(parts)} disjoint parts; a held object must be "
+            "one connected piece (join or delete the extra parts)"
+        )
+    volume = abs(float(mesh.volume))
+    if definition.mass is not None:
+        if not MASS.low <= definition.mass <= MASS.high:
+            problems.append(
+                f"{where}: mass = {definition.mass:g} kg is implausible; valid: {MASS.describe()}"
+            )
+    else:
+        if not DENSITY.low <= definition.density <= DENSITY.high:
+            problems.append(
+                f"{where}: density = {definition.density:g} kg/m^3 is implausible; "
+                f"valid: {DENSITY.describe()}"
+            )
+        mass = definition.density * volume
+        if DENSITY.low <= definition.density <= DENSITY.high and not MASS.low <= mass <= MASS.high:
+            problems.append(
+                f"{where}: density = {definition.density:g} kg/m^3 makes the object {mass:.3g} kg; "
+                f"masses must be in {MASS.describe()} (set 'mass' or another 'density')"
+            )
+    if not FRICTION.low <= definition.friction <= FRICTION.high:
+        problems.append(
+            f"{where}: friction = {definition.friction:g} is implausible; valid: {FRICTION.describe()}"
+        )
+    offset = np.asarray(definition.com_offset, dtype=float)
+    if np.any(offset != 0.0):
+        com = np.asarray(mesh.center_mass, dtype=float) + offset
+        if not bool(mesh.contains(com[None, :])[0]):
+            problems.append(
+                f"{where}: com_offset = {offset.tolist()} m puts the centre of mass outside the object "
+                f"(its extents are {np.round(mesh.extents, 3).tolist()} m)"
+            )
+    width = min_width(mesh)
+    if width > MAX_WIDTH:
+        problems.append(
+            f"{definition.mesh_path}: the object is at least {width:.3f} m wide in every direction and "
+            f"cannot be held: the gripper closes on at most {MAX_WIDTH} m"
+        )
+    elif not problems:  # the scene generator's own grasp rules (pads, palm), not an estimate
+        try:
+            sample_grasp(mesh, np.random.default_rng(0))
+        except GraspSamplingError:
+            problems.append(
+                f"{definition.mesh_path}: no grasp of the PR2 gripper fits the object (the pads must "
+                f"close on at most {MAX_WIDTH} m of it, with the palm clear); it cannot be held"
+            )
+    return problems
