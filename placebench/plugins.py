@@ -4,12 +4,19 @@ Each plug-in point (``model_object``, ``stable_pose``, ...) has one :class:`Regi
 its built-ins listed explicitly (``placebench.pipeline.catalog``: importing a plug-in's module
 registers nothing). Third parties either expose their class in the entry-point group
 ``placebench.<stage>`` or are named as ``package.module:ClassName``.
+
+A plug-in with optional dependencies lists their import names in a class attribute
+``requires = ("ompl",)`` (and may say how to install them in ``install``): a run that chooses it
+where they are missing is refused before its first trial (:meth:`Registry.check_requirements`).
+A plug-in module that fails to import (a syntax error, an exception at import time) is a
+:class:`PluginError` naming the module and the cause, never a traceback.
 """
 
 from __future__ import annotations
 
 import importlib
 import importlib.metadata
+import importlib.util
 import inspect
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -99,14 +106,28 @@ class Registry(Generic[T]):
             return self._entries[name].cls
         if ":" in name:
             module, _, attr = name.partition(":")
-            try:
-                cls = getattr(importlib.import_module(module), attr)
-            except (ImportError, AttributeError) as exc:
-                raise PluginError(f"cannot load {self.stage} plug-in {name!r}: {exc}") from None
-            return self._check(name, cls)
+            if not module or not attr:
+                raise PluginError(f"{self.stage} plug-in {name!r} must be package.module:ClassName")
+            loaded = _import(module, f"{self.stage} plug-in {name!r}")
+            if not hasattr(loaded, attr):
+                public = sorted(
+                    n for n in vars(loaded) if isinstance(getattr(loaded, n), type) and n[0] != "_"
+                )
+                raise PluginError(
+                    f"cannot load {self.stage} plug-in {name!r}: module {module!r} has no {attr!r}; "
+                    f"its classes: {', '.join(public) or '(none)'}"
+                )
+            return self._check(name, getattr(loaded, attr))
         for ep in importlib.metadata.entry_points(group=self.group):
             if ep.name == name:
-                return self._check(name, ep.load())
+                try:
+                    loaded_ep = ep.load()
+                except Exception as exc:  # a broken third-party package
+                    raise PluginError(
+                        f"cannot load {self.stage} plug-in {name!r} (entry point {ep.value}): "
+                        f"{type(exc).__name__}: {exc}"
+                    ) from None
+                return self._check(name, loaded_ep)
         raise InvalidChoiceError(
             f"{self.stage} algorithm", name, [*self.names(), "or package.module:ClassName"]
         )
@@ -137,6 +158,21 @@ class Registry(Generic[T]):
                 )
         return cls(**options)
 
+    def check_requirements(self, name: str) -> None:
+        """Checks the optional dependencies a plug-in lists in ``requires`` are installed.
+
+        Raises:
+            PluginError: Naming the plug-in, the missing modules and how to install them.
+        """
+        cls = self.get(name)
+        missing = [m for m in getattr(cls, "requires", ()) if importlib.util.find_spec(m) is None]
+        if missing:
+            how = getattr(cls, "install", "") or f"pip install {' '.join(missing)}"
+            raise PluginError(
+                f"{self.stage} plug-in {name!r} needs {', '.join(repr(m) for m in missing)}, "
+                f"which {'is' if len(missing) == 1 else 'are'} not installed: {how}"
+            )
+
     def takes(self, name: str, option: str) -> bool:
         """Whether the named implementation's constructor takes ``option``."""
         params = inspect.signature(self.get(name)).parameters
@@ -146,3 +182,19 @@ class Registry(Generic[T]):
         if not (isinstance(cls, type) and issubclass(cls, self.base)):
             raise PluginError(f"{self.stage} plug-in {name!r} is not a subclass of {self.base.__name__}")
         return cls
+
+
+def _import(module: str, what: str) -> Any:
+    """Imports a plug-in's module; any failure is a :class:`PluginError` naming the cause."""
+    try:
+        return importlib.import_module(module)
+    except SyntaxError as exc:
+        raise PluginError(
+            f"cannot load {what}: {exc.filename}, line {exc.lineno}: syntax error: {exc.msg}"
+        ) from None
+    except ImportError as exc:
+        raise PluginError(f"cannot load {what}: {exc}") from None
+    except Exception as exc:  # the module raised while it was imported
+        raise PluginError(
+            f"cannot load {what}: importing {module!r} raised {type(exc).__name__}: {exc}"
+        ) from None

@@ -5,13 +5,17 @@ from __future__ import annotations
 import argparse
 import math
 import platform
-import sys
 import time
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from placebench import __version__
+from placebench.cli.arguments import bounded_float, bounded_int
+
+#: How far ``demo`` drives the base, metres from the start (its room).
+DEMO_RANGE = 5.0
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -64,9 +68,9 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _list(args: argparse.Namespace) -> int:
     if args.what == "algorithms":
-        from placebench.pipeline.catalog import MODEL_OBJECT, STABLE_POSE
+        from placebench.pipeline.catalog import REGISTRIES
 
-        for registry in (MODEL_OBJECT, STABLE_POSE):
+        for registry in REGISTRIES.values():
             print(f"{registry.stage}:")
             for entry in registry.entries():
                 print(f"  {entry.name:16s} {entry.description}")
@@ -92,16 +96,19 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _scene(args: argparse.Namespace) -> int:
+    from dataclasses import replace
     from pathlib import Path
 
-    from placebench.config import load_suite
+    from placebench.runner.run_preparation import check_objects
+    from placebench.scene.layout_capacity import check_layout_capacity
     from placebench.scene.scene_builder import generate_scene
     from placebench.scene.trial_scene import START_KEYFRAME
 
-    cfg = load_suite(args.suite, args.set)
-    if args.trial < 0:
-        print("placebench: error: --trial must be >= 0", file=sys.stderr)
-        return 2
+    cfg = load_explored_suite(args)
+    if args.seed is not None:
+        cfg = replace(cfg, seed=args.seed)
+    check_layout_capacity(cfg, f"suite {cfg.name}")
+    check_objects(cfg, args.objects)
     scene = generate_scene(cfg, args.trial, args.seed, args.objects)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -130,6 +137,17 @@ def _scene(args: argparse.Namespace) -> int:
     return 0
 
 
+def load_explored_suite(args: argparse.Namespace) -> Any:
+    """The suite of ``scene``: a name from tasks/ or ``--suite-file``, with ``--set`` overrides."""
+    from pathlib import Path
+
+    from placebench.config import load_suite, load_suite_file
+
+    if args.suite_file:
+        return load_suite_file(Path(args.suite_file), args.set)
+    return load_suite(args.suite, args.set)
+
+
 def _version(_: argparse.Namespace) -> int:
     print(f"placebench {__version__}, MuJoCo {mujoco.__version__}, Python {platform.python_version()}")
     return 0
@@ -138,10 +156,18 @@ def _version(_: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds demo, list, scene and version to the ``placebench`` command's subparsers."""
     demo = sub.add_parser("demo", help="drive the simulated PR2 through a short demonstration")
-    demo.add_argument("--x", type=float, default=1.0, help="base goal x, m (default 1.0)")
-    demo.add_argument("--y", type=float, default=0.5, help="base goal y, m (default 0.5)")
-    demo.add_argument("--yaw", type=float, default=0.5, help="base goal heading, rad (default 0.5)")
-    demo.add_argument("--torso", type=float, default=0.25, help="torso lift, m (default 0.25)")
+    reach = bounded_float(-DEMO_RANGE, DEMO_RANGE, unit="m")
+    demo.add_argument("--x", type=reach, default=1.0, help="base goal x, m, within +-5 (default 1.0)")
+    demo.add_argument("--y", type=reach, default=0.5, help="base goal y, m, within +-5 (default 0.5)")
+    demo.add_argument(
+        "--yaw",
+        type=bounded_float(-2 * math.pi, 2 * math.pi, unit="rad"),
+        default=0.5,
+        help="base goal heading, rad (default 0.5)",
+    )
+    demo.add_argument(
+        "--torso", type=bounded_float(-1.0, 1.0, unit="m"), default=0.25, help="torso lift, m (default 0.25)"
+    )
     demo.add_argument("--side", choices=["left", "right"], default="right", help="arm to move")
     demo.add_argument(
         "--grasp-mode",
@@ -154,9 +180,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     lister.add_argument("what", choices=["suites", "objects", "algorithms"])
     lister.set_defaults(func=_list)
     scene = sub.add_parser("scene", help="generate one trial's scene and write its MJCF")
-    scene.add_argument("--suite", required=True, help="suite name (see 'placebench list suites')")
-    scene.add_argument("--trial", type=int, required=True, help="trial index, >= 0")
-    scene.add_argument("--seed", type=int, default=None, help="master seed (default: the suite's)")
+    which = scene.add_mutually_exclusive_group(required=True)
+    which.add_argument("--suite", help="suite name from tasks/ (see 'placebench list suites')")
+    which.add_argument("--suite-file", default=None, metavar="PATH", help="a suite TOML file elsewhere")
+    scene.add_argument("--trial", type=bounded_int(0), required=True, help="trial index, >= 0")
+    scene.add_argument(
+        "--seed", type=bounded_int(0, 2**63 - 1), default=None, help="master seed (default: the suite's)"
+    )
     scene.add_argument("--out", required=True, help="output MJCF file")
     scene.add_argument("--image", default=None, help="also render an overview PNG (needs OpenGL)")
     scene.add_argument("--objects", default=None, help="directory of user meshes to hold instead")
@@ -165,7 +195,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a suite setting, e.g. --set clutter.levels=[4]",
+        help="override a suite setting, e.g. --set clutter.levels=[4] (quote values with spaces)",
     )
     scene.set_defaults(func=_scene)
     version = sub.add_parser("version", help="print versions")

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -28,6 +30,13 @@ def _report(args: argparse.Namespace) -> int:
     )
     count = _print_regressions(changes)
     print(f"wrote {page} and {Path(args.out) / 'regressions.txt'} ({count} regressions)")
+    if args.fail_on_regression and not changes:
+        print(
+            "placebench: regression gate FAILED: nothing was compared (a suite needs two result "
+            "directories of the same suite and benchmark version, or --baseline of the same suite)",
+            file=sys.stderr,
+        )
+        return 1
     return 1 if count and args.fail_on_regression else 0
 
 
@@ -42,6 +51,16 @@ def _nightly(args: argparse.Namespace) -> int:
     count = _print_regressions(changes)
     print(f"wrote {page} ({count} regressions against the previous night)")
     fail = cfg.fail_on_regression or args.fail_on_regression
+    if fail and not changes:
+        nights = len(json.loads((cfg.results / "index.json").read_text())["nights"])
+        if nights > 1:
+            print(
+                "placebench: regression gate FAILED: no earlier night of this benchmark version could "
+                "be compared with tonight's results",
+                file=sys.stderr,
+            )
+            return 1
+        print("the first night: nothing to compare against yet (the gate passes)", file=sys.stderr)
     return 1 if count and fail else 0
 
 

@@ -6,18 +6,28 @@ import argparse
 import sys
 import time
 
+from placebench.cli.arguments import bounded_int
+from placebench.exceptions import InvalidChoiceError
+
 
 def _stable_pose(args: argparse.Namespace) -> int:
     import json
     from pathlib import Path
 
+    from placebench.choices import parse_choice
     from placebench.evaluation.stable_pose_benchmark import InputCondition, run_benchmark, summarize
     from placebench.pipeline.catalog import STABLE_POSE
 
     algorithms = [a.strip() for a in args.algo.split(",") if a.strip()]
+    if not algorithms:
+        raise InvalidChoiceError("stable_pose algorithm", args.algo, STABLE_POSE.names())
     for a in algorithms:
-        STABLE_POSE.get(a)  # unknown names fail here, before any work
-    conditions = [InputCondition(c.strip()) for c in args.conditions.split(",") if c.strip()]
+        STABLE_POSE.check_requirements(a)  # unknown names fail here, before any work
+    conditions = [
+        parse_choice(InputCondition, c, "input condition") for c in args.conditions.split(",") if c.strip()
+    ]
+    if not conditions:
+        raise InvalidChoiceError("input condition", args.conditions, [c.value for c in InputCondition])
     objects = [o.strip() for o in args.objects.split(",")] if args.objects else None
     if objects:
         from placebench.scene.object_definition import named_object
@@ -65,6 +75,6 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="comma-separated stable_pose algorithms",
     )
     sp.add_argument("--conditions", default="perfect,scan,partial", help="perfect, scan, partial")
-    sp.add_argument("--seed", type=int, default=0, help="master seed")
+    sp.add_argument("--seed", type=bounded_int(0, 2**63 - 1), default=0, help="master seed")
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     sp.set_defaults(func=_stable_pose)

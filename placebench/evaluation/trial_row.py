@@ -57,7 +57,8 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "object": "held object's name",
         "object_class": "simple or complex",
         "side": "the holding gripper",
-        "clutter_level": "clutter objects asked for",
+        "clutter_level": "clutter objects asked for, per surface",
+        "clutter_placed": "clutter objects placed, all surfaces (fewer than asked where a top was full)",
         "clutter_coverage": "share of the table top the clutter covers",
         "surfaces": "true placement surfaces in the scene",
         # The outcome.

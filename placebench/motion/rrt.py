@@ -241,6 +241,9 @@ class OmplRRTConnect(Planner):
     """OMPL's RRTConnect through placebench's validity checker (needs ``pip install ompl``)."""
 
     name = "ompl-rrtconnect"
+    #: Optional dependencies, checked before a run that chooses this planner.
+    requires: tuple[str, ...] = ("ompl",)
+    install = "pip install ompl (or pip install 'placebench[ompl]')"
 
     def plan(
         self, world: PlanningWorld, start: ArrayLike, goal: ArrayLike, rng: np.random.Generator

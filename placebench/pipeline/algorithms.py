@@ -53,12 +53,13 @@ class Algorithms:
 
         Raises:
             InvalidChoiceError: Naming the stage and listing its valid names.
-            PluginError: If a ``module:Class`` cannot be loaded, or a sub-choice other than the
+            PluginError: If a ``module:Class`` cannot be loaded, a plug-in's optional dependencies
+                (its ``requires``) are not installed, or a sub-choice other than the
                 default is made for a plug-in that does not take it (``--algo site=clearance``
                 with a placer that takes no ``site``).
         """
         for stage, name in self.as_dict().items():
-            REGISTRIES[stage].get(name)
+            REGISTRIES[stage].check_requirements(name)
         default = Algorithms()
         for point, subs in SUB_POINTS.items():
             for sub in subs:

@@ -82,8 +82,41 @@ def load_run(path: Path) -> RunData:
     if missing:
         raise ConfigError(f"{path} is not a placebench result directory: no {', '.join(missing)}")
     config = (path / "config.toml").read_text() if (path / "config.toml").is_file() else ""
-    summary = json.loads((path / "summary.json").read_text())
-    return RunData(path, path.name, pd.read_parquet(path / "trials.parquet"), summary, config)
+    try:
+        summary = json.loads((path / "summary.json").read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ConfigError(
+            f"{path / 'summary.json'} is damaged ({exc}); rerun with --resume to rewrite it"
+        ) from None
+    if not isinstance(summary, dict) or not {"suite", "groups"} <= set(summary):
+        raise ConfigError(f"{path / 'summary.json'} is not a placebench summary (no suite or groups)")
+    try:
+        table = pd.read_parquet(path / "trials.parquet")
+    except (OSError, ValueError) as exc:
+        raise ConfigError(
+            f"{path / 'trials.parquet'} is damaged ({type(exc).__name__}); rerun with --resume to rewrite it"
+        ) from None
+    return RunData(path, path.name, table, summary, config)
+
+
+def run_file(run_dir: Path, recorded: object, subdir: str) -> Path | None:
+    """The file a row names, if it is a file inside the run directory (else None).
+
+    A trials table is data anyone may have edited: a path in it that leads outside the run
+    directory (``/etc/passwd``, ``../../secret``) is never read into a report.
+    """
+    if not isinstance(recorded, str) or not recorded:
+        return None
+    root = Path(run_dir).resolve()
+    given = Path(recorded)
+    candidate = given if given.is_absolute() else root / subdir / given.name
+    try:
+        resolved = candidate.resolve()
+    except OSError:
+        return None
+    if not resolved.is_relative_to(root) or not resolved.is_file():
+        return None
+    return resolved
 
 
 def _img(png: bytes, alt: str) -> str:
@@ -111,7 +144,8 @@ def acceptance_html(run: RunData) -> str:
         )
         for name, m in group["metrics"].items():
             attrs = (
-                f'data-suite="{html.escape(run.suite)}" data-group="{html.escape(key)}" data-metric="{name}"'
+                f'data-suite="{html.escape(run.suite)}" data-group="{html.escape(key)}" '
+                f'data-metric="{html.escape(name)}"'
             )
             cls = "" if m["met"] is None else ("met" if m["met"] else "notmet")
             met = "-" if m["met"] is None else ("yes" if m["met"] else "no")
@@ -193,11 +227,11 @@ def _trial_rows(frame: pd.DataFrame, run: RunData) -> str:
         )
         images = ""
         for key in ("image_start", "image_end"):
-            p = r.get(key)
-            if isinstance(p, str) and p:
-                path = Path(p) if Path(p).is_absolute() else run.path / "images" / Path(p).name
-                if path.is_file():
-                    images += _img(path.read_bytes(), key).replace("<img ", "<img width='240' ")
+            path = run_file(run.path, r.get(key), "images")
+            if path is not None:
+                images += _img(path.read_bytes(), key).replace("<img ", "<img width='240' ")
+            elif isinstance(r.get(key), str) and r.get(key):
+                images += f"<p>({html.escape(key)} not embedded: not a file inside the run directory)</p>"
         body.append(f"<tr>{cells}<td class='l'>{images or '-'}</td></tr>")
     return f"<table><tr>{head}</tr>{''.join(body)}</table>"
 
@@ -233,9 +267,9 @@ def _changes_html(found: list[Change]) -> str:
         return "<p>No metric to compare against a baseline.</p>"
     rows = "".join(
         f"<tr class='{'notmet' if c.regression else ''}'><td class='l'>{html.escape(c.algorithms)}</td>"
-        f"<td class='l'>{c.metric}</td><td>{_pct(c.baseline)}</td><td>{_pct(c.current)}</td>"
+        f"<td class='l'>{html.escape(c.metric)}</td><td>{_pct(c.baseline)}</td><td>{_pct(c.current)}</td>"
         f"<td>[{c.ci_low:+.1%}, {c.ci_high:+.1%}]</td>"
-        f"<td class='{'reg' if c.regression else ''}' data-regression=\"{c.metric}\">"
+        f"<td class='{'reg' if c.regression else ''}' data-regression=\"{html.escape(c.metric)}\">"
         f"{'REGRESSION' if c.regression else 'ok'}</td></tr>"
         for c in found
     )

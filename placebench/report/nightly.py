@@ -29,13 +29,13 @@ from pathlib import Path
 from typing import Any
 
 from placebench.atomic_io import atomic_write
-from placebench.config import ConfigError
+from placebench.config import ConfigError, load_suite
 from placebench.constants import BENCHMARK_VERSION
 from placebench.report.html_report import write_report
 from placebench.report.regression import Change
 from placebench.runner.executor import ExecutorKind
 from placebench.runner.progress import Progress
-from placebench.runner.suite_runner import RunOptions, run_suite
+from placebench.runner.suite_runner import RunOptions, algorithm_groups, run_suite
 from placebench.runner.versions import git_revision
 
 logger = logging.getLogger(__name__)
@@ -63,36 +63,64 @@ class NightlyConfig:
 
 
 def load_nightly(path: Path) -> NightlyConfig:
-    """Reads a nightly configuration.
+    """Reads and checks a nightly configuration, every suite and algorithm of it included.
 
     Raises:
-        ConfigError: Naming the file and the problem.
+        ConfigError: Naming the file, the key and what is valid.
+        InvalidChoiceError, PluginError: For an unknown suite or algorithm.
     """
     try:
         data = tomllib.loads(Path(path).read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read the nightly configuration: {exc}") from None
     known = {"results", "workers", "fail_on_regression", "suites"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise ConfigError(f"{path}: unknown key(s) {unknown}; valid keys: {', '.join(sorted(known))}")
+    results = data.get("results", "results")
+    if not isinstance(results, str) or not results:
+        raise ConfigError(f"{path}: results must be a directory name (a string), got {results!r}")
+    workers = _integer(data.get("workers"), f"{path}: workers", 1)
+    fail = data.get("fail_on_regression", False)
+    if not isinstance(fail, bool):
+        raise ConfigError(f"{path}: fail_on_regression must be true or false, got {fail!r}")
     suites = data.get("suites")
-    if not isinstance(suites, list) or not suites:
+    if not isinstance(suites, list) or not suites or not all(isinstance(s, dict) for s in suites):
         raise ConfigError(f"{path}: needs at least one [[suites]] table with a name")
     parsed = []
     for i, s in enumerate(suites):
+        where = f"{path}: [[suites]] #{i + 1}"
         bad = sorted(set(s) - {"name", "trials", "seed", "algo"})
         if bad or "name" not in s:
-            raise ConfigError(
-                f"{path}: [[suites]] #{i + 1} needs name and may set trials, seed, algo; got {sorted(s)}"
-            )
-        parsed.append(NightlySuite(str(s["name"]), s.get("trials"), s.get("seed"), tuple(s.get("algo", ()))))
-    return NightlyConfig(
-        Path(data.get("results", "results")),
-        tuple(parsed),
-        data.get("workers"),
-        bool(data.get("fail_on_regression")),
-    )
+            raise ConfigError(f"{where} needs name and may set trials, seed, algo; got {sorted(s)}")
+        algo = s.get("algo", [])
+        if not isinstance(algo, list) or not all(isinstance(a, str) for a in algo):
+            raise ConfigError(f"{where}: algo must be a list of 'stage=name' strings, got {algo!r}")
+        if not isinstance(s["name"], str):
+            raise ConfigError(f"{where}: name must be a suite name (a string), got {s['name']!r}")
+        suite = NightlySuite(
+            s["name"],
+            _integer(s.get("trials"), f"{where}: trials", 1),
+            _integer(s.get("seed"), f"{where}: seed", 0),
+            tuple(algo),
+        )
+        load_suite(suite.name)  # a name from tasks/ only; unknown names list the valid ones
+        algorithm_groups(suite.algo)
+        parsed.append(suite)
+    names = [s.name for s in parsed]
+    if len(set(names)) != len(names):
+        raise ConfigError(
+            f"{path}: a suite is listed twice ({', '.join(names)}); each goes to its own directory"
+        )
+    return NightlyConfig(Path(results), tuple(parsed), workers, fail)
+
+
+def _integer(value: Any, where: str, low: int) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ConfigError(f"{where} must be an integer >= {low}, got {value!r}")
+    return value
 
 
 def run_nightly(

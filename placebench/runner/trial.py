@@ -105,6 +105,7 @@ def _scene_columns(truth: SceneTruth) -> dict[str, Any]:
         "object_class": truth.object_class.value if truth.object_class else "",
         "side": truth.side.value,
         "clutter_level": truth.clutter_level,
+        "clutter_placed": len(truth.clutter),
         "clutter_coverage": round(truth.clutter_coverage, 4),
         "surfaces": len(truth.surfaces),
     }

@@ -8,6 +8,33 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from placebench.exceptions import PlacebenchError
+
+#: What to do when no OpenGL context can be made.
+GL_HINT = (
+    "headless machines need MUJOCO_GL=egl (a GPU driver or Mesa's EGL) or MUJOCO_GL=osmesa "
+    "(with libosmesa6 installed)"
+)
+
+
+class RenderUnavailableError(PlacebenchError):
+    """No OpenGL context could be made, so nothing can be rendered."""
+
+
+def offscreen_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A MuJoCo offscreen renderer.
+
+    Raises:
+        RenderUnavailableError: If no OpenGL context can be made, saying how to get one.
+    """
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as exc:  # GL back ends raise many types (RuntimeError, NullFunctionError, ...)
+        raise RenderUnavailableError(
+            f"rendering needs an OpenGL context, which could not be made ({type(exc).__name__}: "
+            f"{str(exc)[:160]}); {GL_HINT}"
+        ) from None
+
 
 def render_overview(
     model: mujoco.MjModel,
@@ -21,6 +48,9 @@ def render_overview(
     """An RGB image of the whole scene from a free camera looking at the robot, shape (H, W, 3).
 
     Needs an OpenGL context (``MUJOCO_GL=egl`` headless).
+
+    Raises:
+        RenderUnavailableError: If there is none.
     """
     camera = mujoco.MjvCamera()
     camera.type = mujoco.mjtCamera.mjCAMERA_FREE
@@ -28,7 +58,7 @@ def render_overview(
     camera.distance = distance
     camera.azimuth = azimuth
     camera.elevation = elevation
-    with mujoco.Renderer(model, height, width) as renderer:
+    with offscreen_renderer(model, height, width) as renderer:
         renderer.update_scene(data, camera)
         return np.asarray(renderer.render())
 

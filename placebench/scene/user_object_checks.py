@@ -29,6 +29,19 @@ def _where(definition: ObjectDefinition) -> str:
     return str(side) if side is not None and side.is_file() else str(definition.mesh_path)
 
 
+def _sets(definition: ObjectDefinition, key: str) -> bool:
+    """Whether the object's sidecar sets ``key``."""
+    import tomllib
+
+    side = definition.mesh_path.with_suffix(".toml") if definition.mesh_path else None
+    if side is None or not side.is_file():
+        return False
+    try:
+        return key in tomllib.loads(side.read_text())
+    except (OSError, tomllib.TOMLDecodeError):
+        return False
+
+
 def min_width(mesh: trimesh.Trimesh) -> float:
     """The object's smallest width over the directions normal to its convex hull's facets, metres.
 
@@ -74,8 +87,9 @@ def physical_problems(definition: ObjectDefinition, mesh: trimesh.Trimesh) -> li
             )
         mass = definition.density * volume
         if DENSITY.low <= definition.density <= DENSITY.high and not MASS.low <= mass <= MASS.high:
+            given = "density" if _sets(definition, "density") else "the default density"
             problems.append(
-                f"{where}: density = {definition.density:g} kg/m^3 makes the object {mass:.3g} kg; "
+                f"{where}: {given} = {definition.density:g} kg/m^3 makes the object {mass:.3g} kg; "
                 f"masses must be in {MASS.describe()} (set 'mass' or another 'density')"
             )
     if not FRICTION.low <= definition.friction <= FRICTION.high:

@@ -1,7 +1,8 @@
 """User objects: ``--objects DIR`` meshes (.obj, .stl, .ply) with optional ``NAME.toml`` sidecars.
 
 Each mesh is checked before use: readable, non-empty, finite, watertight (or repairable by
-trimesh), non-zero volume, at most 0.40 m across, one piece, graspable by the scene generator's
+trimesh), non-zero volume, at most 0.40 m across (a mesh turned in its file is put in its
+oriented bounding box's frame first), one piece, graspable by the scene generator's
 own grasp rules, with a plausible mass, density, friction and centre of mass
 (:mod:`placebench.scene.user_object_checks`). :func:`load_directory` checks every file of a
 directory and raises one :class:`UserObjectError` listing every problem with its file; two meshes
@@ -31,6 +32,9 @@ MESH_SUFFIXES = (".obj", ".stl", ".ply")
 MAX_SIZE = 0.40
 #: Smallest volume accepted, m^3 (1 cm^3).
 MIN_VOLUME = 1e-6
+#: A mesh whose oriented bounding box is below this share of its axis-aligned one is turned in
+#: its file and is put in its oriented box's frame.
+TURNED = 0.8
 #: Sidecar keys a user may set.
 SIDECAR_KEYS = ("scale", "density", "mass", "class", "friction", "com_offset")
 
@@ -106,6 +110,10 @@ def load_user_mesh(definition: ObjectDefinition) -> trimesh.Trimesh:
             f"{path}: the object is {size:.2f} m across; at most {MAX_SIZE} m is allowed. "
             "If the file is in millimetres, set scale = 0.001 in its sidecar TOML"
         )
+    if mesh.bounding_box_oriented.volume < TURNED * mesh.bounding_box.volume:
+        # Turned in its file: put it in its oriented box's frame, so the grasp sampler's closing
+        # directions (the frame's axes) meet its true widths (a tilted plate is thin again).
+        mesh.apply_transform(np.linalg.inv(mesh.bounding_box_oriented.primitive.transform))
     lo, hi = mesh.bounds
     mesh.apply_translation([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
     return mesh
