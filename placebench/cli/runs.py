@@ -11,6 +11,9 @@ from typing import TYPE_CHECKING, Any
 
 from placebench.cli.arguments import bounded_float, bounded_int
 
+#: The suite of ``run`` and ``compare`` without ``--suite`` or ``--suite-file``.
+DEFAULT_SUITE = "basic"
+
 if TYPE_CHECKING:
     from pathlib import Path
 
@@ -42,7 +45,7 @@ def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOpt
     from placebench.runner.suite_runner import RunOptions
 
     return RunOptions(
-        suite=args.suite,
+        suite=args.suite or DEFAULT_SUITE,
         suite_file=args.suite_file,
         out=out,
         trials=args.trials,
@@ -83,7 +86,7 @@ def _resume_command(out: Path, argv: Sequence[str] | None = None) -> str:
 def _suite_label(args: argparse.Namespace) -> str:
     from pathlib import Path
 
-    return Path(args.suite_file).stem if args.suite_file else args.suite
+    return Path(args.suite_file).stem if args.suite_file else (args.suite or DEFAULT_SUITE)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -147,7 +150,7 @@ def _compare(args: argparse.Namespace) -> int:
 def _suite_arguments(parser: argparse.ArgumentParser) -> None:
     suite = parser.add_mutually_exclusive_group()
     suite.add_argument(
-        "--suite", default="basic", help="suite name from tasks/ (default basic; 'placebench list suites')"
+        "--suite", default=None, help="suite name from tasks/ (default basic; 'placebench list suites')"
     )
     suite.add_argument("--suite-file", default=None, metavar="PATH", help="a suite TOML file elsewhere")
 

@@ -109,14 +109,15 @@ def run_file(run_dir: Path, recorded: object, subdir: str) -> Path | None:
         return None
     root = Path(run_dir).resolve()
     given = Path(recorded)
-    candidate = given if given.is_absolute() else root / subdir / given.name
-    try:
-        resolved = candidate.resolve()
-    except OSError:
-        return None
-    if not resolved.is_relative_to(root) or not resolved.is_file():
-        return None
-    return resolved
+    # Where it was written, or (for a run directory moved since) its name under ``subdir``.
+    for candidate in ([given] if given.is_absolute() else []) + [root / subdir / given.name]:
+        try:
+            resolved = candidate.resolve()
+        except OSError:
+            continue
+        if resolved.is_relative_to(root) and resolved.is_file():
+            return resolved
+    return None
 
 
 def _img(png: bytes, alt: str) -> str:

@@ -31,6 +31,7 @@ from typing import Any
 from placebench.atomic_io import atomic_write
 from placebench.config import ConfigError, load_suite
 from placebench.constants import BENCHMARK_VERSION
+from placebench.exceptions import PlacebenchError
 from placebench.report.html_report import write_report
 from placebench.report.regression import Change
 from placebench.runner.executor import ExecutorKind
@@ -104,8 +105,11 @@ def load_nightly(path: Path) -> NightlyConfig:
             _integer(s.get("seed"), f"{where}: seed", 0),
             tuple(algo),
         )
-        load_suite(suite.name)  # a name from tasks/ only; unknown names list the valid ones
-        algorithm_groups(suite.algo)
+        try:
+            load_suite(suite.name)  # a name from tasks/ only; unknown names list the valid ones
+            algorithm_groups(suite.algo)
+        except PlacebenchError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
         parsed.append(suite)
     names = [s.name for s in parsed]
     if len(set(names)) != len(names):

@@ -123,17 +123,22 @@ def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: 
     if memory_limit is not None:
         resource.setrlimit(resource.RLIMIT_AS, (memory_limit, memory_limit))
 
+    running: list[Any] = [Stage.TRIAL, {}]  # the stage running and the row as it stood then
+
     def progress(stage: Stage, partial: dict[str, Any]) -> None:  # the parent keeps the last
+        running[:] = [stage, partial]
         conn.send(("progress", stage.value, partial))
 
     try:
         row = run_trial(spec, progress).row
     except MemoryError:
         limit = f"{memory_limit / 1024**3:.1f} GiB" if memory_limit else "the machine's memory"
-        row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, f"out of memory (limit {limit})")
+        row = error_row(spec, running[0], FailureReason.ERROR, f"out of memory (limit {limit})", running[1])
     except BaseException as exc:  # anything else the trial let through is its error, with the trace
         text = "".join(traceback.format_exception(exc, limit=-4)).replace("\n", " | ")
-        row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, f"{type(exc).__name__}: {exc} | {text}")
+        row = error_row(
+            spec, running[0], FailureReason.ERROR, f"{type(exc).__name__}: {exc} | {text}", running[1]
+        )
     conn.send(("row", row))
     conn.close()
 
