@@ -144,6 +144,12 @@ def format_comparisons(rows: list[tuple[Any, PairedComparison]], by: str | None,
         f"{'neither':>7s} {'rate a':>7s} {'rate b':>7s} {'b - a':>7s} {'95% CI':>17s} {'McNemar p':>9s}"
     ]
     for value, c in rows:
+        if c.trials == 0:  # no trial of the pair has the metric (e.g. placing in a robot-free suite)
+            lines.append(
+                f"{value!s:>12s} {c.a[-14:]:>14s} {c.b[-14:]:>14s} {0:4d} {'-':>5s} {'-':>6s} {'-':>6s} "
+                f"{'-':>7s} {'-':>7s} {'-':>7s} {'-':>7s} {'-':>17s} {'-':>9s}  no trial has {metric}"
+            )
+            continue
         lines.append(
             f"{value!s:>12s} {c.a[-14:]:>14s} {c.b[-14:]:>14s} {c.trials:4d} {c.both:5d} {c.only_a:6d} "
             f"{c.only_b:6d} {c.neither:7d} {c.rate_a:7.1%} {c.rate_b:7.1%} {c.difference:+7.1%} "

@@ -245,3 +245,12 @@ def test_a_closed_pipe_is_not_an_error() -> None:
     done = subprocess.run(shell, shell=True, cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.stdout.strip() == "model_object:"
     assert done.stderr == ""
+
+
+def test_a_comparison_with_nothing_to_compare_renders_without_nan() -> None:
+    from placebench.report.compare import format_comparisons, paired
+
+    empty = pd.Series(dtype=bool)
+    text = format_comparisons([("all", paired("thesis", "bbox", empty, empty))], None, "placing")
+    assert "no trial has placing" in text
+    assert "nan" not in text
