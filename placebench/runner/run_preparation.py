@@ -32,6 +32,7 @@ from placebench.runner.results import ResultStore
 from placebench.runner.trial_spec import ImagePolicy
 from placebench.scene.layout_capacity import check_layout_capacity
 from placebench.scene.object_sets import object_pool
+from placebench.scene.render import check_rendering
 from placebench.scene.user_objects import load_directory
 
 
@@ -111,6 +112,8 @@ def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, Re
         raise ConfigError("--address is for --executor ray")
     groups = algorithm_groups(options.algorithms)
     check_available(options.executor)
+    if options.images is not ImagePolicy.NONE:
+        check_rendering()  # --images without OpenGL: say so now, not in every row
     store = ResultStore(options.out)
     identity = {
         "suite": cfg.name,

@@ -36,6 +36,16 @@ def offscreen_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco
         ) from None
 
 
+def check_rendering() -> None:
+    """Makes (and frees) a tiny offscreen renderer: a run asking for images fails before its trials.
+
+    Raises:
+        RenderUnavailableError: If no OpenGL context can be made, saying how to get one.
+    """
+    model = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
+    offscreen_renderer(model, 4, 4).close()
+
+
 def render_overview(
     model: mujoco.MjModel,
     data: mujoco.MjData,

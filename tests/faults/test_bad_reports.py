@@ -254,3 +254,22 @@ def test_a_comparison_with_nothing_to_compare_renders_without_nan() -> None:
     text = format_comparisons([("all", paired("thesis", "bbox", empty, empty))], None, "placing")
     assert "no trial has placing" in text
     assert "nan" not in text
+
+
+def test_a_run_asking_for_images_without_opengl_is_refused_before_any_trial(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import mujoco
+
+    def no_gl(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("Failed to initialize EGL")
+
+    monkeypatch.setattr(mujoco, "Renderer", no_gl)
+    out = tmp_path / "out"
+    argv = ["run", "--suite", "stable-pose", "--trials", "1", "--images", "all", "--out", str(out), "-q"]
+    refused(
+        capsys,
+        out,
+        *argv,
+        match=r"OpenGL context, which could not be made \(RuntimeError: Failed to initialize EGL\)",
+    )
