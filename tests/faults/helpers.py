@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -53,3 +54,8 @@ def write_mesh(mesh: trimesh.Trimesh, path: Path) -> Path:
 def good_box(path: Path, extents: tuple[float, float, float] = (0.05, 0.06, 0.1)) -> Path:
     """A box the gripper can hold, in metres."""
     return write_mesh(trimesh.creation.box(extents=extents), path)
+
+
+def copy_run(run: Path, parent: Path, name: str = "run") -> Path:
+    """A copy of a result directory under ``parent`` (for tests that damage it)."""
+    return Path(shutil.copytree(run, parent / name))

@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from placebench import cli as cli_module
-from tests.faults.helpers import cli, refused
+from tests.faults.helpers import cli, copy_run, refused
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -27,12 +27,6 @@ def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
         == 0
     )
     return out
-
-
-def _copy(run_dir: Path, tmp_path: Path, name: str = "run") -> Path:
-    import shutil
-
-    return Path(shutil.copytree(run_dir, tmp_path / name))
 
 
 def _edit_table(out: Path, **columns: object) -> None:
@@ -71,7 +65,7 @@ def test_report_of_a_directory_that_is_not_a_run(tmp_path: Path, capsys: pytest.
 def test_report_of_a_damaged_summary(
     text: str, match: str, run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = _copy(run_dir, tmp_path)
+    out = copy_run(run_dir, tmp_path)
     (out / "summary.json").write_text(text)
     refused(capsys, tmp_path, "report", str(out), "--out", str(tmp_path / "r"), match=match)
 
@@ -80,7 +74,7 @@ def test_report_of_a_damaged_summary(
 def test_report_never_embeds_a_file_outside_the_run(
     path: str, run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = _copy(run_dir, tmp_path)
+    out = copy_run(run_dir, tmp_path)
     _edit_table(out, image_start=path)
     assert cli(capsys, "report", str(out), "--out", str(tmp_path / "r")).code == 0
     page = (tmp_path / "r" / "index.html").read_text()
@@ -92,7 +86,7 @@ def test_report_never_embeds_a_file_outside_the_run(
 def test_report_escapes_what_it_puts_into_html(
     run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = _copy(run_dir, tmp_path)
+    out = copy_run(run_dir, tmp_path)
     evil = "<script>alert(1)</script>"
     _edit_table(out, object=evil, message=evil)
     summary = json.loads((out / "summary.json").read_text())
@@ -118,7 +112,7 @@ def test_the_regression_gate_fails_when_nothing_was_compared(
 def test_a_baseline_of_another_benchmark_version_is_refused(
     run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    old = _copy(run_dir, tmp_path, "old")
+    old = copy_run(run_dir, tmp_path, "old")
     summary = json.loads((old / "summary.json").read_text())
     (old / "summary.json").write_text(json.dumps({**summary, "benchmark_version": 1}))
     refused(

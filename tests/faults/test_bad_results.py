@@ -18,7 +18,7 @@ import pytest
 
 from placebench.runner import results
 from placebench.runner.results import ResultStore
-from tests.faults.helpers import CRASHING, cli, refused
+from tests.faults.helpers import CRASHING, cli, copy_run, refused
 
 ROOT = Path(__file__).resolve().parents[2]
 RUN = ["run", "--suite", "stable-pose", "--trials", "3", "--workers", "1", "-q"]
@@ -34,14 +34,6 @@ def finished(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def _copy(finished: Path, tmp_path: Path) -> Path:
-    import shutil
-
-    target = tmp_path / "run"
-    shutil.copytree(finished, target)
-    return target
-
-
 def _rows(out: Path) -> pd.DataFrame:
     return pd.read_parquet(out / "trials.parquet")
 
@@ -49,7 +41,7 @@ def _rows(out: Path) -> pd.DataFrame:
 def test_a_truncated_row_is_quarantined_named_and_run_again(
     finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], caplog: pytest.LogCaptureFixture
 ) -> None:
-    out = _copy(finished, tmp_path)
+    out = copy_run(finished, tmp_path)
     row = out / "rows" / ResultStore.row_name(0, 1)
     row.write_text(row.read_text()[:40])
     with caplog.at_level(logging.WARNING):
@@ -65,7 +57,7 @@ def test_a_truncated_row_is_quarantined_named_and_run_again(
 def test_a_row_of_another_run_under_a_right_name_is_quarantined(
     finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], caplog: pytest.LogCaptureFixture
 ) -> None:
-    out = _copy(finished, tmp_path)
+    out = copy_run(finished, tmp_path)
     row = out / "rows" / ResultStore.row_name(0, 2)
     data = json.loads(row.read_text())
     row.write_text(json.dumps({**data, "master_seed": 99}))
@@ -91,7 +83,7 @@ def test_a_stray_or_out_of_range_file_is_ignored_reported_and_not_counted(
     capsys: pytest.CaptureFixture[str],
     caplog: pytest.LogCaptureFixture,
 ) -> None:
-    out = _copy(finished, tmp_path)
+    out = copy_run(finished, tmp_path)
     stray = out / "rows" / name
     stray.write_text((out / "rows" / ResultStore.row_name(0, 0)).read_text())
     with caplog.at_level(logging.WARNING):
@@ -107,7 +99,7 @@ def test_a_stray_or_out_of_range_file_is_ignored_reported_and_not_counted(
 def test_rows_without_their_identity_file_are_refused(
     finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = _copy(finished, tmp_path)
+    out = copy_run(finished, tmp_path)
     (out / "run.json").unlink()
     ran = cli(capsys, *RUN, "--out", str(out), "--resume")
     assert ran.code == 2
@@ -117,7 +109,7 @@ def test_rows_without_their_identity_file_are_refused(
 def test_a_damaged_identity_file_is_named(
     finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = _copy(finished, tmp_path)
+    out = copy_run(finished, tmp_path)
     (out / "run.json").write_text("{not json")
     ran = cli(capsys, *RUN, "--out", str(out), "--resume")
     assert ran.code == 2
@@ -127,7 +119,7 @@ def test_a_damaged_identity_file_is_named(
 def test_another_run_is_refused_and_a_rerun_needs_resume(
     finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = _copy(finished, tmp_path)
+    out = copy_run(finished, tmp_path)
     ran = cli(capsys, *RUN, "--out", str(out))
     assert ran.code == 2
     assert "already holds a run: pass --resume" in ran.err
@@ -197,7 +189,7 @@ def test_a_run_where_every_trial_crashes_is_summarized_and_reported(
 def test_a_damaged_table_is_named_by_report_and_rewritten_by_resume(
     finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = _copy(finished, tmp_path)
+    out = copy_run(finished, tmp_path)
     (out / "trials.parquet").write_bytes(b"PAR1 not really")
     ran = cli(capsys, "report", str(out), "--out", str(tmp_path / "report"))
     assert ran.code == 2
