@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from placebench.exceptions import InvalidChoiceError
+from placebench.robot.depth_render import DepthBackend
 from placebench.robot.grasp import GraspMode
 from placebench.robot.names import Side
 from placebench.suite_checks import ConfigError, validate
@@ -135,6 +136,18 @@ class RobotConfig:
 
 
 @dataclass(frozen=True)
+class SensorsConfig:
+    """How the robot's sensors are simulated.
+
+    Attributes:
+        depth: The head Kinect's depth backend: ``auto`` (rendered where OpenGL exists, else ray
+            cast), ``render`` or ``raycast``; the one that ran is in each row's ``depth_backend``.
+    """
+
+    depth: DepthBackend = DepthBackend.AUTO
+
+
+@dataclass(frozen=True)
 class SuiteConfig:
     """A whole suite.
 
@@ -148,6 +161,7 @@ class SuiteConfig:
         surfaces: The furniture.
         clutter: Clutter.
         robot: Robot settings.
+        sensors: Sensor simulation settings.
     """
 
     name: str
@@ -159,6 +173,7 @@ class SuiteConfig:
     surfaces: SurfacesConfig = field(default_factory=SurfacesConfig)
     clutter: ClutterConfig = field(default_factory=ClutterConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
 
 
 _SECTIONS: dict[str, type] = {
@@ -166,6 +181,7 @@ _SECTIONS: dict[str, type] = {
     "surfaces": SurfacesConfig,
     "clutter": ClutterConfig,
     "robot": RobotConfig,
+    "sensors": SensorsConfig,
 }
 
 

@@ -14,6 +14,7 @@ import pytest
 from placebench.config import load_suite
 from placebench.constants import BENCHMARK_VERSION
 from placebench.pipeline.algorithms import Algorithms
+from placebench.robot.depth_render import gl_available
 from placebench.runner.trial import run_trial
 from placebench.runner.trial_spec import ERROR, FAILURE, SUCCESS, TrialResult, TrialSpec
 
@@ -44,6 +45,7 @@ def test_boxes_and_cans_are_placed_on_the_table(index: int, kind: str, side: str
     assert row["rotation_deg"] < 10.0
     assert row["resting_on"] == result.scene.truth.surfaces[0].body  # type: ignore[union-attr]
     assert row["benchmark_version"] == BENCHMARK_VERSION
+    assert row["depth_backend"] == ("render" if gl_available() else "raycast")
     assert {f"intended_pos_{a}" for a in "xyz"} | {f"final_quat_{a}" for a in "wxyz"} <= set(row)
     assert math.isclose(sum(row[f"support_normal_{a}"] ** 2 for a in "xyz"), 1.0, abs_tol=1e-6)
     for stage in ("prepare", "model_object", "stable_pose", "find_surface", "approach", "place"):

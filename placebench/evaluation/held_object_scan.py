@@ -17,6 +17,7 @@ from placebench.evaluation.trial_world import build_trial_world
 from placebench.geometry.pose import Pose
 from placebench.perception.multiview import MultiviewConfig, MultiviewModeller, ScanResult
 from placebench.robot.capture_log import CaptureLog
+from placebench.robot.depth_render import DepthBackend
 from placebench.robot.driver import RobotDriver
 from placebench.scene.scene_builder import generate_scene
 from placebench.scene.trial_scene import HELD_BODY, TrialScene
@@ -49,8 +50,11 @@ def scan_held_object(
     rng: np.random.Generator,
     master_seed: int = 0,
     config: MultiviewConfig | None = None,
+    depth: DepthBackend | None = None,
 ) -> HeldObjectScan:
     """Generates the ``basic`` trial holding ``name`` and scans it (Module 1 ``multiview``).
+
+    ``depth`` forces the head Kinect's backend (default: the suite's, ``auto``).
 
     Raises:
         SceneGenerationError: If the scene cannot be generated.
@@ -59,7 +63,7 @@ def scan_held_object(
     cfg = load_suite("basic", ["objects.set='named'", f"objects.names=['{name}']"])
     scene = generate_scene(cfg, trial, master_seed)
     log = CaptureLog()
-    world = build_trial_world(scene, cfg.robot.grasp_mode, log=log)
+    world = build_trial_world(scene, cfg.robot.grasp_mode, log=log, depth=depth or cfg.sensors.depth)
     result = MultiviewModeller(config).run(world.robot, world.side, rng)
     labels = log.labels_in_tool(world.side, result.model.points)
     m = scene.model

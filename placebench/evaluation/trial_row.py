@@ -61,6 +61,7 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "clutter_placed": "clutter objects placed, all surfaces (fewer than asked where a top was full)",
         "clutter_coverage": "share of the table top the clutter covers",
         "surfaces": "true placement surfaces in the scene",
+        "depth_backend": "how the head Kinect's depth was computed: render or raycast",
         # The outcome.
         "outcome": "success, failure or error (Outcome)",
         "failure_stage": "the stage that failed (Stage value, '' on success)",

@@ -17,6 +17,7 @@ from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import Pose
 from placebench.robot.capture_log import CaptureLog
 from placebench.robot.capture_noise import CaptureNoise
+from placebench.robot.depth_render import DepthBackend, resolve_backend
 from placebench.robot.driver import RobotDriver
 from placebench.robot.grasp import GraspMode
 from placebench.robot.interface import RobotInterface
@@ -62,6 +63,7 @@ def build_trial_world(
     grasp_mode: GraspMode | str = GraspMode.PHYSICAL,
     sensors: np.random.SeedSequence | None = None,
     log: CaptureLog | None = None,
+    depth: DepthBackend = DepthBackend.AUTO,
 ) -> TrialWorld:
     """The world of ``scene``, reset to its start keyframe.
 
@@ -70,11 +72,14 @@ def build_trial_world(
         grasp_mode: How the grippers hold (the suite's ``robot.grasp_mode``).
         sensors: The trial's sensor seed (``Stream.SENSORS``): one noise stream per capture.
         log: The judge's capture log, where the judge needs the captures' labels.
+        depth: The head Kinect's depth backend (``auto``: rendered where OpenGL exists).
     """
     sim = Simulation(scene.model)
     sim.reset(START_KEYFRAME)
     driver = RobotDriver(sim, grasp_mode=grasp_mode)
     monitor = TrialMonitor(scene.model, HELD_BODY)
     sim.add_controller(monitor)
-    robot = RobotInterface(sim, driver, noise=CaptureNoise(sensors), log=log)
+    robot = RobotInterface(
+        sim, driver, noise=CaptureNoise(sensors), log=log, depth_backend=resolve_backend(depth)
+    )
     return TrialWorld(scene, sim, driver, robot, monitor)

@@ -39,8 +39,10 @@ def voxel_downsample_indices(points: ArrayLike, voxel: float) -> NDArray[np.int_
     else:
         _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
     inverse = inverse.reshape(-1)
-    sums = np.zeros((len(counts), 3))
-    np.add.at(sums, inverse, pts)
+    # Per-voxel sums, accumulated in input order as np.add.at would (bincount is its fast form).
+    sums = np.stack(
+        [np.bincount(inverse, weights=pts[:, a], minlength=len(counts)) for a in range(3)], axis=1
+    )
     means = sums / counts[:, None]
     dist = np.linalg.norm(pts - means[inverse], axis=1)
     order = np.lexsort((dist, inverse))  # by voxel, then by distance to the voxel mean

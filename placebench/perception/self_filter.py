@@ -51,9 +51,16 @@ class RobotSelfModel:
         Returns:
             Distances, shape (N,): negative inside a geom.
         """
-        pts = np.asarray(points, dtype=float).reshape(-1, 3)
-        best = np.full(len(pts), np.inf)
+        all_pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        out = np.full(len(all_pts), np.inf)
         m, d = self.model, self.data
+        # Only points inside the box around every geom's bounding sphere can be near the robot.
+        reach = m.geom_rbound[self.geoms][:, None] + 0.05
+        lo = (d.geom_xpos[self.geoms] - reach).min(axis=0)
+        hi = (d.geom_xpos[self.geoms] + reach).max(axis=0)
+        candidates = np.flatnonzero(np.all((all_pts >= lo) & (all_pts <= hi), axis=1))
+        pts = all_pts[candidates]
+        best = np.full(len(pts), np.inf)
         for g in self.geoms:
             center = d.geom_xpos[g]
             rbound = float(m.geom_rbound[g])
@@ -79,7 +86,8 @@ class RobotSelfModel:
             else:  # any other shape: its bounding sphere
                 dist = np.linalg.norm(local, axis=1) - rbound
             best[near] = np.minimum(best[near], dist)
-        return best
+        out[candidates] = best
+        return out
 
 
 def self_filter_mask(

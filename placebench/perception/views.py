@@ -62,10 +62,37 @@ def without_held(
     """``pts`` without those within ``margin`` of the modelled held object at tool pose ``tool``."""
     if len(pts) == 0:
         return pts
-    local = tool.inverse().transform_points(pts)
     hull = model.hull
-    inside = np.max(local @ hull.normals.T + hull.offsets, axis=1) < margin
+    local = tool.inverse().transform_points(pts)
+    # Only points within the bounding sphere of the hull grown by ``margin`` can be inside.
+    centre, radius = _grown_hull_sphere(hull.vertices, hull.normals, hull.offsets, margin)
+    near = np.flatnonzero(np.sum((local - centre) ** 2, axis=1) <= radius * radius)
+    inside = np.zeros(len(pts), dtype=bool)
+    if len(near):
+        inside[near] = np.max(local[near] @ hull.normals.T + hull.offsets, axis=1) < margin
     return pts[~inside]
+
+
+def _grown_hull_sphere(
+    vertices: NDArray[np.float64], normals: NDArray[np.float64], offsets: NDArray[np.float64], margin: float
+) -> tuple[NDArray[np.float64], float]:
+    """A sphere holding ``{x : max(normals @ x + offsets) < margin}`` (the hull, planes pushed out).
+
+    Its corners are where the pushed-out planes meet (further out than ``margin`` at sharp ones),
+    so the radius comes from their intersection, not from the hull's own vertices.
+    """
+    centre = vertices.mean(axis=0)
+    if margin <= 0:
+        return centre, float(np.max(np.linalg.norm(vertices - centre, axis=1)))
+    from scipy.spatial import HalfspaceIntersection
+
+    try:
+        corners = HalfspaceIntersection(
+            np.hstack([normals, (offsets - margin)[:, None]]), centre
+        ).intersections
+        return centre, float(np.max(np.linalg.norm(corners - centre, axis=1))) * (1 + 1e-9) + 1e-9
+    except Exception:  # a degenerate hull (QhullError, ...): every point is tested
+        return centre, float("inf")
 
 
 def obstacle_points(view: NDArray[np.float64], plane: Plane) -> NDArray[np.float64]:

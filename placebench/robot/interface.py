@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike
 from placebench.robot.arm import TrackingResult
 from placebench.robot.capture_log import CaptureLog, LoggedCapture
 from placebench.robot.capture_noise import CaptureNoise
+from placebench.robot.depth_render import DepthBackend
 from placebench.robot.driver import RobotDriver
 from placebench.robot.kinect import DepthCamera, DepthFrame, DepthMode
 from placebench.robot.names import Side
@@ -43,9 +44,10 @@ class RobotInterface:
         resolution: Image size per depth mode, ``(width, height)`` pixels.
         noise: The captures' noise streams (default: a fixed seed).
         log: The judge's capture log (kept private; None: nothing is logged).
+        depth_backend: How the head Kinect's depth is computed (``render`` or ``raycast``).
     """
 
-    __slots__ = ("_cameras", "_driver", "_log", "_noise", "_resolution", "_sim")
+    __slots__ = ("_cameras", "_driver", "_log", "_noise", "_resolution", "_sim", "depth_backend")
 
     def __init__(
         self,
@@ -54,7 +56,9 @@ class RobotInterface:
         resolution: dict[DepthMode, tuple[int, int]] | None = None,
         noise: CaptureNoise | None = None,
         log: CaptureLog | None = None,
+        depth_backend: DepthBackend = DepthBackend.RAYCAST,
     ) -> None:
+        self.depth_backend = depth_backend
         self._sim = sim
         self._driver = driver
         self._resolution = dict(DEFAULT_RESOLUTION if resolution is None else resolution)
@@ -114,14 +118,15 @@ class RobotInterface:
         camera = self._cameras.get(mode)
         if camera is None:
             width, height = self._resolution[mode]
-            camera = DepthCamera(self._sim.model, width, height, mode=mode)
+            camera = DepthCamera(self._sim.model, width, height, mode=mode, backend=self.depth_backend)
             self._cameras[mode] = camera
         mujoco.mj_camlight(self._sim.model, self._sim.data)
-        frame, labels = camera.capture_labelled(self._sim.data, rng)
-        if self._log is not None and mode is DepthMode.NEAR:  # the judge's labels, by its own route
-            pts, pix = frame.world_points()
-            poses = {s: self._driver.arm(s).tool_pose() for s in Side}
-            self._log.record(LoggedCapture(pts, labels.reshape(-1)[pix], poses))
+        if self._log is None or mode is not DepthMode.NEAR:
+            return camera.capture(self._sim.data, rng)
+        frame, labels = camera.capture_labelled(self._sim.data, rng)  # the judge's labels, privately
+        pts, pix = frame.world_points()
+        poses = {s: self._driver.arm(s).tool_pose() for s in Side}
+        self._log.record(LoggedCapture(pts, labels.reshape(-1)[pix], poses))
         return frame
 
     def _timed(self, side: Side, path: ArrayLike, speed_scale: float) -> JointTrajectory:

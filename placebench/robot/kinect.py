@@ -1,10 +1,13 @@
-"""The head Kinect: a depth camera by MuJoCo ray casting (no OpenGL needed), with noise.
+"""The head Kinect: a depth camera, by MuJoCo's OpenGL renderer or by ray casting, with noise.
 
-The camera is ``head_mount_kinect_rgb_optical_frame``. Depth comes from ``mj_multiRay`` against the
-geoms a camera sees (groups 0-2: the robot's and the objects' visual geoms, furniture, floor), so it
-runs anywhere; :func:`render_depth` gives MuJoCo's OpenGL depth of the same view for comparison.
+The camera is ``head_mount_kinect_rgb_optical_frame``. It sees the geoms of groups 0-2 (the
+robot's and the objects' visual geoms, furniture, floor). Two backends give the true depth
+(:class:`~placebench.robot.depth_render.DepthBackend`): ``render`` draws it with MuJoCo's renderer
+(needs OpenGL, about 20x faster), ``raycast`` casts a ray per pixel with ``mj_multiRay`` (runs
+anywhere). The same noise model is then applied to both; its incidence angles come from the hit
+geoms' normals (ray cast) or from the depth image's own surface normals (render).
 
-The ray cast also knows which geom each pixel hit. Those ids are ground truth: a
+Both backends also know which geom each pixel saw. Those ids are ground truth: a
 :class:`DepthFrame` never carries them (it is what a stage gets); tests and tools that need them
 call :meth:`DepthCamera.capture_labelled`, which the robot interface does not offer.
 """
@@ -20,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.pose import Pose
+from placebench.robot.depth_render import DepthBackend, DepthRenderer, cos_incidence_from_depth
 from placebench.robot.kinect_noise import KinectNoise
 from placebench.robot.names import HEAD_CAMERA
 from placebench.sim.mjcf import element_id
@@ -80,6 +84,8 @@ class DepthCamera:
         mode: Near (0.5-3 m) or normal (0.8-4 m) range.
         noise: The noise model (``KinectNoise(enabled=False)`` for perfect depth).
         camera: Name of the MuJoCo camera.
+        backend: ``render`` or ``raycast`` (resolve ``auto`` first,
+            :func:`~placebench.robot.depth_render.resolve_backend`).
     """
 
     def __init__(
@@ -90,9 +96,14 @@ class DepthCamera:
         mode: DepthMode = DepthMode.NEAR,
         noise: KinectNoise | None = None,
         camera: str = HEAD_CAMERA,
+        backend: DepthBackend = DepthBackend.RAYCAST,
     ) -> None:
         if width < 2 or height < 2:
             raise ValueError(f"image size must be at least 2 x 2, got {width} x {height}")
+        if backend is DepthBackend.AUTO:
+            raise ValueError("resolve DepthBackend.AUTO with depth_render.resolve_backend first")
+        self.backend = backend
+        self._renderer: DepthRenderer | None = None
         self.model = model
         self.width = width
         self.height = height
@@ -108,6 +119,8 @@ class DepthCamera:
         u, v = np.meshgrid(np.arange(width), np.arange(height))
         rays = np.stack([(u - self.cx) / self.fx, (v - self.cy) / self.fy, np.ones_like(u, float)], -1)
         self._rays_optical = rays.reshape(-1, 3)  # z = 1: depth = distance * (1 / |ray|)
+        self._ray_x: NDArray[np.float64] = (np.arange(width, dtype=float) - self.cx) / self.fx
+        self._ray_y: NDArray[np.float64] = (np.arange(height, dtype=float) - self.cy) / self.fy
         self._ray_norm = np.linalg.norm(self._rays_optical, axis=1)
         self._dirs_optical = self._rays_optical / self._ray_norm[:, None]
         n = width * height
@@ -126,13 +139,13 @@ class DepthCamera:
         return Pose.from_matrix(data.cam_xpos[self.camera_id], rot)
 
     def capture(self, data: mujoco.MjData, rng: np.random.Generator) -> DepthFrame:
-        """Casts the depth image at the current state.
+        """The depth image at the current state.
 
         Args:
             data: Simulation data (kinematics must be current, e.g. after a step).
             rng: The capture's generator (for the noise).
         """
-        return self.capture_labelled(data, rng)[0]
+        return self._capture(data, rng, labelled=False)[0]
 
     def capture_labelled(
         self, data: mujoco.MjData, rng: np.random.Generator
@@ -141,6 +154,54 @@ class DepthCamera:
 
         For tests and tools only; the robot interface offers :meth:`capture` alone.
         """
+        frame, labels = self._capture(data, rng, labelled=True)
+        assert labels is not None
+        return frame, labels
+
+    def _capture(
+        self, data: mujoco.MjData, rng: np.random.Generator, labelled: bool
+    ) -> tuple[DepthFrame, NDArray[np.int32] | None]:
+        if self.backend is DepthBackend.RENDER:
+            return self._capture_rendered(data, rng, labelled)
+        return self._capture_raycast(data, rng)
+
+    def _finish(
+        self,
+        true_depth: NDArray[np.float64],
+        cos_inc: NDArray[np.float64],
+        pose: Pose,
+        data: mujoco.MjData,
+        rng: np.random.Generator,
+    ) -> DepthFrame:
+        """The noise model and the range window, the same for both backends."""
+        depth = self.noise.apply(true_depth, cos_inc, rng)
+        lo, hi = self.mode.range
+        depth = np.where((depth >= lo) & (depth <= hi), depth, 0.0)
+        points = self._rays_optical.reshape(self.height, self.width, 3) * depth[..., None]
+        points[depth <= 0] = np.nan
+        return DepthFrame(depth, points, pose, float(data.time))
+
+    def _capture_rendered(
+        self, data: mujoco.MjData, rng: np.random.Generator, labelled: bool
+    ) -> tuple[DepthFrame, NDArray[np.int32] | None]:
+        if self._renderer is None:
+            self._renderer = DepthRenderer(
+                self.model, self.width, self.height, self.camera_id, VISIBLE_GROUPS, self.cutoff
+            )
+        pose = self.pose(data)
+        depth = self._renderer.depth(data)
+        cos_inc = cos_incidence_from_depth(depth, self._ray_x, self._ray_y)
+        frame = self._finish(depth, cos_inc, pose, data, rng)
+        return frame, (self._renderer.labels(data) if labelled else None)
+
+    @property
+    def cutoff(self) -> float:
+        """Farthest surface either backend reports before the range window, metres."""
+        return self.mode.range[1] * 2.0
+
+    def _capture_raycast(
+        self, data: mujoco.MjData, rng: np.random.Generator
+    ) -> tuple[DepthFrame, NDArray[np.int32]]:
         pose = self.pose(data)
         dirs = self._dirs_optical @ pose.rotation.T
         n = self.width * self.height
@@ -156,20 +217,14 @@ class DepthCamera:
             self._dist,
             self._normal,
             n,
-            self.mode.range[1] * 2.0,
+            self.cutoff,
         )
         hit = self._geomid >= 0
-        depth = np.where(hit, self._dist / self._ray_norm, 0.0)
+        depth = np.where(hit, self._dist / self._ray_norm, 0.0).reshape(self.height, self.width)
         normals = self._normal.reshape(-1, 3)
-        cos_inc = np.abs(np.einsum("ij,ij->i", normals, dirs))
-        depth = depth.reshape(self.height, self.width)
-        depth = self.noise.apply(depth, cos_inc.reshape(self.height, self.width), rng)
-        lo, hi = self.mode.range
-        depth = np.where((depth >= lo) & (depth <= hi), depth, 0.0)
-        points = self._rays_optical.reshape(self.height, self.width, 3) * depth[..., None]
-        points[depth <= 0] = np.nan
-        labels = self._geomid.reshape(self.height, self.width).copy()
-        return DepthFrame(depth, points, pose, float(data.time)), labels
+        cos_inc = np.abs(np.einsum("ij,ij->i", normals, dirs)).reshape(self.height, self.width)
+        frame = self._finish(depth, cos_inc, pose, data, rng)
+        return frame, self._geomid.reshape(self.height, self.width).copy()
 
 
 def render_depth(model: mujoco.MjModel, data: mujoco.MjData, camera: DepthCamera) -> NDArray[np.float64]:

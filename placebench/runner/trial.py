@@ -76,7 +76,10 @@ def run_trial(spec: TrialSpec, on_progress: ProgressHook | None = None) -> Trial
     row.update(_scene_columns(scene.truth))
     row["time_scene"] = time.perf_counter() - wall0
     seed = (spec.master_seed, spec.suite.name, spec.trial)
-    world = build_trial_world(scene, spec.suite.robot.grasp_mode, stream_seed(*seed, Stream.SENSORS))
+    world = build_trial_world(
+        scene, spec.suite.robot.grasp_mode, stream_seed(*seed, Stream.SENSORS), depth=spec.suite.sensors.depth
+    )
+    row["depth_backend"] = world.robot.depth_backend.value
     pipeline = Pipeline(spec.algorithms)
     judge = StageJudge(row, world, stream_seed(*seed, Stream.JUDGE), pipeline.stable_pose, on_progress)
     result = pipeline.run(

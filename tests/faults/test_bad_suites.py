@@ -206,3 +206,25 @@ def test_other_commands_refuse_bad_values(
     monkeypatch.chdir(tmp_path)
     refused(capsys, tmp_path / "x", *argv, match=match)
     assert not (tmp_path / "results").exists()
+
+
+def test_a_forced_render_backend_without_opengl_is_refused_before_any_trial(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from placebench.robot import depth_render
+
+    monkeypatch.setattr(depth_render, "_GL_AVAILABLE", False)
+    out = tmp_path / "out"
+    argv = ["run", "--set", "sensors.depth=render", "--trials", "1", "--out", str(out), "-q"]
+    refused(capsys, out, *argv, match=r"sensors\.depth = 'render' needs an OpenGL context")
+    refused(
+        capsys,
+        out,
+        "run",
+        "--set",
+        "sensors.depth=lidar",
+        "--out",
+        str(out),
+        "-q",
+        match=r"'lidar' is not valid; valid: auto, render, raycast",
+    )
