@@ -1,13 +1,17 @@
-"""Perception timings and Module 1 model quality.
+"""Perception timings and Module 1 model quality, for both depth backends side by side.
 
-1. Time per 640 x 480 depth capture by ray casting (noise on and off) against MuJoCo's OpenGL depth
-   render of the same view in the same process (the peer; needs ``MUJOCO_GL``, e.g. egl).
+1. Time per 640 x 480 noisy depth capture with the ``render`` backend (MuJoCo's OpenGL renderer,
+   needs ``MUJOCO_GL``, e.g. egl) against the ``raycast`` backend (the peer) in the same process,
+   noise on and off, and the two backends' agreement (median depth difference away from depth
+   edges; goal < 0.5 mm; capture goal: render >= 10x faster).
 2. Time per full 9-view scan of the held object (simulated arm and head motion included).
-3. Model quality over the named library (one trial per object in the ``basic`` table scene):
-   coverage, Chamfer distance and contamination per object, and the mean per class, against the
-   targets for simple objects (coverage >= 80 %, Chamfer <= 5 mm).
+3. Model quality over the named library (one trial per object in the ``basic`` table scene), per
+   backend: coverage, Chamfer distance and contamination per object, and the mean per class,
+   against the targets for simple objects (coverage >= 80 %, Chamfer <= 5 mm); the render backend
+   must stay within 1 point and 0.3 mm of the ray cast.
 
 Usage: MUJOCO_GL=egl python benchmarks/bench_perception.py [--repeats 5] [--objects all|none|a,b]
+       [--backends raycast,render]
 Prints one JSON line as its last line.
 """
 
@@ -31,7 +35,8 @@ from placebench.evaluation.object_model_metrics import (
     object_model_metrics,
 )
 from placebench.perception.object_model import ObjectModelError
-from placebench.robot.kinect import DepthCamera, render_depth
+from placebench.robot.depth_render import DepthBackend
+from placebench.robot.kinect import DepthCamera
 from placebench.robot.kinect_noise import KinectNoise
 from placebench.scene.object_definition import named_objects
 from placebench.scene.scene_builder import generate_scene
@@ -47,10 +52,10 @@ def best_time(fn, repeats: int) -> float:
     return min(times)
 
 
-def scan_object(name: str, trial: int = 0) -> dict[str, float | str]:
+def scan_object(name: str, backend: DepthBackend, trial: int = 0) -> dict[str, float | str]:
     t = time.perf_counter()
     try:
-        done = scan_held_object(name, trial, np.random.default_rng(trial))
+        done = scan_held_object(name, trial, np.random.default_rng(trial), depth=backend)
     except ObjectModelError as exc:
         cls = named_objects()[name].object_class.value
         return {"object": name, "class": cls, "error": str(exc)}
@@ -75,42 +80,23 @@ def scan_object(name: str, trial: int = 0) -> dict[str, float | str]:
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--objects", default="all", help="'all', 'none' or a comma-separated list")
-    args = parser.parse_args()
+def _away_from_edges(depth: np.ndarray, pixels: int = 2) -> np.ndarray:
+    """Pixels at least ``pixels`` away from a depth jump of more than 2 % (or a missing return)."""
+    from scipy import ndimage
 
-    scene = generate_scene(load_suite("clutter"), 4)
-    model = scene.model
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key(START_KEYFRAME).id)
-    mujoco.mj_forward(model, data)
-    rng = np.random.default_rng(0)
-    noisy = DepthCamera(model)
-    perfect = DepthCamera(model, noise=KinectNoise(enabled=False))
-    t_noisy = best_time(lambda: noisy.capture(data, rng), args.repeats)
-    t_perfect = best_time(lambda: perfect.capture(data, rng), args.repeats)
-    renderer = mujoco.Renderer(model, 480, 640)
-    renderer.enable_depth_rendering()
+    jump = np.zeros(depth.shape, dtype=bool)
+    for axis in (0, 1):
+        a = np.take(depth, range(1, depth.shape[axis]), axis=axis)
+        b = np.take(depth, range(depth.shape[axis] - 1), axis=axis)
+        edge = np.abs(a - b) > 0.02 * np.maximum(np.minimum(a, b), 1e-6)
+        for pad in ((1, 0), (0, 1)):
+            width = [(0, 0), (0, 0)]
+            width[axis] = pad
+            jump |= np.pad(edge, width)
+    return ~ndimage.binary_dilation(jump, iterations=pixels)
 
-    def render() -> None:
-        renderer.update_scene(data, camera=noisy.camera_id)
-        renderer.render()
 
-    render()  # context creation is not part of a capture
-    t_render = best_time(render, args.repeats)
-    rendered = render_depth(model, data, perfect)
-    frame = perfect.capture(data, rng)
-    both = frame.valid & (rendered > 0) & (rendered < 3.0)
-    agreement = float(np.median(np.abs(frame.depth - rendered)[both]))
-
-    names = (
-        []
-        if args.objects == "none"
-        else (sorted(named_objects()) if args.objects == "all" else args.objects.split(","))
-    )
-    rows = [scan_object(n) for n in names]
+def _fidelity(rows: list[dict[str, float | str]]) -> dict[str, object]:
     ok = [r for r in rows if "error" not in r]
     by_class = {}
     for cls in ("simple", "complex"):
@@ -125,19 +111,59 @@ def main() -> None:
                 "max_chamfer_mm": round(float(np.max([x["chamfer_mm"] for x in r])), 3),
                 "max_contamination": float(np.max([x["contamination"] for x in r])),
             }
-    scan_times = [x["scan_wall_s"] for x in ok]
-    result = {
-        "benchmark": "perception",
-        "capture_640x480_noisy_s": round(t_noisy, 4),
-        "capture_640x480_perfect_s": round(t_perfect, 4),
-        "mujoco_depth_render_640x480_s": round(t_render, 4),
-        "ratio_noisy_capture_vs_render": round(t_noisy / t_render, 2),
-        "ratio_perfect_capture_vs_render": round(t_perfect / t_render, 2),
-        "median_abs_depth_difference_vs_render_m": agreement,
+    scan_times = [float(x["scan_wall_s"]) for x in ok]
+    return {
         "scan_9_views_median_wall_s": round(float(np.median(scan_times)), 2) if scan_times else None,
-        "targets": {"coverage_min": COVERAGE_TARGET, "chamfer_max_mm": CHAMFER_TARGET * 1000},
         "by_class": by_class,
         "objects": rows,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--objects", default="all", help="'all', 'none' or a comma-separated list")
+    parser.add_argument("--backends", default="raycast,render", help="depth backends for the scans")
+    args = parser.parse_args()
+
+    scene = generate_scene(load_suite("clutter"), 4)
+    model = scene.model
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(START_KEYFRAME).id)
+    mujoco.mj_forward(model, data)
+    captures: dict[str, float] = {}
+    frames = {}
+    for backend in (DepthBackend.RAYCAST, DepthBackend.RENDER):
+        for noise in (True, False):
+            cam = DepthCamera(model, noise=KinectNoise(enabled=noise), backend=backend)
+            cam.capture(data, np.random.default_rng(0))  # the renderer's context is made once
+            captures[f"{backend.value}_{'noisy' if noise else 'perfect'}"] = best_time(
+                lambda cam=cam: cam.capture(data, np.random.default_rng(0)), args.repeats
+            )
+            frames[(backend, noise)] = cam.capture(data, np.random.default_rng(0))
+    agreement = {}
+    for noise in (False, True):
+        cast, drawn = frames[(DepthBackend.RAYCAST, noise)], frames[(DepthBackend.RENDER, noise)]
+        inside = _away_from_edges(frames[(DepthBackend.RAYCAST, False)].depth)
+        both = cast.valid & drawn.valid & inside
+        agreement["noisy" if noise else "perfect"] = float(np.median(np.abs(cast.depth - drawn.depth)[both]))
+
+    names = (
+        []
+        if args.objects == "none"
+        else (sorted(named_objects()) if args.objects == "all" else args.objects.split(","))
+    )
+    backends = [DepthBackend.parse(b) for b in args.backends.split(",")]
+    fidelity = {b.value: _fidelity([scan_object(n, b) for n in names]) for b in backends}
+
+    result = {
+        "benchmark": "perception",
+        "capture_640x480_s": {k: round(v, 4) for k, v in captures.items()},
+        "ratio_noisy_raycast_vs_render": round(captures["raycast_noisy"] / captures["render_noisy"], 2),
+        "ratio_perfect_raycast_vs_render": round(captures["raycast_perfect"] / captures["render_perfect"], 2),
+        "median_abs_depth_difference_away_from_edges_m": agreement,
+        "targets": {"coverage_min": COVERAGE_TARGET, "chamfer_max_mm": CHAMFER_TARGET * 1000},
+        "fidelity": fidelity,
     }
     print(json.dumps(result))
 

@@ -1,16 +1,20 @@
 """Throughput of ``placebench run`` with 1 and 2 workers, and where a trial's time goes.
 
-For each suite (``basic``, ``clutter``) the same first N trials run with 1 worker, then with 2
-(each trial in its own process, as ``placebench run`` does), and the wall time of each run gives
-trials per minute; the ratio of the two is the parallel speed-up (goal >= 1.8 with 2 workers).
-From the 1-worker rows, each stage's share of a trial's wall time; the peer figure is the share
-that raw physics stepping would take: the trial's simulated duration stepped with one
-``mujoco.mj_step(model, data, nstep=N)`` call on the trial's own model, timed in this process.
+For each suite (``basic``, ``clutter``) and each depth backend (``raycast``, the peer, and
+``render``; ``--depths``), the same first N trials run with 1 worker, then with 2 (each trial in
+its own process, as ``placebench run`` does), and the wall time of each run gives trials per
+minute and per hour (goal: >= 3,000 an hour on 2 cores); the ratio of the two is the parallel
+speed-up (goal >= 1.8 with 2 workers). From the 1-worker rows: each stage's share of a trial's
+wall time; wall seconds per simulated second; the ratio of a trial's wall time to raw physics
+stepping (goal <= 1.7), raw stepping being the trial's simulated duration stepped with one
+``mujoco.mj_step(model, data, nstep=N)`` call on the trial's own model, timed in this process;
+and the trial processes' peak resident memory (goal < 1.5 GiB).
 With Ray installed (``pip install 'placebench[ray]'``), the same trials also run on a local Ray
 instance with 2 CPUs, and ``ray_vs_local_2w`` is its throughput over the local pool's (goal: within
 10 %). Prints one JSON line as its last line.
 
-Usage: python benchmarks/bench_runner.py [--trials 4] [--suites basic,clutter] [--no-ray]
+Usage: MUJOCO_GL=egl python benchmarks/bench_runner.py [--trials 4] [--suites basic,clutter]
+       [--depths raycast,render] [--no-ray]
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+import pandas as pd
 
 from placebench.config import load_suite
 from placebench.evaluation.trial_row import STAGE_TIME_COLUMNS
@@ -52,13 +57,14 @@ def _timed_run(options: RunOptions) -> tuple[float, Any]:
     return time.perf_counter() - t, result.table
 
 
-def bench_suite(suite: str, trials: int, ray: bool) -> dict[str, Any]:
+def bench_suite(suite: str, trials: int, ray: bool, depth: str) -> dict[str, Any]:
     out: dict[str, Any] = {}
     tables = {}
+    sets = (f"sensors.depth={depth}",)
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as tmp:
             wall, tables[workers] = _timed_run(
-                RunOptions(suite, Path(tmp) / "run", trials=trials, workers=workers)
+                RunOptions(suite, Path(tmp) / "run", trials=trials, workers=workers, overrides=sets)
             )
         out[f"trials_per_min_{workers}w"] = round(60.0 * trials / wall, 2)
     out["speedup_2w"] = round(out["trials_per_min_2w"] / out["trials_per_min_1w"], 3)
@@ -67,7 +73,7 @@ def bench_suite(suite: str, trials: int, ray: bool) -> dict[str, Any]:
 
         with tempfile.TemporaryDirectory() as tmp:
             options = RunOptions(
-                suite, Path(tmp) / "run", trials=trials, workers=2, executor=ExecutorKind.RAY
+                suite, Path(tmp) / "run", trials=trials, workers=2, executor=ExecutorKind.RAY, overrides=sets
             )
             wall, ray_table = _timed_run(options)
         out["trials_per_min_ray_2cpu"] = round(60.0 * trials / wall, 2)
@@ -87,7 +93,13 @@ def bench_suite(suite: str, trials: int, ray: bool) -> dict[str, Any]:
     }
     raw = sum(raw_physics_seconds(suite, int(r.trial), float(r.sim_total)) for r in table.itertuples())
     out["raw_physics_share"] = round(raw / total, 3)
+    out["wall_vs_raw_mj_step"] = round(total / raw, 2)
     out["sim_s_per_trial_mean"] = round(float(table["sim_total"].mean()), 1)
+    out["wall_s_per_sim_s"] = round(total / float(table["sim_total"].sum()), 3)
+    both = pd.concat([tables[1], tables[2]])
+    out["memory_peak_mb_max"] = float(both["memory_peak_mb"].max())
+    out["memory_peak_mb_median"] = float(both["memory_peak_mb"].median())
+    out["depth_backend"] = sorted(set(both["depth_backend"].dropna()))
     out["placing_rate"] = round(float(table["placing"].fillna(False).astype(bool).mean()), 3)
     out["identical_1w_2w"] = bool(
         np.array_equal(
@@ -102,6 +114,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=4, help="trials per suite and worker count")
     parser.add_argument("--suites", default="basic,clutter")
+    parser.add_argument("--depths", default="raycast,render", help="depth backends, the peer first")
     parser.add_argument("--no-ray", action="store_true", help="skip the Ray executor")
     args = parser.parse_args()
     import importlib.util
@@ -118,8 +131,14 @@ def main() -> None:
         "machine": platform.machine(),
         "mujoco": mujoco.__version__,
     }
+    depths = args.depths.split(",")
     for suite in args.suites.split(","):
-        figures[suite] = bench_suite(suite, args.trials, ray)
+        figures[suite] = {d: bench_suite(suite, args.trials, ray, d) for d in depths}
+        if len(depths) > 1:
+            peer, new = figures[suite][depths[0]], figures[suite][depths[-1]]
+            figures[suite][f"{depths[-1]}_vs_{depths[0]}_throughput_2w"] = round(
+                new["trials_per_min_2w"] / peer["trials_per_min_2w"], 3
+            )
         print(f"{suite}: {figures[suite]}", flush=True)
     print(json.dumps(figures))
 

@@ -79,13 +79,15 @@ def test_incidence_from_depth_matches_a_tilted_plane() -> None:
     depth = 2.0 * normal[2] / (rays @ normal)  # plane n.p = 2 n_z (through (0, 0, 2))
     cos = cos_incidence_from_depth(depth, ray_x, ray_y)
     unit = rays / np.linalg.norm(rays, axis=-1, keepdims=True)
-    np.testing.assert_allclose(cos, np.abs(unit @ normal), atol=1e-4)
+    truth = np.abs(unit @ normal)
+    np.testing.assert_allclose(cos[1:-1, 1:-1], truth[1:-1, 1:-1], atol=5e-4)  # central differences
+    np.testing.assert_allclose(cos, truth, atol=1e-2)  # one-sided on the border (f = 50 px here)
     assert (depth > 0).all()
-    assert cos[h // 2, w // 2] == pytest.approx(np.sqrt(0.5), abs=1e-4)
+    assert cos[h // 2, w // 2] == pytest.approx(np.sqrt(0.5), abs=5e-4)
     depth[:, :30] = 0.0  # no return on the left half: its pixels count as head-on, the rest unchanged
     cos = cos_incidence_from_depth(depth, ray_x, ray_y)
     assert (cos[:, :30] == 1.0).all()
-    np.testing.assert_allclose(cos[:, 31:], np.abs(unit @ normal)[:, 31:], atol=1e-4)
+    np.testing.assert_allclose(cos[1:-1, 32:-1], truth[1:-1, 32:-1], atol=5e-4)
 
 
 def test_auto_falls_back_to_the_ray_cast_and_a_forced_render_says_why(

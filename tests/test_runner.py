@@ -16,6 +16,7 @@ import pytest
 from placebench.cli import main
 from placebench.config import ConfigError
 from placebench.constants import BENCHMARK_VERSION
+from placebench.evaluation.trial_row import machine_measurements
 from placebench.exceptions import InvalidChoiceError
 from placebench.runner.isolation import TrialLimits
 from placebench.runner.progress import format_progress
@@ -26,8 +27,8 @@ CRASHING = "tests.plugins.crashing"
 
 
 def comparable(table: pd.DataFrame) -> pd.DataFrame:
-    """The table without the columns that measure time (they differ from run to run)."""
-    drop = [c for c in table.columns if c.startswith("time_")]
+    """The table without the columns that measure the machine (they differ from run to run)."""
+    drop = machine_measurements(table.columns)
     return table.drop(columns=drop).sort_values(["group", "trial"]).reset_index(drop=True)
 
 

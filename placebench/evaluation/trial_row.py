@@ -10,7 +10,7 @@ column), and the summary, the report and ``compare`` read them by these names
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from enum import Enum
 from types import MappingProxyType
@@ -85,6 +85,7 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "sim_total": "simulated seconds of the trial",
         "time_total": "wall seconds of the trial",
         "time_scene": "wall seconds of scene generation",
+        "memory_peak_mb": "peak resident memory of the trial's process, MiB (Linux ru_maxrss)",
         "image_start": "start PNG",
         "image_end": "end PNG",
         "image_error": "why there are no images",
@@ -110,6 +111,14 @@ STAGE_TIME_COLUMNS: tuple[str, ...] = (
     *(s.value for s in Stage if s not in (Stage.JUDGE, Stage.TRIAL)),
     "total",
 )
+
+
+def machine_measurements(columns: Iterable[str]) -> list[str]:
+    """The columns that measure the machine, not the trial (wall times, memory).
+
+    They differ between two runs of the same trial; every other column is reproducible.
+    """
+    return [c for c in columns if c.startswith("time_") or c == "memory_peak_mb"]
 
 
 class UnknownColumnError(KeyError):

@@ -9,8 +9,10 @@ trial's row (``depth_backend``): the two agree closely but not bit for bit.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 from enum import Enum
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -73,12 +75,56 @@ def resolve_backend(requested: DepthBackend) -> DepthBackend:
     return DepthBackend.RAYCAST
 
 
+class RenderSession:
+    """One OpenGL context and MuJoCo render context for a model, shared by its cameras' renderers.
+
+    Making a context costs 0.1-0.25 s on this machine; a trial's two depth modes (two image
+    sizes) share one, each rendering into its own viewport of the offscreen buffer.
+
+    Args:
+        model: The scene model.
+    """
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.model = model
+        width, height = int(model.vis.global_.offwidth), int(model.vis.global_.offheight)
+        self._gl: Any = mujoco.GLContext(width, height)
+        self._gl.make_current()
+        self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self.context)
+        self.context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
+        extent = float(model.stat.extent)
+        self.near = float(np.float32(model.vis.map.znear * extent))
+        self.far = float(np.float32(model.vis.map.zfar * extent))
+
+    def make_current(self) -> None:
+        """Makes this session's context the thread's current one."""
+        if self._gl is None:
+            raise RuntimeError("the render session is closed")
+        self._gl.make_current()
+
+    def close(self) -> None:
+        """Frees the render context, then the OpenGL context (in that order; idempotent)."""
+        if self._gl is None:
+            return
+        try:
+            self._gl.make_current()
+            self.context.free()
+        finally:
+            self._gl.free()
+            self._gl = None
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):  # at interpreter shutdown the GL library may be gone
+            self.close()
+
+
 class DepthRenderer:
     """Renders one camera's depth (and, on request, geom labels) from the current state.
 
     Args:
-        model: The scene model.
-        width: Image width, pixels.
+        session: The model's render session (shared between image sizes).
+        width: Image width, pixels (at most the model's offscreen width).
         height: Image height, pixels.
         camera_id: The MuJoCo camera.
         groups: Geom groups seen, shape (6,) of 0/1 (the ray cast's ``geomgroup``).
@@ -87,66 +133,96 @@ class DepthRenderer:
 
     def __init__(
         self,
-        model: mujoco.MjModel,
+        session: RenderSession,
         width: int,
         height: int,
         camera_id: int,
         groups: NDArray[np.uint8],
         far: float,
     ) -> None:
-        self._renderer = mujoco.Renderer(model, height, width)
+        model = session.model
+        if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+            raise ValueError(f"a {width} x {height} image exceeds the model's offscreen buffer")
+        self._session = session
+        self._scene = mujoco.MjvScene(model, maxgeom=10000)
         self._option = mujoco.MjvOption()
         self._option.geomgroup[:] = groups
-        self._camera = camera_id
+        self._camera = mujoco.MjvCamera()
+        self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._camera.fixedcamid = camera_id
+        self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._shape = (height, width)
         self._far = far
+        self._perturb = mujoco.MjvPerturb()
+        # The segment pass is also what depth rendering uses (no lighting, flat colours).
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = True
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = True
+
+    def _draw(self, data: mujoco.MjData) -> None:
+        s = self._session
+        s.make_current()
+        mujoco.mjv_updateScene(
+            s.model,
+            data,
+            self._option,
+            self._perturb,
+            self._camera,
+            mujoco.mjtCatBit.mjCAT_ALL.value,
+            self._scene,
+        )
+        mujoco.mjr_render(self._rect, self._scene, s.context)
 
     def depth(self, data: mujoco.MjData) -> NDArray[np.float64]:
         """Depth along the optical axis, shape (H, W), metres; 0 where nothing is within ``far``."""
-        r = self._renderer
-        r.disable_segmentation_rendering()
-        r.enable_depth_rendering()
-        r.update_scene(data, camera=self._camera, scene_option=self._option)
-        depth = np.asarray(r.render(), dtype=np.float64)
+        self._draw(data)
+        raw = np.empty(self._shape, dtype=np.float32)
+        mujoco.mjr_readPixels(None, raw, self._rect, self._session.context)
+        raw = np.flipud(raw)
+        # OpenGL's depth buffer to metres (perspective), as mujoco.Renderer does it.
+        near, far = np.float32(self._session.near), np.float32(self._session.far)
+        c = np.float32(-0.5) * (-(far + near) / (far - near)) - np.float32(0.5)
+        d = np.float32(-0.5) * (-(np.float32(2) * far * near) / (far - near))
+        depth = (d / (raw.astype(np.float64) + c)).astype(np.float32).astype(np.float64)
         return np.where(depth <= self._far, depth, 0.0)
 
     def labels(self, data: mujoco.MjData) -> NDArray[np.int32]:
         """The geom seen at each pixel (-1: none), shape (H, W): ground truth, for the judge."""
-        r = self._renderer
-        r.disable_depth_rendering()
-        r.enable_segmentation_rendering()
-        r.update_scene(data, camera=self._camera, scene_option=self._option)
-        seg = np.asarray(r.render())
-        geoms = np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), seg[..., 0], -1)
-        return geoms.astype(np.int32)
+        self._draw(data)
+        rgb = np.empty((*self._shape, 3), dtype=np.uint8)
+        mujoco.mjr_readPixels(rgb, None, self._rect, self._session.context)
+        rgb = np.flipud(rgb).astype(np.int64)
+        segid = rgb[..., 0] + rgb[..., 1] * 256 + rgb[..., 2] * 65536  # a geom's segid + 1; 0: none
+        table = np.full(self._scene.ngeom + 2, -1, dtype=np.int32)
+        for i in range(self._scene.ngeom):
+            geom = self._scene.geoms[i]
+            if geom.segid != -1 and geom.objtype == mujoco.mjtObj.mjOBJ_GEOM:
+                table[geom.segid + 1] = geom.objid
+        return table[np.clip(segid, 0, len(table) - 1)]
 
-    def close(self) -> None:
-        """Frees the OpenGL context."""
-        self._renderer.close()
 
+def _same_surface_difference(z: NDArray[np.float32], axis: int) -> NDArray[np.float32]:
+    """Per pixel, the depth difference to the neighbour along ``axis`` on the same surface.
 
-def _smooth_difference(
-    x: NDArray[np.float32], y: NDArray[np.float32], z: NDArray[np.float32], axis: int
-) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
-    """Per pixel, the difference (x, y, z components) to the neighbour along ``axis`` on its surface.
-
-    Of the forward and backward differences the shorter is taken, so a pixel on the near side of
-    a depth edge takes its normal from its own surface, not across the edge. Border pixels take
-    the one difference they have.
+    Where the forward and backward slopes are alike (one smooth surface) their mean, the central
+    difference; otherwise the smaller, so a pixel on the near side of a depth edge takes its slope
+    from its own surface, not across the edge. NaN where the pixel has no neighbour with a return.
     """
-    comps = []
-    for c in (x, y, z):
-        d = np.diff(c, axis=axis)
-        pad_f = [(0, 0), (0, 0)]
-        pad_b = [(0, 0), (0, 0)]
-        pad_f[axis] = (0, 1)
-        pad_b[axis] = (1, 0)
-        comps.append((np.pad(d, pad_f, constant_values=np.inf), np.pad(d, pad_b, constant_values=np.inf)))
-    with np.errstate(invalid="ignore", over="ignore"):
-        nf = sum(f * f for f, _ in comps)
-        nb = sum(b * b for _, b in comps)
-    take_fwd = nf <= nb
-    out = tuple(np.where(take_fwd, f, b) for f, b in comps)
-    return out[0], out[1], out[2]
+    d = np.diff(z, axis=axis)
+    fwd = np.full_like(z, np.nan)
+    bwd = np.full_like(z, np.nan)
+    if axis == 1:
+        fwd[:, :-1] = d
+        bwd[:, 1:] = d
+    else:
+        fwd[:-1] = d
+        bwd[1:] = d
+    with np.errstate(invalid="ignore"):
+        af, ab = np.abs(fwd), np.abs(bwd)
+        take_bwd = np.isnan(fwd) | (ab < af)
+        one_sided = np.where(take_bwd, bwd, fwd)
+        # Both neighbours on one smooth surface (slopes alike): the central difference.
+        smooth = np.maximum(af, ab) <= 2.0 * np.minimum(af, ab) + 1e-4 * z
+        return np.where(smooth, 0.5 * (fwd + bwd), one_sided)
 
 
 def cos_incidence_from_depth(
@@ -154,27 +230,29 @@ def cos_incidence_from_depth(
 ) -> NDArray[np.float64]:
     """|cos| of the angle between each ray and the surface normal estimated from the depth image.
 
-    The normal at a pixel is the cross product of its differences to a horizontal and a vertical
-    neighbour on the same surface (:func:`_smooth_difference`); where none can be estimated (no
-    return, or an isolated one) the ray counts as head-on (1.0).
+    For a pinhole camera with ray ``r = (a, b, 1)`` (``a = ray_x``, ``b = ray_y``) and depth ``Z``,
+    the tangents ``dP/du`` and ``dP/dv`` give the normal ``n ~ (-Z_u, -Z_v, a Z_u + b Z_v + Z/f)``
+    with ``n . r = Z/f``, so ``|cos| = (Z/f) / (|n| |r|)`` from depth differences alone (``f`` in
+    pixels, square pixels). The slopes ``Z_u``, ``Z_v`` are taken toward a neighbour on the same
+    surface (:func:`_same_surface_difference`); where there is none (no return, an isolated one)
+    the ray counts as head-on (1.0).
 
     Args:
         depth: Depth along the optical axis, shape (H, W), metres; 0 where no return.
-        ray_x: x / z of each pixel's ray in the optical frame, shape (W,).
-        ray_y: y / z of each pixel's ray, shape (H,).
+        ray_x: x / z of each column's ray in the optical frame, shape (W,).
+        ray_y: y / z of each row's ray, shape (H,).
 
     Returns:
         Shape (H, W).
     """
     z = np.where(depth > 0, depth, np.nan).astype(np.float32)
-    x = z * ray_x.astype(np.float32)[None, :]
-    y = z * ray_y.astype(np.float32)[:, None]
-    ux, uy, uz = _smooth_difference(x, y, z, 1)
-    vx, vy, vz = _smooth_difference(x, y, z, 0)
-    rx, ry = ray_x.astype(np.float32)[None, :], ray_y.astype(np.float32)[:, None]
+    zu = _same_surface_difference(z, 1)
+    zv = _same_surface_difference(z, 0)
+    f = np.float32(1.0 / (ray_x[1] - ray_x[0]))  # focal length in pixels
+    a = ray_x.astype(np.float32)[None, :]
+    b = ray_y.astype(np.float32)[:, None]
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-        cos = np.abs(nx * rx + ny * ry + nz) / np.sqrt(
-            (nx * nx + ny * ny + nz * nz) * (rx * rx + ry * ry + 1.0)
-        )
+        zf = z / f
+        nz = a * zu + b * zv + zf
+        cos = zf / np.sqrt((zu * zu + zv * zv + nz * nz) * (a * a + b * b + 1.0))
     return np.where(np.isfinite(cos), np.clip(cos, 0.0, 1.0), 1.0).astype(np.float64)

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike
 from placebench.robot.arm import TrackingResult
 from placebench.robot.capture_log import CaptureLog, LoggedCapture
 from placebench.robot.capture_noise import CaptureNoise
-from placebench.robot.depth_render import DepthBackend
+from placebench.robot.depth_render import DepthBackend, RenderSession
 from placebench.robot.driver import RobotDriver
 from placebench.robot.kinect import DepthCamera, DepthFrame, DepthMode
 from placebench.robot.names import Side
@@ -47,7 +47,7 @@ class RobotInterface:
         depth_backend: How the head Kinect's depth is computed (``render`` or ``raycast``).
     """
 
-    __slots__ = ("_cameras", "_driver", "_log", "_noise", "_resolution", "_sim", "depth_backend")
+    __slots__ = ("_cameras", "_driver", "_log", "_noise", "_resolution", "_session", "_sim", "depth_backend")
 
     def __init__(
         self,
@@ -59,6 +59,7 @@ class RobotInterface:
         depth_backend: DepthBackend = DepthBackend.RAYCAST,
     ) -> None:
         self.depth_backend = depth_backend
+        self._session: RenderSession | None = None
         self._sim = sim
         self._driver = driver
         self._resolution = dict(DEFAULT_RESOLUTION if resolution is None else resolution)
@@ -118,7 +119,11 @@ class RobotInterface:
         camera = self._cameras.get(mode)
         if camera is None:
             width, height = self._resolution[mode]
-            camera = DepthCamera(self._sim.model, width, height, mode=mode, backend=self.depth_backend)
+            if self._session is None and self.depth_backend is DepthBackend.RENDER:
+                self._session = RenderSession(self._sim.model)  # one GL context for both modes
+            camera = DepthCamera(
+                self._sim.model, width, height, mode=mode, backend=self.depth_backend, session=self._session
+            )
             self._cameras[mode] = camera
         mujoco.mj_camlight(self._sim.model, self._sim.data)
         if self._log is None or mode is not DepthMode.NEAR:

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.pose import Pose
-from placebench.robot.depth_render import DepthBackend, DepthRenderer, cos_incidence_from_depth
+from placebench.robot.depth_render import DepthBackend, DepthRenderer, RenderSession, cos_incidence_from_depth
 from placebench.robot.kinect_noise import KinectNoise
 from placebench.robot.names import HEAD_CAMERA
 from placebench.sim.mjcf import element_id
@@ -86,6 +86,8 @@ class DepthCamera:
         camera: Name of the MuJoCo camera.
         backend: ``render`` or ``raycast`` (resolve ``auto`` first,
             :func:`~placebench.robot.depth_render.resolve_backend`).
+        session: The model's render session, shared with its other cameras (``render``; made
+            here if None).
     """
 
     def __init__(
@@ -97,12 +99,14 @@ class DepthCamera:
         noise: KinectNoise | None = None,
         camera: str = HEAD_CAMERA,
         backend: DepthBackend = DepthBackend.RAYCAST,
+        session: RenderSession | None = None,
     ) -> None:
         if width < 2 or height < 2:
             raise ValueError(f"image size must be at least 2 x 2, got {width} x {height}")
         if backend is DepthBackend.AUTO:
             raise ValueError("resolve DepthBackend.AUTO with depth_render.resolve_backend first")
         self.backend = backend
+        self._session = session
         self._renderer: DepthRenderer | None = None
         self.model = model
         self.width = width
@@ -185,8 +189,10 @@ class DepthCamera:
         self, data: mujoco.MjData, rng: np.random.Generator, labelled: bool
     ) -> tuple[DepthFrame, NDArray[np.int32] | None]:
         if self._renderer is None:
+            if self._session is None:
+                self._session = RenderSession(self.model)
             self._renderer = DepthRenderer(
-                self.model, self.width, self.height, self.camera_id, VISIBLE_GROUPS, self.cutoff
+                self._session, self.width, self.height, self.camera_id, VISIBLE_GROUPS, self.cutoff
             )
         pose = self.pose(data)
         depth = self._renderer.depth(data)

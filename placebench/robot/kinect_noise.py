@@ -86,16 +86,18 @@ class KinectNoise:
         fb = self.focal_px * self.baseline
         disparity = np.round(fb / np.maximum(noisy, 1e-3) / self.subpixel) * self.subpixel
         noisy = fb / np.maximum(disparity, self.subpixel)
-        # Grazing angles.
-        angle = np.arccos(np.clip(cos_incidence, 0.0, 1.0))
+        # Grazing angles (the arccos only where the angle is past the start: elsewhere keep_p is 1).
         span = max(self.grazing_end - self.grazing_start, 1e-9)
-        keep_p = np.clip((self.grazing_end - angle) / span, 0.0, 1.0)
+        keep_p = np.ones(z.shape)
+        grazing = cos_incidence < math.cos(self.grazing_start)
+        angle = np.arccos(np.clip(cos_incidence[grazing], 0.0, 1.0))
+        keep_p[grazing] = np.clip((self.grazing_end - angle) / span, 0.0, 1.0)
         valid &= rng.random(size=z.shape) < keep_p
         # Far side of depth edges (4-neighbourhood).
         far = np.zeros_like(valid)
         for axis in (0, 1):
-            a = np.take(depth, range(1, depth.shape[axis]), axis=axis)
-            b = np.take(depth, range(0, depth.shape[axis] - 1), axis=axis)
+            a = depth[1:, :] if axis == 0 else depth[:, 1:]
+            b = depth[:-1, :] if axis == 0 else depth[:, :-1]
             jump = np.abs(a - b) > self.edge_jump * np.minimum(a, b)
             pad = [(0, 0), (0, 0)]
             pad[axis] = (1, 0)

@@ -16,6 +16,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from placebench.evaluation.trial_row import machine_measurements
 from placebench.runner import results
 from placebench.runner.results import ResultStore
 from tests.faults.helpers import CRASHING, cli, copy_run, refused
@@ -49,8 +50,8 @@ def test_a_truncated_row_is_quarantined_named_and_run_again(
     assert f"{row} is damaged" in caplog.text
     assert (out / "rows" / "quarantine" / row.name).is_file()
     pd.testing.assert_frame_equal(
-        _rows(out).drop(columns=["time_total", "time_stable_pose", "time_scene"], errors="ignore"),
-        _rows(finished).drop(columns=["time_total", "time_stable_pose", "time_scene"], errors="ignore"),
+        _rows(out).drop(columns=machine_measurements(_rows(out).columns)),
+        _rows(finished).drop(columns=machine_measurements(_rows(finished).columns)),
     )
 
 
