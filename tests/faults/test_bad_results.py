@@ -231,20 +231,22 @@ def _marked(marker: str) -> list[int]:
     return found
 
 
-def _wait_for_trials(out: Path, marker: str, runner: int) -> None:
+def _running_hung_trials(tmp_path: Path) -> tuple[Path, str, subprocess.Popen[str]]:
+    """A runner in its own process with two hung trials running: (out, marker, the runner)."""
+    out = tmp_path / "out"
+    marker = uuid.uuid4().hex
+    proc = _spawn(out, marker)
     deadline = time.monotonic() + 60
     while len(_marked(marker)) < 4 and time.monotonic() < deadline:  # runner, fork server, 2 trials
         time.sleep(0.2)
     time.sleep(1.0)
     assert len(_marked(marker)) >= 4
+    return out, marker, proc
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_ctrl_c_stops_within_2_s_writes_the_summary_and_prints_the_resume_command(tmp_path: Path) -> None:
-    out = tmp_path / "out"
-    marker = uuid.uuid4().hex
-    proc = _spawn(out, marker)
-    _wait_for_trials(out, marker, proc.pid)
+    out, marker, proc = _running_hung_trials(tmp_path)
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
@@ -260,10 +262,7 @@ def test_ctrl_c_stops_within_2_s_writes_the_summary_and_prints_the_resume_comman
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_no_trial_process_survives_a_kill_9_of_the_runner(tmp_path: Path) -> None:
-    out = tmp_path / "out"
-    marker = uuid.uuid4().hex
-    proc = _spawn(out, marker)
-    _wait_for_trials(out, marker, proc.pid)
+    _, marker, proc = _running_hung_trials(tmp_path)
     proc.kill()
     proc.communicate(timeout=30)
     deadline = time.monotonic() + 5
