@@ -7,6 +7,7 @@ without reading the source.
 
 from __future__ import annotations
 
+import errno
 from collections.abc import Iterable
 
 
@@ -92,3 +93,13 @@ class RunInterruptedError(PlacebenchError):
 
 class StorageError(PlacebenchError):
     """A result file could not be written or read (read-only directory, full disk, damaged file)."""
+
+
+def os_error_reason(exc: OSError) -> str:
+    """One line for a file-system error: what went wrong, with the path."""
+    where = f" {exc.filename}" if exc.filename else ""
+    if exc.errno == errno.ENOSPC:
+        return f"the disk is full (writing{where}); free space, then run the command again"
+    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+        return f"cannot write{where}: {exc.strerror} (choose a directory you may write, e.g. --out)"
+    return f"cannot access{where}: {exc.strerror or exc}"

@@ -14,7 +14,6 @@ Commands:
 from __future__ import annotations
 
 import argparse
-import errno
 import logging
 import os
 import shlex
@@ -27,7 +26,7 @@ from pathlib import Path
 
 from placebench import __version__
 from placebench.cli import explore, reports, runs, stable_pose
-from placebench.exceptions import PlacebenchError, RunInterruptedError
+from placebench.exceptions import PlacebenchError, RunInterruptedError, os_error_reason
 
 logger = logging.getLogger("placebench")
 
@@ -85,16 +84,6 @@ def _write_crash_log(argv: Sequence[str]) -> Path | None:
     return None
 
 
-def _os_error_message(exc: OSError) -> str:
-    """One line for a file-system error: the path and what went wrong."""
-    where = f" {exc.filename}" if exc.filename else ""
-    if exc.errno == errno.ENOSPC:
-        return f"cannot write{where}: the disk is full; free space, then run the command again"
-    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
-        return f"cannot write{where}: {exc.strerror} (choose a directory you may write, e.g. --out)"
-    return f"cannot access{where}: {exc.strerror or exc}"
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line; returns the exit status (see ``placebench --help``).
 
@@ -132,7 +121,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 0
     except OSError as exc:
-        print(f"placebench: error: {_os_error_message(exc)}", file=sys.stderr)
+        print(f"placebench: error: {os_error_reason(exc)}", file=sys.stderr)
         return 2
     except Exception as exc:  # an internal error: a short line here, the traceback in a file
         log = _write_crash_log(argv)

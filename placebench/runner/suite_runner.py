@@ -13,7 +13,6 @@ the run within about a second, the summary of what finished written and the resu
 from __future__ import annotations
 
 import contextlib
-import errno
 import json
 import logging
 import signal
@@ -28,7 +27,7 @@ from typing import Any
 import pandas as pd
 
 from placebench.evaluation.acceptance import summarize
-from placebench.exceptions import RunInterruptedError, StorageError
+from placebench.exceptions import RunInterruptedError, StorageError, os_error_reason
 from placebench.outcomes import FailureReason, Outcome, Stage
 from placebench.runner.executor import ExecutorKind, default_workers, make_executor
 from placebench.runner.isolation import abort_all, allow_trials, run_isolated, start_fork_server
@@ -110,7 +109,7 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
             raise RunInterruptedError(len(state.rows), state.total, resume) from None
         assert isinstance(stopped, OSError)
         raise StorageError(
-            f"{_os_reason(stopped)}; {len(state.rows)} of {state.total} trials are stored in "
+            f"{os_error_reason(stopped)}; {len(state.rows)} of {state.total} trials are stored in "
             f"{store.out}; fix it, then finish the run with: {resume}"
         ) from None
     return RunResult(store.out, table, summary, state.ran)
@@ -195,10 +194,3 @@ def _stop_on_sigterm() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
-
-
-def _os_reason(exc: OSError) -> str:
-    where = f" {exc.filename}" if exc.filename else ""
-    if exc.errno == errno.ENOSPC:
-        return f"the disk is full (writing{where})"
-    return f"cannot write{where}: {exc.strerror or exc}"
