@@ -97,6 +97,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # usage errors (2, with argparse's message) and --help (0)
         return exc.code if isinstance(exc.code, int) else 2
+    args.argv = argv  # the command as given (``run`` prints it back to resume an interrupted run)
     logging.basicConfig(
         level=logging.WARNING - 10 * min(args.verbose, 2),
         format="%(levelname)s %(name)s: %(message)s",

@@ -55,31 +55,31 @@ def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOpt
         overrides=tuple(args.set),
         executor=ExecutorKind.parse(args.executor),
         address=args.address,
-        resume_command=_resume_command(out),
+        resume_command=_resume_command(out, getattr(args, "argv", ())),
         **specific,
     )
 
 
-def _resume_command(out: Path, argv: Sequence[str] | None = None) -> str:
-    """The command that finishes the run in ``out``: this one, with ``--out`` and ``--resume``."""
-    words = list(sys.argv[1:] if argv is None else argv)
-    if not words or words[0] not in ("run", "compare"):  # called as a library: the essentials
-        words = ["run"]
-    kept: list[str] = []
+def _resume_command(out: Path, argv: Sequence[str]) -> str:
+    """The command that finishes the run in ``out``: ``argv`` with ``--out OUT`` and ``--resume``.
+
+    Global options before the command (``-v``, ``--debug``) are kept; ``compare`` resumes by
+    itself when its output directory holds the run, so it gets no ``--resume``.
+    """
+    words = list(argv)
+    start = next((i for i, w in enumerate(words) if w in ("run", "compare")), None)
+    if start is None:  # not from the command line: the essentials
+        words, start = ["run"], 0
+    kept: list[str] = words[: start + 1]
     skip = False
-    for word in words:
+    for word in words[start + 1 :]:
         if skip:
             skip = False
-            continue
-        if word == "--resume":
-            continue
-        if word == "--out":
+        elif word == "--out":
             skip = True
-            continue
-        if word.startswith("--out="):
-            continue
-        kept.append(word)
-    extra = ["--out", str(out)] + (["--resume"] if kept[0] == "run" else [])
+        elif word != "--resume" and not word.startswith("--out="):
+            kept.append(word)
+    extra = ["--out", str(out)] + (["--resume"] if words[start] == "run" else [])
     return shlex.join(["placebench", *kept, *extra])
 
 

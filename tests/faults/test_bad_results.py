@@ -269,3 +269,27 @@ def test_no_trial_process_survives_a_kill_9_of_the_runner(tmp_path: Path) -> Non
     while _marked(marker) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert _marked(marker) == []
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (
+            ["run", "--suite", "basic", "--trials", "5"],
+            "placebench run --suite basic --trials 5 --out OUT --resume",
+        ),
+        (
+            ["-v", "run", "--out", "old", "--set", "a b=1"],
+            "placebench -v run --set 'a b=1' --out OUT --resume",
+        ),
+        (["run", "--out=old", "--resume"], "placebench run --out OUT --resume"),
+        (
+            ["compare", "--algo", "stable_pose=thesis,bbox"],
+            "placebench compare --algo stable_pose=thesis,bbox --out OUT",
+        ),
+    ],
+)
+def test_the_resume_command_is_the_command_given(argv: list[str], expected: str) -> None:
+    from placebench.cli.runs import _resume_command
+
+    assert _resume_command(Path("OUT"), argv) == expected
