@@ -16,6 +16,7 @@ from placebench.config import load_suite
 from placebench.constants import BENCHMARK_VERSION
 from placebench.evaluation.acceptance import DENOMINATOR_RULE, acceptance_table
 from placebench.evaluation.stable_pose_judge import judge_resting, judge_resting_v1
+from placebench.evaluation.trial_row import machine_measurements
 from placebench.exceptions import VersionMismatchError
 from placebench.outcomes import FailureReason, Stage
 from placebench.pipeline.algorithms import Algorithms
@@ -29,7 +30,8 @@ from placebench.runner.trial_spec import TrialSpec
 from placebench.scene.physical_object import named_physical
 
 PLUGINS = "tests.plugins.scenarios"
-TIMING = ("time_", "git_revision", "placebench_version", "mujoco_version", "python_version")
+#: Columns that describe the machine or the checkout, not the trial.
+STAMPS = ("git_revision", "placebench_version", "mujoco_version", "python_version")
 
 
 def _spec(suite: str, trial: int, *choices: str, overrides: tuple[str, ...] = ()) -> TrialSpec:
@@ -166,7 +168,8 @@ def test_the_same_trials_beside_busy_processes_give_identical_rows(tmp_path: Pat
     finally:
         for p in busy:
             p.kill()
-    columns = [c for c in idle.columns if not c.startswith(TIMING)]
+    measured = set(machine_measurements(idle.columns))
+    columns = [c for c in idle.columns if c not in measured and not c.startswith(STAMPS)]
     pd.testing.assert_frame_equal(idle[columns], loaded[columns])
 
 
