@@ -26,7 +26,7 @@ from placebench.config import (
 )
 from placebench.constants import BENCHMARK_VERSION
 from placebench.pipeline.algorithms import Algorithms, parse_choice
-from placebench.robot.depth_render import DepthBackend, DepthBackendUnavailableError, resolve_backend
+from placebench.robot.depth_render import DepthBackendUnavailableError, resolve_backend
 from placebench.runner.executor import ExecutorKind, check_available
 from placebench.runner.isolation import TrialLimits
 from placebench.runner.results import ResultStore
@@ -115,11 +115,10 @@ def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, Re
     check_available(options.executor)
     if options.images is not ImagePolicy.NONE:
         check_rendering()  # --images without OpenGL: say so now, not in every row
-    if cfg.sensors.depth is DepthBackend.RENDER:
-        try:
-            resolve_backend(cfg.sensors.depth)
-        except DepthBackendUnavailableError as exc:
-            raise ConfigError(str(exc)) from None
+    try:  # ``auto`` is resolved once, here: every trial of the run, and its identity, use one backend
+        cfg = replace(cfg, sensors=replace(cfg.sensors, depth=resolve_backend(cfg.sensors.depth)))
+    except DepthBackendUnavailableError as exc:
+        raise ConfigError(str(exc)) from None
     store = ResultStore(options.out)
     identity = {
         "suite": cfg.name,

@@ -293,3 +293,19 @@ def test_the_resume_command_is_the_command_given(argv: list[str], expected: str)
     from placebench.cli.runs import _resume_command
 
     assert _resume_command(Path("OUT"), argv) == expected
+
+
+def test_a_run_resumed_where_the_depth_backend_differs_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``auto`` is resolved once per run and is part of its identity: no run mixes backends."""
+    from placebench.robot import depth_render
+
+    out = tmp_path / "out"
+    monkeypatch.setattr(depth_render, "_GL_AVAILABLE", True)
+    assert cli(capsys, *RUN, "--trials", "1", "--out", str(out)).code == 0
+    assert 'depth = "render"' in (out / "config.toml").read_text()
+    monkeypatch.setattr(depth_render, "_GL_AVAILABLE", False)  # the same command on a machine without GL
+    ran = cli(capsys, *RUN, "--trials", "1", "--out", str(out), "--resume")
+    assert ran.code == 2
+    assert "holds a different run (differs in config)" in ran.err
