@@ -137,7 +137,15 @@ def summarize(table: pd.DataFrame, suite: str) -> dict[str, Any]:
                     "outcomes": {str(k): int(v) for k, v in outcomes.items()},
                 }
             )
-    return {"benchmark_version": BENCHMARK_VERSION, "suite": suite, "groups": groups}
+    backends = (
+        sorted(str(b) for b in table["depth_backend"].dropna().unique()) if "depth_backend" in table else []
+    )
+    return {
+        "benchmark_version": BENCHMARK_VERSION,
+        "suite": suite,
+        "depth_backend": backends,
+        "groups": groups,
+    }
 
 
 def acceptance_table(summary: dict[str, Any]) -> str:

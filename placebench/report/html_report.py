@@ -29,7 +29,7 @@ from placebench.evaluation.acceptance import DENOMINATOR_RULE, METRICS
 from placebench.evaluation.trial_row import STAGE_TIME_COLUMNS, StageMetric
 from placebench.outcomes import Outcome
 from placebench.report import figures
-from placebench.report.regression import Change, changes, check_same_version
+from placebench.report.regression import Change, changes, check_same_depth_backend, check_same_version
 
 STAGES = STAGE_TIME_COLUMNS
 #: The per-trial success column of the whole pipeline.
@@ -358,6 +358,7 @@ def write_report(dirs: Sequence[Path], out: Path, baseline: Path | None = None) 
             [base] if base is not None and base.suite == suite else []
         )
         check_same_version({r.label: r.summary.get("benchmark_version") for r in same})
+        check_same_depth_backend({r.label: r.summary.get("depth_backend") for r in same})
     page, found = build_report(runs, base)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

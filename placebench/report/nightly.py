@@ -179,8 +179,27 @@ def run_nightly(
             ", ".join(str(d) for d in older),
         )
     dirs = [d for d in dirs if d not in older]
+    # Nights measured with another depth backend (another machine) are left out the same way.
+    tonight = {s.name: _summary(out / s.name).get("depth_backend") for s in cfg.suites}
+    other = [
+        d
+        for d in dirs
+        if (b := _summary(d).get("depth_backend")) and tonight.get(d.name) and b != tonight[d.name]
+    ]
+    if other:
+        logger.warning(
+            "%d earlier result(s) used another depth backend and are left out of the trends: %s",
+            len(other),
+            ", ".join(str(d) for d in other),
+        )
+    dirs = [d for d in dirs if d not in other]
     return write_report(dirs, out / "report")
 
 
+def _summary(result: Path) -> dict[str, Any]:
+    data = json.loads((result / "summary.json").read_text())
+    return data if isinstance(data, dict) else {}
+
+
 def _version(result: Path) -> Any:
-    return json.loads((result / "summary.json").read_text()).get("benchmark_version")
+    return _summary(result).get("benchmark_version")

@@ -83,14 +83,40 @@ def check_same_version(versions: dict[str, Any]) -> None:
         )
 
 
+def check_same_depth_backend(backends: dict[str, Any]) -> None:
+    """Refuses to compare results whose head Kinect depth came from different backends.
+
+    Rendered and ray-cast depth agree to 1e-7 m but not bit for bit, so single trials differ
+    (3 of 100 placing verdicts on ``basic``): a change between them is the backend's, not the
+    algorithm's. Results without the record (older summaries, robot-free suites) are not checked.
+
+    Args:
+        backends: ``{label: summary["depth_backend"]}`` (a list of backend names) per result.
+
+    Raises:
+        VersionMismatchError: Naming each result's backend.
+    """
+    known = {label: tuple(b) for label, b in backends.items() if b}
+    if len(set(known.values())) > 1:
+        listed = ", ".join(f"{label}: {'+'.join(b)}" for label, b in known.items())
+        raise VersionMismatchError(
+            f"cannot compare results measured with different depth backends ({listed}); re-run one "
+            "of them with --set sensors.depth=render or =raycast"
+        )
+
+
 def changes(baseline: dict[str, Any], current: dict[str, Any]) -> list[Change]:
     """Every metric present in both summaries, with its change.
 
     Raises:
-        VersionMismatchError: If the two summaries are of different benchmark versions.
+        VersionMismatchError: If the two summaries are of different benchmark versions or depth
+            backends.
     """
     check_same_version(
         {"baseline": baseline.get("benchmark_version"), "current": current.get("benchmark_version")}
+    )
+    check_same_depth_backend(
+        {"baseline": baseline.get("depth_backend"), "current": current.get("depth_backend")}
     )
     out = []
     base = _groups(baseline)

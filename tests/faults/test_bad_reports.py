@@ -267,3 +267,14 @@ def test_a_run_asking_for_images_without_opengl_is_refused_before_any_trial(
         *argv,
         match=r"OpenGL context, which could not be made \(RuntimeError: Failed to initialize EGL\)",
     )
+
+
+def test_a_baseline_measured_with_another_depth_backend_is_refused(
+    run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    current, old = copy_run(run_dir, tmp_path, "current"), copy_run(run_dir, tmp_path, "old")
+    for path, backend in ((current, "render"), (old, "raycast")):
+        summary = json.loads((path / "summary.json").read_text())
+        (path / "summary.json").write_text(json.dumps({**summary, "depth_backend": [backend]}))
+    argv = ["report", str(current), "--out", str(tmp_path / "r"), "--baseline", str(old)]
+    refused(capsys, tmp_path, *argv, match=r"different depth backends \(current: render, old: raycast\)")
