@@ -170,36 +170,39 @@ def run_nightly(
         for n in index["nights"]
         if (root / n["night"] / s.name / "summary.json").is_file()
     ]
+    summaries = {d: _summary(d) for d in dirs}
     # Nights of another benchmark version are not comparable: the trends start at this version.
-    older = [d for d in dirs if _version(d) != BENCHMARK_VERSION]
-    if older:
-        logger.warning(
-            "%d earlier result(s) are of another benchmark version and are left out of the trends: %s",
-            len(older),
-            ", ".join(str(d) for d in older),
-        )
-    dirs = [d for d in dirs if d not in older]
+    dirs = _leave_out(
+        dirs,
+        [d for d in dirs if summaries[d].get("benchmark_version") != BENCHMARK_VERSION],
+        "are of another benchmark version",
+    )
     # Nights measured with another depth backend (another machine) are left out the same way.
     tonight = {s.name: _summary(out / s.name).get("depth_backend") for s in cfg.suites}
-    other = [
-        d
-        for d in dirs
-        if (b := _summary(d).get("depth_backend")) and tonight.get(d.name) and b != tonight[d.name]
-    ]
+    dirs = _leave_out(
+        dirs,
+        [
+            d
+            for d in dirs
+            if (b := summaries[d].get("depth_backend")) and tonight.get(d.name) and b != tonight[d.name]
+        ],
+        "used another depth backend",
+    )
+    return write_report(dirs, out / "report")
+
+
+def _leave_out(dirs: list[Path], other: list[Path], why: str) -> list[Path]:
+    """``dirs`` without ``other``, saying which were left out of the trends and why."""
     if other:
         logger.warning(
-            "%d earlier result(s) used another depth backend and are left out of the trends: %s",
+            "%d earlier result(s) %s and are left out of the trends: %s",
             len(other),
+            why,
             ", ".join(str(d) for d in other),
         )
-    dirs = [d for d in dirs if d not in other]
-    return write_report(dirs, out / "report")
+    return [d for d in dirs if d not in other]
 
 
 def _summary(result: Path) -> dict[str, Any]:
     data = json.loads((result / "summary.json").read_text())
     return data if isinstance(data, dict) else {}
-
-
-def _version(result: Path) -> Any:
-    return _summary(result).get("benchmark_version")

@@ -9,6 +9,8 @@ directory lists them all.
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 import numpy as np
 import trimesh
 
@@ -24,24 +26,6 @@ DENSITY = Limits(20.0, 20000.0, "kg/m^3", "rigid foam to tungsten")
 FRICTION = Limits(0.05, 2.0, "", "ice to rubber")
 
 
-def _where(definition: ObjectDefinition) -> str:
-    side = definition.mesh_path.with_suffix(".toml") if definition.mesh_path else None
-    return str(side) if side is not None and side.is_file() else str(definition.mesh_path)
-
-
-def _sets(definition: ObjectDefinition, key: str) -> bool:
-    """Whether the object's sidecar sets ``key``."""
-    import tomllib
-
-    side = definition.mesh_path.with_suffix(".toml") if definition.mesh_path else None
-    if side is None or not side.is_file():
-        return False
-    try:
-        return key in tomllib.loads(side.read_text())
-    except (OSError, tomllib.TOMLDecodeError):
-        return False
-
-
 def min_width(mesh: trimesh.Trimesh) -> float:
     """The object's smallest width over the directions normal to its convex hull's facets, metres.
 
@@ -55,17 +39,20 @@ def min_width(mesh: trimesh.Trimesh) -> float:
     return float(np.min(proj.max(axis=0) - proj.min(axis=0)))
 
 
-def physical_problems(definition: ObjectDefinition, mesh: trimesh.Trimesh) -> list[str]:
+def physical_problems(
+    definition: ObjectDefinition, mesh: trimesh.Trimesh, sidecar_keys: Collection[str] = ()
+) -> list[str]:
     """What is implausible about a loaded user object (empty if nothing).
 
     Args:
         definition: The object's definition (its sidecar's values).
         mesh: Its checked, scaled mesh in metres.
+        sidecar_keys: The keys its sidecar sets (to tell a given density from the default).
 
     Returns:
         One message per problem, each naming the file and the key.
     """
-    where = _where(definition)
+    where = definition.source  # the sidecar where there is one, else the mesh
     problems = []
     parts = mesh.split(only_watertight=False)
     if len(parts) > 1:
@@ -87,7 +74,7 @@ def physical_problems(definition: ObjectDefinition, mesh: trimesh.Trimesh) -> li
             )
         mass = definition.density * volume
         if DENSITY.low <= definition.density <= DENSITY.high and not MASS.low <= mass <= MASS.high:
-            given = "density" if _sets(definition, "density") else "the default density"
+            given = "density" if "density" in sidecar_keys else "the default density"
             problems.append(
                 f"{where}: {given} = {definition.density:g} kg/m^3 makes the object {mass:.3g} kg; "
                 f"masses must be in {MASS.describe()} (set 'mass' or another 'density')"

@@ -125,7 +125,8 @@ def check_user_mesh(definition: ObjectDefinition) -> list[str]:
         mesh = load_user_mesh(definition)
     except UserObjectError as exc:
         return [str(exc)]
-    return physical_problems(definition, mesh)
+    assert definition.mesh_path is not None
+    return physical_problems(definition, mesh, frozenset(_sidecar(definition.mesh_path)))
 
 
 def directory_definitions(directory: str | Path) -> tuple[list[ObjectDefinition], list[str]]:
