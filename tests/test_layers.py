@@ -1,7 +1,7 @@
 """The package's layering: every import points down, and no stage reads the scene's truth.
 
 Layers, lowest first (README, "What is here"): foundations < sim < robot < config < scene,
-perception < stages (stable_pose, motion) < placing < pipeline < evaluation < runner, env < report
+perception < stages (stable_pose, motion) < placing < pipeline < evaluation < runner, env < replay < report
 < cli. A module may import its own package and any lower layer; two packages of one layer do not
 import each other (``PEERS``).
 """
@@ -39,6 +39,7 @@ LAYERS: dict[str, float] = {
     "evaluation": 7,
     "runner": 8,
     "env": 8,
+    "replay": 8.5,
     "report": 9,
     "cli": 10,
     "__main__": 10,

@@ -83,7 +83,7 @@ class Page(HTMLParser):
             assert (a.get("src") or "").startswith("data:image/png;base64,")  # embedded, no network
         if tag in ("script", "link"):
             raise AssertionError(f"the page must be self-contained, found <{tag}>")
-        if "data-metric" in a and "data-field" in a:
+        if "data-metric" in a and "data-field" in a and "data-suite" in a:  # the current run's numbers
             self._open = (str(a["data-metric"]), str(a["data-field"]))
 
     def handle_data(self, data: str) -> None:
@@ -107,6 +107,11 @@ def test_the_page_holds_every_figure_and_the_summary_numbers(nights: list[Path],
     page_path, _ = write_report(nights, tmp_path / "report")
     page = Page()
     page.feed(page_path.read_text())
+    text = page_path.read_text()
+    # Every run given is shown; the baseline is named with why it was chosen.
+    assert "earlier run 2026-12-01: acceptance" in text
+    assert "earlier run 2026-12-02: acceptance" in text
+    assert "Baseline: <b>2026-12-02</b> (the run before the current one)" in text
     summary = json.loads((nights[-1] / "summary.json").read_text())
     for name, m in summary["groups"][0]["metrics"].items():
         assert page.cells[(name, "successes")] == str(m["successes"])
@@ -121,7 +126,7 @@ def test_the_page_holds_every_figure_and_the_summary_numbers(nights: list[Path],
         "time per stage",
     ):
         assert figure in page.images, figure
-    assert any(i.startswith("trend placing_simple") for i in page.images)
+    assert any(i.startswith("trend placing simple: thesis defaults") for i in page.images)
     assert sum(i.startswith("trend ") for i in page.images) >= 6
 
 
@@ -182,7 +187,10 @@ def test_nightly_runs_indexes_and_reports_with_trends(tmp_path: Path) -> None:
     index = json.loads((tmp_path / "results" / "index.json").read_text())
     assert [n["date"] for n in index["nights"]] == ["2026-12-01", "2026-12-02"]
     assert page.is_file()
-    assert "trend stable_pose" in page.read_text()
+    text = page.read_text()
+    assert "trend stable pose right: thesis defaults" in text  # a readable title
+    assert "2026-12-01" in text
+    assert "2026-12-02" in text
     assert changes
     assert not any(c.regression for c in changes)  # the same seeds: the same numbers
 

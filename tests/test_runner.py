@@ -207,9 +207,9 @@ def test_images_of_chosen_trials_show_the_start_and_the_end(tmp_path: Path) -> N
     import numpy as np
     from PIL import Image
 
-    from placebench.runner.trial_spec import ImagePolicy
+    from placebench.runner.trial_spec import ArtifactPolicy
 
-    result = run_suite(RunOptions("basic", tmp_path, trials=1, workers=1, images=ImagePolicy.ALL))
+    result = run_suite(RunOptions("basic", tmp_path, trials=1, workers=1, images=ArtifactPolicy.ALL))
     row = result.table.iloc[0]
     start, end = Path(row["image_start"]), Path(row["image_end"])
     assert start.parent == tmp_path / "images"

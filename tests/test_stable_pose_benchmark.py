@@ -97,7 +97,9 @@ def test_cli_rejects_unknown_algorithms_and_objects(tmp_path, capsys: pytest.Cap
 def test_list_algorithms(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["list", "algorithms"]) == 0
     out = capsys.readouterr().out
-    assert "stable_pose:" in out
+    for point in ("model_object", "stable_pose", "find_surface", "approach", "place", "site", "planner"):
+        assert f"\n{point}  (subclass placebench." in out
+    assert " *thesis " in out  # the default is marked
     assert "ORACLE" in out
 
 

@@ -68,12 +68,20 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _list(args: argparse.Namespace) -> int:
     if args.what == "algorithms":
-        from placebench.pipeline.catalog import REGISTRIES
+        from placebench.pipeline.algorithms import Algorithms
+        from placebench.pipeline.catalog import REGISTRIES, SUB_POINTS
 
+        defaults = Algorithms().as_dict()
+        parent = {sub: point for point, subs in SUB_POINTS.items() for sub in subs}
+        print(f"{len(REGISTRIES)} plug-in points; choose with --algo POINT=NAME (or POINT=module:Class)")
         for registry in REGISTRIES.values():
-            print(f"{registry.stage}:")
+            base = f"{registry.base.__module__}.{registry.base.__qualname__}"
+            within = f", a choice of the {parent[registry.stage]} plug-in" if registry.stage in parent else ""
+            print(f"{registry.stage}  (subclass {base}{within}):")
             for entry in registry.entries():
-                print(f"  {entry.name:16s} {entry.description}")
+                mark = "*" if entry.name == defaults.get(registry.stage) else " "
+                print(f" {mark}{entry.name:16s} {entry.description}")
+        print("* the default (the thesis's method)")
         return 0
     if args.what == "suites":
         from placebench.config import load_suite, suite_names

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 import sys
 import time
@@ -17,7 +18,7 @@ DEFAULT_SUITE = "basic"
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from placebench.runner.progress import Progress
+    from placebench.runner.progress import Progress, RunPlan
     from placebench.runner.suite_runner import RunOptions
 
 
@@ -31,12 +32,23 @@ def _progress_printer(quiet: bool) -> Callable[[Progress], None] | None:
 
     def progress(p: Progress) -> None:
         line = format_progress(p)
-        if interactive:
-            print(f"\r{line}", end="" if p.done < p.total else "\n", file=sys.stderr, flush=True)
+        if interactive:  # back to the line's start and clear it: no stray characters of a longer line
+            print(f"\r\x1b[K{line}", end="" if p.done < p.total else "\n", file=sys.stderr, flush=True)
         elif p.last is not None or p.done == 0:
             print(line, file=sys.stderr, flush=True)
 
     return progress
+
+
+def _header_printer(quiet: bool) -> Callable[[RunPlan], None] | None:
+    """The header line before the progress bar (suite, trials, workers, algorithms, out)."""
+    if quiet:
+        return None
+
+    def header(plan: RunPlan) -> None:
+        print(plan.header(), file=sys.stderr, flush=True)
+
+    return header
 
 
 def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOptions:
@@ -93,9 +105,10 @@ def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.evaluation.acceptance import acceptance_table
+    from placebench.evaluation.failure_breakdown import format_breakdown
     from placebench.runner.isolation import TrialLimits
     from placebench.runner.suite_runner import run_suite
-    from placebench.runner.trial_spec import ImagePolicy
+    from placebench.runner.trial_spec import ArtifactPolicy
 
     label = _suite_label(args)
     out = Path(args.out) if args.out else Path("results") / f"{label}-{time.strftime('%Y%m%d-%H%M%S')}"
@@ -105,10 +118,14 @@ def _run(args: argparse.Namespace) -> int:
         objects_dir=args.objects,
         resume=args.resume,
         limits=TrialLimits(args.time_limit, int(args.memory_limit * 1024**3) if args.memory_limit else None),
-        images=ImagePolicy.parse(args.images),
+        images=ArtifactPolicy.parse(args.images),
+        record=ArtifactPolicy.parse(args.record, "--record"),
     )
-    result = run_suite(options, _progress_printer(args.quiet))
+    result = run_suite(options, _progress_printer(args.quiet), _header_printer(args.quiet))
     print(acceptance_table(result.summary))
+    breakdown = format_breakdown(result.table)
+    if breakdown:
+        print(breakdown.replace("RUN", str(result.out)))
     print(f"wrote {result.out}/trials.parquet, summary.json, config.toml ({result.ran} trials run now)")
     return 0
 
@@ -119,7 +136,7 @@ def _compare(args: argparse.Namespace) -> int:
     from placebench.pipeline.algorithms import AlgorithmSpecError, parse_choice
     from placebench.report.compare import check_columns, compare_table, format_comparisons
     from placebench.runner.suite_runner import run_suite
-    from placebench.runner.trial_spec import ImagePolicy
+    from placebench.runner.trial_spec import ArtifactPolicy
 
     compared = [c for c in args.algo if "," in c]
     if len(compared) != 1:
@@ -129,15 +146,15 @@ def _compare(args: argparse.Namespace) -> int:
         )
     stage, _ = parse_choice(compared[0])
     check_columns(args.metric, args.by)  # before any trial, not after an hour
-    out = Path(args.out) if args.out else Path("results") / f"compare-{_suite_label(args)}-{stage}"
+    out = Path(args.out) if args.out else Path("results") / compare_directory(args, stage, compared[0])
     options = _run_options(
         args,
         out,
         resume=(out / "run.json").is_file(),  # the same command again reads what is there
-        images=ImagePolicy.NONE,
+        images=ArtifactPolicy.NONE,
     )
 
-    result = run_suite(options, _progress_printer(args.quiet))
+    result = run_suite(options, _progress_printer(args.quiet), _header_printer(args.quiet))
     check_columns(args.metric, args.by, result.table)
     rows = compare_table(result.table, stage, args.metric, args.by)
     text = format_comparisons(rows, args.by, args.metric)
@@ -145,6 +162,25 @@ def _compare(args: argparse.Namespace) -> int:
     (out / "comparison.txt").write_text(text + "\n")
     print(f"wrote {out}/trials.parquet, summary.json, comparison.txt")
     return 0
+
+
+def compare_directory(args: argparse.Namespace, stage: str, alternatives: str) -> str:
+    """``compare``'s default output directory: its own for each comparison.
+
+    Named by the suite, the stage and its alternatives, and a hash of everything else that
+    decides the trials (suite file, trials, seed, fixed stages, overrides): the same command
+    again finds (and resumes) its directory; another comparison of the same stage gets another.
+    """
+    import hashlib
+    import re
+
+    names = alternatives.partition("=")[2].split(",")
+    key = json.dumps(
+        [args.suite, args.suite_file, args.trials, args.seed, sorted(args.algo), list(args.set)], default=str
+    )
+    digest = hashlib.sha256(key.encode()).hexdigest()[:8]
+    slug = re.sub(r"[^A-Za-z0-9_.-]+", "_", "-vs-".join(n.strip() for n in names))[:60]
+    return f"compare-{_suite_label(args)}-{stage}-{slug}-{digest}"
 
 
 def _suite_arguments(parser: argparse.ArgumentParser) -> None:
@@ -195,6 +231,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="GiB of address space per trial, 0 for none (default 8)",
     )
     run.add_argument("--images", default="none", help="start/end PNGs: none, failures or all (needs OpenGL)")
+    run.add_argument(
+        "--record",
+        default="failures",
+        help="keep trials' recordings (placebench view/video): none, failures (default) or all",
+    )
     run.add_argument("--executor", default="local", help="where trials run: local or ray")
     run.add_argument(
         "--address", default=None, help="Ray cluster address (auto, HOST:PORT); default: local Ray"
@@ -214,7 +255,11 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="the alternatives to compare (once); other stages may be fixed with STAGE=NAME",
     )
     _count_arguments(cmp)
-    cmp.add_argument("--out", default=None, help="output directory (default: results/compare-SUITE-STAGE)")
+    cmp.add_argument(
+        "--out",
+        default=None,
+        help="output directory (default: results/compare-SUITE-STAGE-A-vs-B-HASH, one per comparison)",
+    )
     cmp.add_argument("--by", default=None, help="also break down by a trials column, e.g. clutter_level")
     cmp.add_argument("--metric", default="placing", help="per-trial success column (default placing)")
     cmp.add_argument(

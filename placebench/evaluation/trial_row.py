@@ -89,6 +89,10 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "image_start": "start PNG",
         "image_end": "end PNG",
         "image_error": "why there are no images",
+        "recording": "the trial's recording, relative to the run directory (placebench view/video)",
+        "recording_bytes": "size of the recording file, bytes",
+        "recording_error": "why the recording was not kept",
+        "log": "the trial's log file, relative to the run directory (placebench show)",
     }
 )
 
@@ -119,6 +123,24 @@ def machine_measurements(columns: Iterable[str]) -> list[str]:
     They differ between two runs of the same trial; every other column is reproducible.
     """
     return [c for c in columns if c.startswith("time_") or c == "memory_peak_mb"]
+
+
+#: Columns naming a trial's files (images, recording, log): what was kept, not what happened.
+ARTIFACT_COLUMNS = (
+    "image_start",
+    "image_end",
+    "image_error",
+    "recording",
+    "recording_bytes",
+    "recording_error",
+    "log",
+)
+
+
+def outcome_columns(columns: Iterable[str]) -> list[str]:
+    """The columns two runs of the same trial must agree on (no machine measurement, no file)."""
+    skip = set(machine_measurements(columns)) | set(ARTIFACT_COLUMNS)
+    return [c for c in columns if c not in skip]
 
 
 class UnknownColumnError(KeyError):

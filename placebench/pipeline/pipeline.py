@@ -8,6 +8,7 @@ stage it happened in: a failing trial is data, never a crash.
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 import traceback
@@ -50,6 +51,7 @@ from placebench.pipeline.output_checks import (
     check_stable_poses,
     check_surface_search,
 )
+from placebench.pipeline.product_facts import product_facts
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
@@ -125,6 +127,17 @@ class PipelineResult:
         return self.place is not None and self.place.released
 
 
+def _log_end(record: StageRecord, product: Any) -> None:
+    """Logs how a stage ended: its product's key facts, or its failure."""
+    took = f"{record.wall_time:.2f} s wall, {record.sim_time:.2f} s sim"
+    if record.success:
+        facts = product_facts(record.stage, product)
+        logger.info("%s ended after %s: %s", record.stage.value, took, json.dumps(facts))
+    else:
+        reason = record.failure.value if record.failure else "?"
+        logger.warning("%s failed after %s: %s: %s", record.stage.value, took, reason, record.message)
+
+
 class Pipeline:
     """The thesis's program (``place2``): Modules 0-5 with the chosen plug-ins.
 
@@ -176,6 +189,7 @@ class Pipeline:
                 on_start(which)
             robot.begin_stage(which.value)
             wall0, sim0 = time.perf_counter(), robot.time
+            logger.info("%s started (%s) at sim %.2f s", which.value, name or "fixed stage", sim0)
             failure: FailureReason | None = None
             message = ""
             value = None
@@ -189,7 +203,7 @@ class Pipeline:
                     f"{type(exc).__name__}: {exc} | "
                     + "".join(traceback.format_exception(exc, limit=-3)).replace("\n", " ")[-600:]
                 )
-                logger.debug("stage %s raised", which.value, exc_info=True)
+                logger.error("%s raised", which.value, exc_info=True)
             records.append(
                 StageRecord(
                     which,
@@ -201,6 +215,7 @@ class Pipeline:
                     message,
                 )
             )
+            _log_end(records[-1], value)
             if failure is None and observer is not None:
                 observer(which, value)
             return value if failure is None else None
@@ -344,6 +359,7 @@ class Pipeline:
         check_place(result)
         holder.append(result)
         if not result.released:
+            logger.info("place: %s", json.dumps(product_facts(Stage.PLACE, result)))
             assert result.failure is not None
             raise StageError(result.failure, result.message)
         return result

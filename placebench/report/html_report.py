@@ -14,11 +14,10 @@ attributes, so tests (and scripts) can read them back and check them against sum
 
 from __future__ import annotations
 
-import base64
 import html
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,8 +27,12 @@ from placebench.config import ConfigError
 from placebench.evaluation.acceptance import DENOMINATOR_RULE, METRICS
 from placebench.evaluation.trial_row import STAGE_TIME_COLUMNS, StageMetric
 from placebench.outcomes import Outcome
+from placebench.pipeline.algorithms import Algorithms
 from placebench.report import figures
 from placebench.report.regression import Change, changes, check_same_depth_backend, check_same_version
+from placebench.report.trial_media import MediaBudget, img_tag, run_file, trial_rows
+
+__all__ = ["RunData", "build_report", "load_run", "run_file", "write_report"]
 
 STAGES = STAGE_TIME_COLUMNS
 #: The per-trial success column of the whole pipeline.
@@ -43,7 +46,8 @@ table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.85em; }
 td, th { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }
 th { background: #eee; } td.l, th.l { text-align: left; }
 .met { background: #dff0d8; } .notmet { background: #f2dede; } .reg { color: #a94442; font-weight: bold; }
-img { max-width: 100%; } pre { background: #f7f7f7; padding: 0.5em; font-size: 0.8em; overflow-x: auto; }
+img, video { max-width: 100%; vertical-align: top; margin: 1px; } .note, .baseline { font-size: 0.9em; }
+pre { background: #f7f7f7; padding: 0.5em; font-size: 0.8em; overflow-x: auto; }
 """
 
 
@@ -99,41 +103,31 @@ def load_run(path: Path) -> RunData:
     return RunData(path, path.name, table, summary, config)
 
 
-def run_file(run_dir: Path, recorded: object, subdir: str) -> Path | None:
-    """The file a row names, if it is a file inside the run directory (else None).
-
-    A trials table is data anyone may have edited: a path in it that leads outside the run
-    directory (``/etc/passwd``, ``../../secret``) is never read into a report.
-    """
-    if not isinstance(recorded, str) or not recorded:
-        return None
-    root = Path(run_dir).resolve()
-    given = Path(recorded)
-    # Where it was written, or (for a run directory moved since) its name under ``subdir``.
-    for candidate in ([given] if given.is_absolute() else []) + [root / subdir / given.name]:
-        try:
-            resolved = candidate.resolve()
-        except OSError:
-            continue
-        if resolved.is_relative_to(root) and resolved.is_file():
-            return resolved
-    return None
-
-
 def _img(png: bytes, alt: str) -> str:
-    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{base64.b64encode(png).decode()}">'
+    return img_tag(png, alt)
 
 
 def _group_key(algorithms: dict[str, str]) -> str:
     return ", ".join(f"{k}={v}" for k, v in sorted(algorithms.items()))
 
 
+def _short_key(key: str) -> str:
+    """A group's algorithms as a title: only the choices that differ from the thesis defaults."""
+    defaults = {f"{k}={v}" for k, v in Algorithms().as_dict().items()}
+    chosen = [c for c in key.split(", ") if c and c not in defaults and not c.endswith("=-")]
+    return ", ".join(chosen) or "thesis defaults"
+
+
 def _pct(x: float | None) -> str:
     return "-" if x is None else f"{x:.1%}"
 
 
-def acceptance_html(run: RunData) -> str:
-    """The acceptance table of one run, every number tagged with its metric and field."""
+def acceptance_html(run: RunData, current: bool = True) -> str:
+    """The acceptance table of one run, every number tagged with its metric and field.
+
+    The current run's numbers carry ``data-suite``; an earlier run's carry ``data-run`` (its label)
+    instead, so that a reader of the current numbers never mixes the two.
+    """
     labels = {m.name: m.label for m in METRICS}
     parts = []
     for group in run.summary["groups"]:
@@ -144,10 +138,12 @@ def acceptance_html(run: RunData) -> str:
             "<th>95% CI</th><th>target</th><th>met</th><th class='l'>trials counted</th></tr>"
         )
         for name, m in group["metrics"].items():
-            attrs = (
-                f'data-suite="{html.escape(run.suite)}" data-group="{html.escape(key)}" '
-                f'data-metric="{html.escape(name)}"'
+            which = (
+                f'data-suite="{html.escape(run.suite)}"'
+                if current
+                else f'data-run="{html.escape(run.label)}"'
             )
+            attrs = f'{which} data-group="{html.escape(key)}" data-metric="{html.escape(name)}"'
             cls = "" if m["met"] is None else ("met" if m["met"] else "notmet")
             met = "-" if m["met"] is None else ("yes" if m["met"] else "no")
             parts.append(
@@ -203,40 +199,6 @@ def _failures(run: RunData) -> str:
     )
 
 
-def _trial_rows(frame: pd.DataFrame, run: RunData) -> str:
-    cols = [
-        c
-        for c in (
-            "group",
-            "trial",
-            "object",
-            "clutter_level",
-            "outcome",
-            "failure_stage",
-            "failure_reason",
-            "time_total",
-            "message",
-        )
-        if c in frame
-    ]
-    head = "".join(f"<th class='l'>{c}</th>" for c in cols) + "<th class='l'>start / end</th>"
-    body = []
-    for _, r in frame.iterrows():
-        cells = "".join(
-            f"<td class='l'>{html.escape(f'{r[c]:.1f}' if c == 'time_total' else str(r[c]))}</td>"
-            for c in cols
-        )
-        images = ""
-        for key in ("image_start", "image_end"):
-            path = run_file(run.path, r.get(key), "images")
-            if path is not None:
-                images += _img(path.read_bytes(), key).replace("<img ", "<img width='240' ")
-            elif isinstance(r.get(key), str) and r.get(key):
-                images += f"<p>({html.escape(key)} not embedded: not a file inside the run directory)</p>"
-        body.append(f"<tr>{cells}<td class='l'>{images or '-'}</td></tr>")
-    return f"<table><tr>{head}</tr>{''.join(body)}</table>"
-
-
 def _trends(runs: Sequence[RunData]) -> str:
     if len(runs) < 2:
         return "<p>One run only: trends need several result directories.</p>"
@@ -256,7 +218,7 @@ def _trends(runs: Sequence[RunData]) -> str:
             rate = [s["rate"] if s else float("nan") for s in series]
             low = [s["ci_low"] if s else float("nan") for s in series]
             high = [s["ci_high"] if s else float("nan") for s in series]
-            title = f"{metric.name} [{key}]"
+            title = f"{metric.label}: {_short_key(key)}"
             parts.append(
                 _img(figures.trend(labels, rate, low, high, targets[metric.name], title), f"trend {title}")
             )
@@ -299,45 +261,70 @@ def _versions(run: RunData) -> str:
     return f"<ul>{items}</ul><pre>{html.escape(run.config)}</pre>"
 
 
-def build_report(runs: Sequence[RunData], baseline: RunData | None = None) -> tuple[str, list[Change]]:
-    """The page, and every metric change of each suite's current run against its baseline."""
+def _suite_section(
+    history: Sequence[RunData], base: RunData | None, chosen: str, budget: MediaBudget | None
+) -> tuple[list[str], list[Change]]:
+    """A suite's part of the page: the current run in full, every earlier run's acceptance table."""
+    current = history[-1]
+    suite_changes = changes(base.summary, current.summary) if base is not None else []
+    t = current.table
+    body = [f"<h2>suite {html.escape(current.suite)}: {html.escape(current.label)} (current)</h2>"]
+    why = {"given": "given with --baseline", "previous": "the run before the current one"}.get(chosen, "")
+    body.append(
+        f"<p class='baseline'>Baseline: <b>{html.escape(base.label)}</b> ({why}).</p>"
+        if base is not None
+        else "<p class='baseline'>Baseline: none (one run of this suite and no --baseline).</p>"
+    )
+    body.append("<h3>acceptance</h3>" + acceptance_html(current))
+    body.append("<h3>success breakdown</h3>" + _breakdowns(current))
+    body.append("<h3>failures</h3>" + _failures(current))
+    body.append(
+        "<h3>time per stage</h3>"
+        + _img(figures.stage_boxes(t, STAGES, "wall seconds per stage"), "time per stage")
+    )
+    if "time_total" in t:
+        body.append("<h3>slowest trials</h3>" + trial_rows(t.nlargest(10, "time_total"), current.path))
+    if "outcome" in t:
+        failed = t[t["outcome"] != Outcome.SUCCESS.value]
+        body.append("<h3>failed trials</h3>" + trial_rows(failed.head(30), current.path, budget))
+    body.append("<h3>trends</h3>" + _trends(history))
+    label = base.label if base is not None else "none"
+    body.append(f"<h3>changes against {html.escape(label)}</h3>" + _changes_html(suite_changes))
+    body.append("<h3>configuration and versions</h3>" + _versions(current))
+    for earlier in reversed(history[:-1]):
+        body.append(
+            f"<h3>earlier run {html.escape(earlier.label)}: acceptance</h3>" + acceptance_html(earlier, False)
+        )
+    return body, suite_changes
+
+
+def build_report(
+    runs: Sequence[RunData], baseline: RunData | None = None, budget: MediaBudget | None = None
+) -> tuple[str, list[Change]]:
+    """The page, and every metric change of each suite's current run against its baseline.
+
+    Args:
+        runs: The result directories, oldest first; the last of each suite is its current run.
+        baseline: The run each suite's current run is compared with (``--baseline``; default: the
+            suite's previous run).
+        budget: The failed trials' clips (None: no clips, only stills and images).
+    """
     by_suite: dict[str, list[RunData]] = {}
     for r in runs:
         by_suite.setdefault(r.suite, []).append(r)
     body = [
         "<h1>placebench report</h1>",
         f"<p>{len(runs)} result director{'y' if len(runs) == 1 else 'ies'}: "
-        + ", ".join(html.escape(r.label) for r in runs)
+        + ", ".join(html.escape(f"{r.label} ({r.suite})") for r in runs)
         + "</p>",
     ]
     found: list[Change] = []
     for suite, history in by_suite.items():
-        current = history[-1]
-        base = (
-            baseline
-            if baseline is not None and baseline.suite == suite
-            else (history[-2] if len(history) > 1 else None)
-        )
-        suite_changes = changes(base.summary, current.summary) if base is not None else []
+        given = baseline is not None and baseline.suite == suite
+        base = baseline if given else (history[-2] if len(history) > 1 else None)
+        part, suite_changes = _suite_section(history, base, "given" if given else "previous", budget)
+        body += part
         found += suite_changes
-        t = current.table
-        body.append(f"<h2>suite {html.escape(suite)}: {html.escape(current.label)}</h2>")
-        body.append("<h3>acceptance</h3>" + acceptance_html(current))
-        body.append("<h3>success breakdown</h3>" + _breakdowns(current))
-        body.append("<h3>failures</h3>" + _failures(current))
-        body.append(
-            "<h3>time per stage</h3>"
-            + _img(figures.stage_boxes(t, STAGES, "wall seconds per stage"), "time per stage")
-        )
-        if "time_total" in t:
-            body.append("<h3>slowest trials</h3>" + _trial_rows(t.nlargest(10, "time_total"), current))
-        if "outcome" in t:
-            failed = t[t["outcome"] != Outcome.SUCCESS.value]
-            body.append("<h3>failed trials</h3>" + _trial_rows(failed.head(30), current))
-        body.append("<h3>trends</h3>" + _trends(history))
-        label = base.label if base is not None else "none"
-        body.append(f"<h3>changes against {html.escape(label)}</h3>" + _changes_html(suite_changes))
-        body.append("<h3>configuration and versions</h3>" + _versions(current))
     page = (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>placebench report</title>"
         f"<style>{CSS}</style></head><body>" + "\n".join(body) + "</body></html>"
@@ -345,13 +332,29 @@ def build_report(runs: Sequence[RunData], baseline: RunData | None = None) -> tu
     return page, found
 
 
-def write_report(dirs: Sequence[Path], out: Path, baseline: Path | None = None) -> tuple[Path, list[Change]]:
+def write_report(
+    dirs: Sequence[Path],
+    out: Path,
+    baseline: Path | None = None,
+    labels: Sequence[str] | None = None,
+    budget: MediaBudget | None = None,
+) -> tuple[Path, list[Change]]:
     """Builds the report into ``out/index.html`` and ``out/regressions.txt``.
+
+    Args:
+        dirs: The result directories, oldest first.
+        out: The report's directory.
+        baseline: A result directory to compare each suite's current run with.
+        labels: Each directory's name on the page and on the trends' axes (default: its name).
+        budget: The failed trials' clips (default :class:`MediaBudget`; ``MediaBudget(clips=0)``
+            for none).
 
     Returns:
         The page's path and the changes (regressions are those with ``regression`` set).
     """
     runs = [load_run(d) for d in dirs]
+    if labels is not None:
+        runs = [replace(r, label=label) for r, label in zip(runs, labels, strict=True)]
     base = load_run(baseline) if baseline is not None else None
     for suite in {r.suite for r in runs}:
         same = [r for r in runs if r.suite == suite] + (
@@ -359,7 +362,7 @@ def write_report(dirs: Sequence[Path], out: Path, baseline: Path | None = None) 
         )
         check_same_version({r.label: r.summary.get("benchmark_version") for r in same})
         check_same_depth_backend({r.label: r.summary.get("depth_backend") for r in same})
-    page, found = build_report(runs, base)
+    page, found = build_report(runs, base, budget if budget is not None else MediaBudget())
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "index.html").write_text(page)

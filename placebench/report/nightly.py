@@ -188,7 +188,11 @@ def run_nightly(
         ],
         "used another depth backend",
     )
-    return write_report(dirs, out / "report")
+    # Trend ticks name each night by its date and revision (every night's directory is the suite's name).
+    when = {n["night"]: f"{n['date']}\n{n.get('revision', '')}" for n in index["nights"]}
+    return write_report(
+        dirs, out / "report", labels=[f"{when.get(d.parent.name, d.parent.name)}" for d in dirs]
+    )
 
 
 def _leave_out(dirs: list[Path], other: list[Path], why: str) -> list[Path]:

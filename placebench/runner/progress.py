@@ -7,6 +7,45 @@ from typing import Any
 
 
 @dataclass(frozen=True)
+class RunPlan:
+    """What a run is about to do (the terminal's header line).
+
+    Attributes:
+        suite: The suite's name.
+        trials: Trials per algorithm group.
+        groups: Each group's algorithms that differ from the thesis defaults ("" for none).
+        workers: Trials in parallel.
+        executor: Where trials run.
+        out: The output directory.
+        pending: Trials still to run (fewer than all on ``--resume``).
+        depth: The head Kinect's depth backend.
+        record: Which trials keep their recording.
+    """
+
+    suite: str
+    trials: int
+    groups: tuple[str, ...]
+    workers: int
+    executor: str
+    out: str
+    pending: int
+    depth: str
+    record: str
+
+    def header(self) -> str:
+        """One line: suite, trials, workers, algorithms, output directory."""
+        total = self.trials * len(self.groups)
+        algorithms = " | ".join(g or "thesis defaults" for g in self.groups)
+        left = f" ({self.pending} to run)" if self.pending != total else ""
+        return (
+            f"placebench: suite {self.suite}, {self.trials} trials x {len(self.groups)} groups = "
+            f"{total}{left}, "
+            f"{self.workers} workers ({self.executor}), depth {self.depth}, recordings: {self.record}; "
+            f"algorithms: {algorithms}; out: {self.out}"
+        )
+
+
+@dataclass(frozen=True)
 class Progress:
     """Where a run stands.
 

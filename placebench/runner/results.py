@@ -25,6 +25,7 @@ from placebench.atomic_io import atomic_path, atomic_write
 from placebench.config import ConfigError
 from placebench.evaluation.trial_row import TrialRow
 from placebench.exceptions import StorageError
+from placebench.runner.trial_spec import trial_stem
 
 logger = logging.getLogger(__name__)
 
@@ -73,6 +74,16 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
+def _row_json(row: dict[str, Any]) -> bytes:
+    return json.dumps({k: _jsonable(v) for k, v in TrialRow(row).items()}, sort_keys=True).encode()
+
+
+def stored_form(row: dict[str, Any]) -> dict[str, Any]:
+    """A row as :meth:`ResultStore.add` would store it (JSON values), without storing it."""
+    stored: dict[str, Any] = json.loads(_row_json(row))
+    return stored
+
+
 class ResultStore:
     """The files of one run.
 
@@ -88,7 +99,7 @@ class ResultStore:
     @staticmethod
     def row_name(group: int, trial: int) -> str:
         """File name of a trial's row."""
-        return f"g{group:03d}-t{trial:06d}.json"
+        return f"{trial_stem(group, trial)}.json"
 
     def exists(self) -> bool:
         """Whether the directory already holds (part of) a run."""
@@ -168,7 +179,7 @@ class ResultStore:
         Raises:
             OSError: If it cannot be written (the runner stops the run, keeping what is stored).
         """
-        data = json.dumps({k: _jsonable(v) for k, v in TrialRow(row).items()}, sort_keys=True).encode()
+        data = _row_json(row)
         atomic_write(self.rows_dir / self.row_name(int(row["group"]), int(row["trial"])), data)
         stored: dict[str, Any] = json.loads(data)
         return stored

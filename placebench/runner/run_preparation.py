@@ -30,7 +30,7 @@ from placebench.robot.depth_render import DepthBackendUnavailableError, resolve_
 from placebench.runner.executor import ExecutorKind, check_available
 from placebench.runner.isolation import TrialLimits
 from placebench.runner.results import ResultStore
-from placebench.runner.trial_spec import ImagePolicy
+from placebench.runner.trial_spec import ArtifactPolicy
 from placebench.scene.layout_capacity import check_layout_capacity
 from placebench.scene.object_sets import object_pool
 from placebench.scene.render import check_rendering
@@ -54,6 +54,7 @@ class RunOptions:
         resume: Finish the run already in ``out``.
         limits: Per-trial time and memory limits.
         images: Which trials get start/end PNGs.
+        record: Which trials keep their recording (``placebench view``, ``video``).
         executor: Where trials run.
         address: The Ray cluster's address (``--executor ray``; None starts a local instance).
         suite_file: A suite TOML file outside ``tasks/`` (instead of ``suite``).
@@ -70,7 +71,8 @@ class RunOptions:
     objects_dir: str | None = None
     resume: bool = False
     limits: TrialLimits = field(default_factory=TrialLimits)
-    images: ImagePolicy = ImagePolicy.NONE
+    images: ArtifactPolicy = ArtifactPolicy.NONE
+    record: ArtifactPolicy = ArtifactPolicy.FAILURES
     executor: ExecutorKind = ExecutorKind.LOCAL
     address: str | None = None
     suite_file: str | None = None
@@ -113,7 +115,7 @@ def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, Re
         raise ConfigError("--address is for --executor ray")
     groups = algorithm_groups(options.algorithms)
     check_available(options.executor)
-    if options.images is not ImagePolicy.NONE:
+    if options.images is not ArtifactPolicy.NONE:
         check_rendering()  # --images without OpenGL: say so now, not in every row
     try:  # ``auto`` is resolved once, here: every trial of the run, and its identity, use one backend
         cfg = replace(cfg, sensors=replace(cfg.sensors, depth=resolve_backend(cfg.sensors.depth)))

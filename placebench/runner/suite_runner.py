@@ -26,18 +26,20 @@ from typing import Any
 
 import pandas as pd
 
+from placebench.config import SuiteConfig
 from placebench.evaluation.acceptance import summarize
 from placebench.exceptions import RunInterruptedError, StorageError, os_error_reason
 from placebench.outcomes import FailureReason, Outcome, Stage
+from placebench.pipeline.algorithms import Algorithms
 from placebench.runner.executor import ExecutorKind, default_workers, make_executor
 from placebench.runner.isolation import abort_all, allow_trials, run_isolated, start_fork_server
-from placebench.runner.progress import Progress
+from placebench.runner.progress import Progress, RunPlan
 from placebench.runner.results import ResultStore
 from placebench.runner.run_preparation import RunOptions, algorithm_groups, prepare
 from placebench.runner.trial_spec import SUCCESS, TrialSpec, error_row
 from placebench.runner.versions import versions
 
-__all__ = ["Progress", "RunOptions", "RunResult", "algorithm_groups", "run_suite"]
+__all__ = ["Progress", "RunOptions", "RunPlan", "RunResult", "algorithm_groups", "run_suite"]
 
 logger = logging.getLogger(__name__)
 
@@ -59,12 +61,17 @@ class RunResult:
     ran: int
 
 
-def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None = None) -> RunResult:
+def run_suite(
+    options: RunOptions,
+    progress: Callable[[Progress], None] | None = None,
+    on_plan: Callable[[RunPlan], None] | None = None,
+) -> RunResult:
     """Runs (or resumes) a suite; see the module docstring.
 
     Args:
         options: The command.
         progress: Called at the start and after each finished trial.
+        on_plan: Called once everything is checked, before the first trial, with what will run.
 
     Raises:
         PlacebenchError: For bad input, before any trial runs.
@@ -77,7 +84,18 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
     for line in scan.report():
         logger.warning("%s", line)
     pending = [
-        TrialSpec(cfg, t, seed, g, options.objects_dir, gi, options.images, str(store.images_dir))
+        TrialSpec(
+            cfg,
+            t,
+            seed,
+            g,
+            options.objects_dir,
+            gi,
+            options.images,
+            str(store.images_dir),
+            options.record,
+            str(store.out),
+        )
         for t in range(cfg.trials)
         for gi, g in enumerate(groups)
         if (gi, t) not in scan.rows
@@ -86,10 +104,12 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
     if options.executor is ExecutorKind.LOCAL:
         start_fork_server()  # from this thread: its parent-death signal follows the runner
     allow_trials()
-    if progress:
-        progress(state.progress(None))
     stopped: BaseException | None = None
     with _stop_on_sigterm(), make_executor(options.executor, options.workers, options.address) as executor:
+        if on_plan is not None:
+            on_plan(_plan(options, cfg, groups, executor, store, len(pending)))
+        if progress:
+            progress(state.progress(None))
         try:
             _run_pending(executor, pending, options, store, state, progress)
         except (KeyboardInterrupt, OSError) as exc:
@@ -113,6 +133,35 @@ def run_suite(options: RunOptions, progress: Callable[[Progress], None] | None =
             f"{store.out}; fix it, then finish the run with: {resume}"
         ) from None
     return RunResult(store.out, table, summary, state.ran)
+
+
+def _plan(
+    options: RunOptions,
+    cfg: SuiteConfig,
+    groups: list[Algorithms],
+    executor: Executor,
+    store: ResultStore,
+    pending: int,
+) -> RunPlan:
+    defaults = Algorithms().as_dict()
+    chosen = tuple(
+        ", ".join(f"{k}={v}" for k, v in g.as_dict().items() if defaults.get(k) != v) for g in groups
+    )
+    return RunPlan(
+        cfg.name,
+        cfg.trials,
+        chosen,
+        _workers(executor, options),
+        options.executor.value,
+        str(store.out),
+        pending,
+        cfg.sensors.depth.value,
+        options.record.value,
+    )
+
+
+def _workers(executor: Executor, options: RunOptions) -> int:
+    return int(getattr(executor, "workers", options.workers or default_workers()))
 
 
 class _RunState:
@@ -148,7 +197,7 @@ def _run_pending(
     progress: Callable[[Progress], None] | None,
 ) -> None:
     """Runs the pending trials, ``workers`` at a time, storing each row as it comes."""
-    workers = int(getattr(executor, "workers", options.workers or default_workers()))
+    workers = _workers(executor, options)
     stamp = versions()
     queue = list(reversed(pending))
     running: dict[Future[dict[str, Any]], TrialSpec] = {}

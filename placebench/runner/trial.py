@@ -11,6 +11,7 @@ gives the same row on any worker, in any order.
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from typing import Any
@@ -25,12 +26,14 @@ from placebench.pipeline.pipeline import Pipeline, PipelineResult
 from placebench.runner.robot_free_trial import robot_free_trial
 from placebench.runner.stage_metrics import ProgressHook, StageJudge
 from placebench.runner.trial_images import save_images
+from placebench.runner.trial_log import trial_log
+from placebench.runner.trial_recording import TrialRecorder
 from placebench.runner.trial_spec import (
     BROKEN,
     ERROR,
     FAILURE,
+    LOGS,
     SUCCESS,
-    ImagePolicy,
     TrialResult,
     TrialSpec,
     base_row,
@@ -38,7 +41,9 @@ from placebench.runner.trial_spec import (
 )
 from placebench.scene.scene_builder import generate_scene
 from placebench.scene.trial_scene import SceneGenerationError, SceneTruth
-from placebench.seeding import Stream, stream_seed
+from placebench.seeding import Stream, stream_seed, trial_seed
+
+logger = logging.getLogger(__name__)
 
 
 def _pose_columns(prefix: str, pose: Pose) -> dict[str, float]:
@@ -57,24 +62,55 @@ def run_trial(spec: TrialSpec, on_progress: ProgressHook | None = None) -> Trial
     predicted support normal in the object's frame, the intended and final object poses, and the
     judge's measurements (the columns: :mod:`placebench.evaluation.trial_row`).
 
+    With ``spec.run_dir`` the trial writes its log (``logs/``), and its recording (``recordings/``)
+    where ``spec.record`` keeps trials of its outcome.
+
     Args:
         spec: The trial.
         on_progress: Called as each pipeline stage starts, with the row so far (the isolating
             runner keeps it, so that a crash or a hang of the trial's process is charged to the
             stage that was running and loses nothing judged before).
     """
+    with trial_log(spec.artifact(LOGS, ".log")):
+        logger.info(
+            "trial %d of suite %s (group %d, master seed %d, seed %d)",
+            spec.trial,
+            spec.suite.name,
+            spec.group,
+            spec.master_seed,
+            trial_seed(spec.master_seed, spec.suite.name, spec.trial),
+        )
+        result = _run_trial(spec, on_progress)
+        row = result.row
+        logger.info(
+            "outcome %s%s",
+            row.get("outcome"),
+            f" at {row['failure_stage']}: {row['failure_reason']}" if row.get("failure_stage") else "",
+        )
+        return result
+
+
+def _run_trial(spec: TrialSpec, on_progress: ProgressHook | None) -> TrialResult:
     wall0 = time.perf_counter()
     row = base_row(spec)
+    if spec.run_dir is not None:
+        row["log"] = f"{LOGS}/{spec.stem}.log"
     if spec.suite.mode is SceneMode.ROBOT_FREE:
         return robot_free_trial(spec, row, wall0, on_progress)
     try:
         scene = generate_scene(spec.suite, spec.trial, spec.master_seed, spec.objects_dir)
     except SceneGenerationError as exc:
-        row = RowBuilder(error_row(spec, Stage.PREPARE, FailureReason.SCENE_GENERATION_FAILED, str(exc)))
+        logger.warning("no scene: %s", exc)
+        row = RowBuilder(
+            error_row(
+                spec, Stage.PREPARE, FailureReason.SCENE_GENERATION_FAILED, str(exc), row.freeze().as_dict()
+            )
+        )
         row["time_total"] = time.perf_counter() - wall0
         return TrialResult(row.freeze().as_dict())
     row.update(_scene_columns(scene.truth))
     row["time_scene"] = time.perf_counter() - wall0
+    logger.info("scene: %s held in the %s gripper, %d surfaces", row["object"], row["side"], row["surfaces"])
     seed = (spec.master_seed, spec.suite.name, spec.trial)
     world = build_trial_world(
         scene, spec.suite.robot.grasp_mode, stream_seed(*seed, Stream.SENSORS), depth=spec.suite.sensors.depth
@@ -82,8 +118,9 @@ def run_trial(spec: TrialSpec, on_progress: ProgressHook | None = None) -> Trial
     row["depth_backend"] = world.robot.depth_backend.value
     pipeline = Pipeline(spec.algorithms)
     judge = StageJudge(row, world, stream_seed(*seed, Stream.JUDGE), pipeline.stable_pose, on_progress)
+    recorder = TrialRecorder(spec, world, judge.started, judge.succeeded)
     result = pipeline.run(
-        world.robot, world.side, stream_seed(*seed, Stream.PIPELINE), judge.succeeded, judge.started
+        world.robot, world.side, stream_seed(*seed, Stream.PIPELINE), recorder.succeeded, recorder.started
     )
     for record in result.records:
         row[f"time_{record.stage.value}"] = record.wall_time
@@ -92,9 +129,10 @@ def run_trial(spec: TrialSpec, on_progress: ProgressHook | None = None) -> Trial
         judge.failed(result.failed)
     verdict = _verdict(row, spec, world, result, judge.object_in_tool, judge.surface_body)
     row["sim_total"] = world.sim.time
-    if spec.images is ImagePolicy.ALL or (
-        spec.images is ImagePolicy.FAILURES and row.get("outcome") != SUCCESS
-    ):
+    if verdict is not None:
+        logger.info("verdict: %s", row.get("message") or "placed")
+    row.update(recorder.finish(result, row.freeze().as_dict()))
+    if spec.images.keeps(row.get("outcome")):
         row.update(save_images(spec, scene, world.sim))
     row["time_total"] = time.perf_counter() - wall0
     return TrialResult(row.freeze().as_dict(), scene, result, verdict)

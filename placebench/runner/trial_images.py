@@ -19,7 +19,7 @@ def save_images(spec: TrialSpec, scene: TrialScene, sim: Simulation) -> dict[str
     from placebench.scene.render import render_overview, save_png
 
     out = Path(spec.image_dir or "images")
-    stem = f"g{spec.group:03d}-t{spec.trial:06d}"
+    stem = spec.stem
     paths = {"image_start": str(out / f"{stem}-start.png"), "image_end": str(out / f"{stem}-end.png")}
     try:
         start = mujoco.MjData(scene.model)

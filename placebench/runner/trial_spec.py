@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
+from pathlib import Path
 from typing import Any
 
 from placebench.choices import parse_choice
@@ -22,17 +23,25 @@ from placebench.seeding import trial_seed
 SUCCESS, FAILURE, ERROR = Outcome.SUCCESS.value, Outcome.FAILURE.value, Outcome.ERROR.value
 
 
-class ImagePolicy(Enum):
-    """Which trials get a start and an end PNG (``--images``)."""
+class ArtifactPolicy(Enum):
+    """Which trials keep an artifact: start/end PNGs (``--images``), recordings (``--record``)."""
 
     NONE = "none"
     FAILURES = "failures"
     ALL = "all"
 
     @staticmethod
-    def parse(value: str | ImagePolicy) -> ImagePolicy:
+    def parse(value: str | ArtifactPolicy, what: str = "--images") -> ArtifactPolicy:
         """Parses a user-given name (listing the valid ones if unknown)."""
-        return parse_choice(ImagePolicy, value, "--images value")
+        return parse_choice(ArtifactPolicy, value, f"{what} value")
+
+    def keeps(self, outcome: object) -> bool:
+        """Whether a trial that ended in ``outcome`` (a row's ``outcome`` value) keeps it."""
+        return self is ArtifactPolicy.ALL or (self is ArtifactPolicy.FAILURES and outcome != SUCCESS)
+
+
+#: Sub-directories of a run directory holding per-trial files.
+IMAGES, RECORDINGS, LOGS = "images", "recordings", "logs"
 
 
 @dataclass(frozen=True)
@@ -48,6 +57,9 @@ class TrialSpec:
         group: Index of the algorithm combination in the run.
         images: Which trials get start/end PNGs.
         image_dir: Where they go.
+        record: Which trials keep their recording (``run_dir/recordings/``).
+        run_dir: The run's directory; each trial writes its log to ``run_dir/logs/`` (None:
+            no log file, no recording).
     """
 
     suite: SuiteConfig
@@ -56,8 +68,24 @@ class TrialSpec:
     algorithms: Algorithms = field(default_factory=Algorithms)
     objects_dir: str | None = None
     group: int = 0
-    images: ImagePolicy = ImagePolicy.NONE
+    images: ArtifactPolicy = ArtifactPolicy.NONE
     image_dir: str | None = None
+    record: ArtifactPolicy = ArtifactPolicy.NONE
+    run_dir: str | None = None
+
+    @property
+    def stem(self) -> str:
+        """The trial's file stem in a run directory (``gGGG-tTTTTTT``)."""
+        return trial_stem(self.group, self.trial)
+
+    def artifact(self, kind: str, suffix: str) -> Path | None:
+        """Where this trial's file of ``kind`` (:data:`RECORDINGS`, :data:`LOGS`) goes (None: no run)."""
+        return None if self.run_dir is None else Path(self.run_dir) / kind / f"{self.stem}{suffix}"
+
+
+def trial_stem(group: int, trial: int) -> str:
+    """A trial's file stem in a run directory: rows, images, recordings and logs share it."""
+    return f"g{group:03d}-t{trial:06d}"
 
 
 @dataclass(frozen=True)
