@@ -25,6 +25,7 @@ LAYERS: dict[str, float] = {
     "plugins": 0,
     "outcomes": 0,
     "atomic_io": 0,
+    "versions": 0,
     "geometry": 0,
     "sim": 1,
     "robot": 2,

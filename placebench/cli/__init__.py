@@ -9,6 +9,7 @@ Commands:
         run the same trials for several plug-ins with paired statistics.
     show, rerun, video, view (:mod:`placebench.cli.trials`): one trial of a run: its stages,
         products and log; run again in this process; rendered to MP4; replayed in the viewer.
+    demos (:mod:`placebench.cli.learning`): the pipeline's successful trials as HDF5 demonstrations.
     report, nightly (:mod:`placebench.cli.reports`): HTML reports with trends and regressions;
         the suites of a nightly configuration.
 """
@@ -27,7 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from placebench import __version__
-from placebench.cli import explore, reports, runs, stable_pose, trials
+from placebench.cli import explore, learning, reports, runs, stable_pose, trials
 from placebench.exceptions import PlacebenchError, RunInterruptedError, os_error_reason
 
 logger = logging.getLogger("placebench")
@@ -54,7 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     parser.add_argument("--debug", action="store_true", help="let errors raise with their Python traceback")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for family in (explore, stable_pose, runs, trials, reports):
+    for family in (explore, stable_pose, runs, trials, reports, learning):
         family.register(sub)
     return parser
 

@@ -102,6 +102,8 @@ class PipelineResult:
         surface: Module 3's surface.
         approach: Module 4's result.
         place: Module 5's result.
+        context: What stages 3-5 were handed (the side, the footprint, the points seen), as the
+            place stage gets it (None before the surface search ended).
     """
 
     records: tuple[StageRecord, ...]
@@ -110,6 +112,7 @@ class PipelineResult:
     surface: Surface | None = None
     approach: ApproachResult | None = None
     place: PlaceResult | None = None
+    context: StageContext | None = None
 
     @property
     def pose(self) -> StablePose | None:
@@ -166,6 +169,7 @@ class Pipeline:
         seed: np.random.SeedSequence,
         observer: StageObserver | None = None,
         on_start: StartObserver | None = None,
+        stop_before: Stage | None = None,
     ) -> PipelineResult:
         """Runs every stage until one fails.
 
@@ -178,6 +182,8 @@ class Pipeline:
             observer: Called after each successful stage.
             on_start: Called as each stage starts (the runner records which stage is running,
                 so a crash or a hang is charged to it).
+            stop_before: Return before this stage starts (``Stage.PLACE``: the decision
+                environment chooses the pose, site and roll itself, :mod:`placebench.env`).
         """
         records: list[StageRecord] = []
         products: dict[str, Any] = {}
@@ -253,6 +259,7 @@ class Pipeline:
         surface = search.surface
         products["surface"] = surface
         context = context.with_seen(search.seen)
+        products["context"] = context
         # Stage 4.
         approach = stage(
             Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, context, rngs[Stage.APPROACH])
@@ -262,6 +269,8 @@ class Pipeline:
         products["approach"] = approach
         if approach.surface is not None:
             surface = approach.surface
+        if stop_before is Stage.PLACE:
+            return result()
         # Stage 5.
         holder: list[PlaceResult] = []
         place_rng = rngs[Stage.PLACE]

@@ -16,7 +16,7 @@ from placebench.evaluation.trial_row import outcome_columns
 from placebench.replay.run_directory import RunDirectory, TrialId
 from placebench.runner.results import stored_form
 from placebench.runner.trial import run_trial
-from placebench.runner.versions import versions
+from placebench.versions import versions
 
 
 @dataclass(frozen=True)

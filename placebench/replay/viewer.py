@@ -9,13 +9,12 @@ first to sixth stage, End to the final state, + and - change the speed.
 
 from __future__ import annotations
 
-import os
-import sys
 import time
 
 from placebench.exceptions import PlacebenchError
 from placebench.replay.run_directory import RunDirectory, TrialId
 from placebench.replay.timeline import Playback, verdict_text
+from placebench.scene.render import has_display
 
 #: GLFW key codes the viewer answers.
 SPACE, RIGHT, LEFT, END, PLUS, KP_PLUS, MINUS, KP_MINUS = 32, 262, 263, 269, 61, 334, 45, 333
@@ -69,9 +68,7 @@ def view(run: RunDirectory, tid: TrialId, speed: float = 1.0) -> None:
         ViewerUnavailableError: If there is no display (``placebench video`` works headless).
     """
     recording = run.recording(tid)
-    if sys.platform.startswith("linux") and not (
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-    ):
+    if not has_display():
         raise ViewerUnavailableError(
             "placebench view needs a display (DISPLAY is not set); on a headless machine render the "
             f"trial instead: placebench video {run.path} --trial {tid.trial}"

@@ -37,7 +37,7 @@ from placebench.report.regression import Change
 from placebench.runner.executor import ExecutorKind
 from placebench.runner.progress import Progress
 from placebench.runner.suite_runner import RunOptions, algorithm_groups, run_suite
-from placebench.runner.versions import git_revision
+from placebench.versions import git_revision
 
 logger = logging.getLogger(__name__)
 

@@ -69,6 +69,17 @@ class BaseController(Controller):
         """The base's world-frame velocity ``(vx, vy, wz)``, shape (3,), in m/s and rad/s."""
         return np.array([data.qvel[a] for a in self._vadr])
 
+    def command(self, data: mujoco.MjData, vx: float, vy: float, wz: float) -> None:
+        """Writes a world-frame velocity command (m/s, m/s, rad/s), clipped to the speed limits."""
+        v = np.array([vx, vy])
+        speed = float(np.linalg.norm(v))
+        if speed > self.max_linear_speed:
+            v *= self.max_linear_speed / speed
+        w = max(-self.max_angular_speed, min(self.max_angular_speed, wz))
+        data.ctrl[self._act[0]] = v[0]
+        data.ctrl[self._act[1]] = v[1]
+        data.ctrl[self._act[2]] = w
+
     def update(self, sim: Simulation) -> None:
         """Commands the velocity that drives the base toward its goal (zero without a goal)."""
         d = sim.data
@@ -77,15 +88,8 @@ class BaseController(Controller):
                 d.ctrl[a] = 0.0
             return
         cur = self.pose(d)
-        v = self.gain * np.array([self.goal.x - cur.x, self.goal.y - cur.y])
-        speed = float(np.linalg.norm(v))
-        if speed > self.max_linear_speed:
-            v *= self.max_linear_speed / speed
-        w = self.gain * cur.yaw_error_to(self.goal)
-        w = max(-self.max_angular_speed, min(self.max_angular_speed, w))
-        d.ctrl[self._act[0]] = v[0]
-        d.ctrl[self._act[1]] = v[1]
-        d.ctrl[self._act[2]] = w
+        g = self.gain
+        self.command(d, g * (self.goal.x - cur.x), g * (self.goal.y - cur.y), g * cur.yaw_error_to(self.goal))
 
 
 class Base:

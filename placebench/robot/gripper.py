@@ -93,6 +93,8 @@ class Gripper:
         sensors = [element_id(m, mujoco.mjtObj.mjOBJ_SENSOR, s) for s in self.names.touch_sensors]
         self._touch_adr = tuple(int(m.sensor_adr[s]) for s in sensors)
         self._weld: int | None = None
+        #: Simulated time of the last :meth:`open` command (None: never opened).
+        self.last_open_time: float | None = None
         sim.add_controller(self.controller)
 
     def gap(self) -> float:
@@ -122,6 +124,7 @@ class Gripper:
         if not lo <= gap <= hi:
             raise DriverError(f"gripper gap {gap} m is outside [{lo}, {hi}] m")
         self._release_weld()
+        self.last_open_time = self._sim.time
         self.controller.mode = _GripMode.POSITION
         self.controller.target_gap = gap
         if wait:

@@ -37,7 +37,7 @@ from placebench.runner.progress import Progress, RunPlan
 from placebench.runner.results import ResultStore
 from placebench.runner.run_preparation import RunOptions, algorithm_groups, prepare
 from placebench.runner.trial_spec import SUCCESS, TrialSpec, error_row
-from placebench.runner.versions import versions
+from placebench.versions import versions
 
 __all__ = ["Progress", "RunOptions", "RunPlan", "RunResult", "algorithm_groups", "run_suite"]
 

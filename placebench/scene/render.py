@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 
 import mujoco
@@ -34,6 +36,13 @@ def offscreen_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco
             f"rendering needs an OpenGL context, which could not be made ({type(exc).__name__}: "
             f"{str(exc)[:160]}); {GL_HINT}"
         ) from None
+
+
+def has_display() -> bool:
+    """Whether a window can be opened (always on macOS and Windows; on Linux, DISPLAY or Wayland)."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def check_rendering() -> None:

@@ -13,7 +13,7 @@ from placebench import __version__
 
 def git_revision() -> str:
     """The checkout's git revision (with ``-dirty`` for local changes), or "" outside git."""
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[1]
     try:
         rev = subprocess.run(
             ["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"],
