@@ -167,7 +167,9 @@ def test_the_header_and_the_progress_line() -> None:
 
 def test_two_comparisons_of_one_stage_get_their_own_directories() -> None:
     def args(algo: list[str]) -> argparse.Namespace:
-        return argparse.Namespace(suite="basic", suite_file=None, trials=20, seed=None, algo=algo, set=[])
+        return argparse.Namespace(
+            suite="basic", suite_file=None, trials=20, seed=None, algo=algo, set=[], stack=[]
+        )
 
     a = compare_directory(args(["stable_pose=thesis,bbox"]), "stable_pose", "stable_pose=thesis,bbox")
     b = compare_directory(args(["stable_pose=thesis,oracle"]), "stable_pose", "stable_pose=thesis,oracle")

@@ -83,6 +83,14 @@ def _list(args: argparse.Namespace) -> int:
                 print(f" {mark}{entry.name:16s} {entry.description}")
         print("* the default (the thesis's method)")
         return 0
+    if args.what == "stacks":
+        from placebench.pipeline.stacks import load_stack, stack_names
+
+        for name in stack_names():
+            stack = load_stack(name)
+            print(f"{name:14s} {stack.description}")
+            print(f"{'':14s} {', '.join(stack.choices) or 'every plug-in point at its default'}")
+        return 0
     if args.what == "suites":
         from placebench.config import load_suite, suite_names
 
@@ -185,7 +193,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     demo.set_defaults(func=_demo)
     lister = sub.add_parser("list", help="list suites or objects")
-    lister.add_argument("what", choices=["suites", "objects", "algorithms"])
+    lister.add_argument("what", choices=["suites", "objects", "algorithms", "stacks"])
     lister.set_defaults(func=_list)
     scene = sub.add_parser("scene", help="generate one trial's scene and write its MJCF")
     which = scene.add_mutually_exclusive_group(required=True)

@@ -68,8 +68,15 @@ def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOpt
         executor=ExecutorKind.parse(args.executor),
         address=args.address,
         resume_command=_resume_command(out, getattr(args, "argv", ())),
+        stacks=tuple(_stacks(args)),
         **specific,
     )
+
+
+def _stacks(args: argparse.Namespace) -> list[str]:
+    """The ``--stack`` names given (each once, in order)."""
+    names = [n.strip() for given in args.stack for n in given.split(",") if n.strip()]
+    return list(dict.fromkeys(names))
 
 
 def _resume_command(out: Path, argv: Sequence[str]) -> str:
@@ -134,19 +141,25 @@ def _compare(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.pipeline.algorithms import AlgorithmSpecError, parse_choice
-    from placebench.report.compare import check_columns, compare_table, format_comparisons
+    from placebench.report.compare import STACK, check_columns, compare_table, format_comparisons
     from placebench.runner.suite_runner import run_suite
     from placebench.runner.trial_spec import ArtifactPolicy
 
     compared = [c for c in args.algo if "," in c]
-    if len(compared) != 1:
+    stacks = _stacks(args)
+    if len(stacks) > 1 and not compared:
+        stage, alternatives = STACK, f"stack={','.join(stacks)}"
+    elif len(compared) == 1 and len(stacks) <= 1:
+        stage, _ = parse_choice(compared[0])
+        alternatives = compared[0]
+    else:
         raise AlgorithmSpecError(
-            "compare needs exactly one --algo STAGE=A,B[,C...] with the alternatives to compare "
-            f"(got {args.algo or 'none'}); other stages may be fixed with STAGE=NAME"
+            "compare needs exactly one --algo STAGE=A,B[,C...] with the alternatives to compare, or "
+            f"--stack A,B[,C...] with whole stacks (got --algo {args.algo or 'none'}, --stack "
+            f"{stacks or 'none'}); other stages may be fixed with STAGE=NAME"
         )
-    stage, _ = parse_choice(compared[0])
     check_columns(args.metric, args.by)  # before any trial, not after an hour
-    out = Path(args.out) if args.out else Path("results") / compare_directory(args, stage, compared[0])
+    out = Path(args.out) if args.out else Path("results") / compare_directory(args, stage, alternatives)
     options = _run_options(
         args,
         out,
@@ -176,7 +189,16 @@ def compare_directory(args: argparse.Namespace, stage: str, alternatives: str) -
 
     names = alternatives.partition("=")[2].split(",")
     key = json.dumps(
-        [args.suite, args.suite_file, args.trials, args.seed, sorted(args.algo), list(args.set)], default=str
+        [
+            args.suite,
+            args.suite_file,
+            args.trials,
+            args.seed,
+            sorted(args.algo),
+            list(args.set),
+            _stacks(args),
+        ],
+        default=str,
     )
     digest = hashlib.sha256(key.encode()).hexdigest()[:8]
     slug = re.sub(r"[^A-Za-z0-9_.-]+", "_", "-vs-".join(n.strip() for n in names))[:60]
@@ -189,6 +211,16 @@ def _suite_arguments(parser: argparse.ArgumentParser) -> None:
         "--suite", default=None, help="suite name from tasks/ (default basic; 'placebench list suites')"
     )
     suite.add_argument("--suite-file", default=None, metavar="PATH", help="a suite TOML file elsewhere")
+
+
+def _stack_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--stack",
+        action="append",
+        default=[],
+        metavar="NAME[,NAME...]",
+        help="named algorithm stacks from stacks/ ('placebench list stacks'); several run on the same trials",
+    )
 
 
 def _count_arguments(parser: argparse.ArgumentParser) -> None:
@@ -215,6 +247,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         metavar="STAGE=NAME[,NAME...]",
         help="choose a plug-in; several names for one stage run each on the same trials",
     )
+    _stack_argument(run)
     run.add_argument("--objects", default=None, help="directory of user meshes to hold instead")
     run.add_argument("--out", default=None, help="output directory (default: results/SUITE-DATE-TIME)")
     run.add_argument("--resume", action="store_true", help="run only the trials missing in --out")
@@ -254,6 +287,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         metavar="STAGE=A,B[,C...]",
         help="the alternatives to compare (once); other stages may be fixed with STAGE=NAME",
     )
+    _stack_argument(cmp)
     _count_arguments(cmp)
     cmp.add_argument(
         "--out",

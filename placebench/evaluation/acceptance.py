@@ -129,8 +129,12 @@ def summarize(table: pd.DataFrame, suite: str) -> dict[str, Any]:
             names = key if isinstance(key, tuple) else (key,)
             algorithms = {c.removeprefix("algo_"): str(v) for c, v in zip(cols, names, strict=True)}
             outcomes = frame["outcome"].value_counts().to_dict() if "outcome" in frame else {}
+            stack = (
+                ",".join(dict.fromkeys(str(s) for s in frame["stack"].dropna())) if "stack" in frame else ""
+            )
             groups.append(
                 {
+                    **({"stack": stack} if stack else {}),
                     "algorithms": algorithms,
                     "metrics": metrics_of(frame),
                     "trials": len(frame),
@@ -155,7 +159,8 @@ def acceptance_table(summary: dict[str, Any]) -> str:
     for group in summary["groups"]:
         defaults = Algorithms().as_dict()
         chosen = [f"{k}={v}" for k, v in group["algorithms"].items() if defaults.get(k) != v]
-        lines.append(f"algorithms: {', '.join(chosen) or 'the thesis defaults'}")
+        stack = f"stack {group['stack']}: " if group.get("stack") else ""
+        lines.append(f"{stack}algorithms: {', '.join(chosen) or 'the thesis defaults'}")
         lines.append(f"  {'metric':24s} {'successes':>11s} {'rate':>7s} {'95% CI':>17s} {'target':>7s}  met")
         for name, m in group["metrics"].items():
             rate = "-" if m["rate"] is None else f"{m['rate']:.1%}"

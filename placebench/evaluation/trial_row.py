@@ -53,6 +53,7 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "mujoco_version": "MuJoCo version",
         "python_version": "Python version",
         "git_revision": "commit of the checkout",
+        "stack": "the named stack of the trial's algorithms (run --stack), absent without one",
         # The scene (truth, recorded for analysis; never seen by a stage).
         "object": "held object's name",
         "object_class": "simple or complex",

@@ -107,14 +107,18 @@ def check_columns(metric: str, by: str | None, table: pd.DataFrame | None = None
             raise InvalidChoiceError("--by column", by, sorted(COLUMNS)) from None
 
 
+#: What ``compare --stack A,B`` compares: the trials' ``stack`` column.
+STACK = "stack"
+
+
 def compare_table(
     table: pd.DataFrame, stage: str, metric: str = StageMetric.PLACING.value, by: str | None = None
 ) -> list[tuple[Any, PairedComparison]]:
     """Every algorithm of ``stage`` against the first one, overall and per value of ``by``.
 
     Args:
-        table: A trials table with several values in ``algo_<stage>``.
-        stage: The stage compared.
+        table: A trials table with several values in ``algo_<stage>`` (or in ``stack``).
+        stage: The stage compared (``"stack"``: whole stacks, ``run --stack A,B``).
         metric: The per-trial success column.
         by: A column to break the comparison down by (e.g. ``clutter_level``).
 
@@ -123,7 +127,7 @@ def compare_table(
     """
     if "benchmark_version" in table:
         check_same_version({f"rows of version {v}": v for v in table["benchmark_version"].unique()})
-    column = f"algo_{stage}"
+    column = STACK if stage == STACK else f"algo_{stage}"
     names = list(dict.fromkeys(table[column]))
     out: list[tuple[Any, PairedComparison]] = []
     groups: list[tuple[Any, pd.DataFrame]] = [("all", table)]

@@ -10,6 +10,7 @@ The configuration (TOML)::
     trials = 20                  # optional, default: the suite's
     seed = 0                     # optional
     algo = ["stable_pose=thesis,bbox"]   # optional
+    stacks = ["thesis", "best"]          # optional: named stacks (stacks/*.toml), same trials
 
 Each night's suites go to ``results/<date>-<revision>/<suite>/``; ``results/index.json`` lists the
 nights in order; the night's report (``results/<date>-<revision>/report/index.html``) shows the
@@ -50,6 +51,7 @@ class NightlySuite:
     trials: int | None = None
     seed: int | None = None
     algo: tuple[str, ...] = ()
+    stacks: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -91,12 +93,17 @@ def load_nightly(path: Path) -> NightlyConfig:
     parsed = []
     for i, s in enumerate(suites):
         where = f"{path}: [[suites]] #{i + 1}"
-        bad = sorted(set(s) - {"name", "trials", "seed", "algo"})
+        bad = sorted(set(s) - {"name", "trials", "seed", "algo", "stacks"})
         if bad or "name" not in s:
-            raise ConfigError(f"{where} needs name and may set trials, seed, algo; got {sorted(s)}")
+            raise ConfigError(f"{where} needs name and may set trials, seed, algo, stacks; got {sorted(s)}")
         algo = s.get("algo", [])
         if not isinstance(algo, list) or not all(isinstance(a, str) for a in algo):
             raise ConfigError(f"{where}: algo must be a list of 'stage=name' strings, got {algo!r}")
+        stacks = s.get("stacks", [])
+        if not isinstance(stacks, list) or not all(isinstance(a, str) for a in stacks):
+            raise ConfigError(
+                f"{where}: stacks must be a list of stack names (stacks/*.toml), got {stacks!r}"
+            )
         if not isinstance(s["name"], str):
             raise ConfigError(f"{where}: name must be a suite name (a string), got {s['name']!r}")
         suite = NightlySuite(
@@ -104,10 +111,11 @@ def load_nightly(path: Path) -> NightlyConfig:
             _integer(s.get("trials"), f"{where}: trials", 1),
             _integer(s.get("seed"), f"{where}: seed", 0),
             tuple(algo),
+            tuple(stacks),
         )
         try:
             load_suite(suite.name)  # a name from tasks/ only; unknown names list the valid ones
-            algorithm_groups(suite.algo)
+            algorithm_groups(suite.algo, suite.stacks)
         except PlacebenchError as exc:
             raise ConfigError(f"{where}: {exc}") from None
         parsed.append(suite)
@@ -150,6 +158,7 @@ def run_nightly(
                 master_seed=suite.seed,
                 workers=cfg.workers,
                 algorithms=suite.algo,
+                stacks=suite.stacks,
                 resume=(target / "run.json").is_file(),
                 executor=executor,
                 address=address,

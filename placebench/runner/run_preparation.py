@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -26,6 +26,7 @@ from placebench.config import (
 )
 from placebench.constants import BENCHMARK_VERSION
 from placebench.pipeline.algorithms import Algorithms, parse_choice
+from placebench.pipeline.stacks import load_stack
 from placebench.robot.depth_render import DepthBackendUnavailableError, resolve_backend
 from placebench.runner.executor import ExecutorKind, check_available
 from placebench.runner.isolation import TrialLimits
@@ -59,6 +60,8 @@ class RunOptions:
         address: The Ray cluster's address (``--executor ray``; None starts a local instance).
         suite_file: A suite TOML file outside ``tasks/`` (instead of ``suite``).
         resume_command: The command that resumes this run, printed when it is interrupted.
+        stacks: Named stacks (``stacks/*.toml``) run on the same trials; ``algorithms`` change a
+            stage in each.
     """
 
     suite: str
@@ -77,14 +80,11 @@ class RunOptions:
     address: str | None = None
     suite_file: str | None = None
     resume_command: str = ""
+    stacks: tuple[str, ...] = ()
 
 
-def algorithm_groups(choices: Iterable[str]) -> list[Algorithms]:
-    """Every combination of the alternatives given per stage (defaults elsewhere).
-
-    Raises:
-        AlgorithmSpecError, InvalidChoiceError, PluginError: For a bad choice (before any trial).
-    """
+def _combinations(choices: Iterable[str]) -> list[list[str]]:
+    """Every combination of the alternatives given per stage, as ``stage=name`` lists."""
     per_stage: dict[str, list[str]] = {}
     for choice in choices:
         stage, names = parse_choice(choice)
@@ -92,10 +92,34 @@ def algorithm_groups(choices: Iterable[str]) -> list[Algorithms]:
             if name and name not in per_stage.setdefault(stage, []):
                 per_stage[stage].append(name)
     stages = list(per_stage)
-    groups = []
-    for combo in itertools.product(*(per_stage[s] for s in stages)):
-        groups.append(Algorithms().with_choices([f"{s}={n}" for s, n in zip(stages, combo, strict=True)]))
-    return groups or [Algorithms().validate()]
+    combos = [
+        [f"{s}={n}" for s, n in zip(stages, combo, strict=True)]
+        for combo in itertools.product(*(per_stage[s] for s in stages))
+    ]
+    return combos or [[]]
+
+
+def algorithm_groups(choices: Iterable[str], stacks: Sequence[str] = ()) -> list[Algorithms]:
+    """Every combination of the alternatives given per stage (defaults elsewhere), in each stack.
+
+    Args:
+        choices: ``stage=name[,name...]`` choices (``--algo``); in a stack they replace its choice
+            for that stage.
+        stacks: Named stacks (``stacks/*.toml``); none: the thesis's defaults.
+
+    Raises:
+        AlgorithmSpecError, InvalidChoiceError, PluginError, StackError: For a bad choice or stack
+            (before any trial).
+    """
+    combos = _combinations(list(choices))
+    bases = [load_stack(s).choices for s in stacks] or [()]
+    return [Algorithms().with_choices([*base, *combo]) for base in bases for combo in combos]
+
+
+def group_stacks(choices: Iterable[str], stacks: Sequence[str]) -> list[str]:
+    """The stack of each of :func:`algorithm_groups`'s groups ("" without stacks)."""
+    n = len(_combinations(list(choices)))
+    return [s for s in stacks for _ in range(n)] or [""] * n
 
 
 def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, ResultStore]:
@@ -113,7 +137,7 @@ def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, Re
     check_objects(cfg, options.objects_dir)
     if options.address is not None and options.executor is not ExecutorKind.RAY:
         raise ConfigError("--address is for --executor ray")
-    groups = algorithm_groups(options.algorithms)
+    groups = algorithm_groups(options.algorithms, options.stacks)
     check_available(options.executor)
     if options.images is not ArtifactPolicy.NONE:
         check_rendering()  # --images without OpenGL: say so now, not in every row
@@ -128,6 +152,7 @@ def prepare(options: RunOptions) -> tuple[SuiteConfig, list[Algorithms], int, Re
         "master_seed": seed,
         "trials": cfg.trials,
         "groups": [g.as_dict() for g in groups],
+        **({"stacks": list(options.stacks)} if options.stacks else {}),
         "objects_dir": options.objects_dir,
         "benchmark_version": BENCHMARK_VERSION,
     }

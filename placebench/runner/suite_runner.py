@@ -35,7 +35,7 @@ from placebench.runner.executor import ExecutorKind, default_workers, make_execu
 from placebench.runner.isolation import abort_all, allow_trials, run_isolated, start_fork_server
 from placebench.runner.progress import Progress, RunPlan
 from placebench.runner.results import ResultStore
-from placebench.runner.run_preparation import RunOptions, algorithm_groups, prepare
+from placebench.runner.run_preparation import RunOptions, algorithm_groups, group_stacks, prepare
 from placebench.runner.trial_spec import SUCCESS, TrialSpec, error_row
 from placebench.versions import versions
 
@@ -80,6 +80,7 @@ def run_suite(
         StorageError: If a row cannot be stored (full disk, directory gone); what is stored stays.
     """
     cfg, groups, seed, store = prepare(options)
+    stacks = group_stacks(options.algorithms, options.stacks)
     scan = store.scan(cfg.name, seed, cfg.trials, len(groups))
     for line in scan.report():
         logger.warning("%s", line)
@@ -95,6 +96,7 @@ def run_suite(
             str(store.images_dir),
             options.record,
             str(store.out),
+            stacks[gi],
         )
         for t in range(cfg.trials)
         for gi, g in enumerate(groups)

@@ -60,6 +60,7 @@ class TrialSpec:
         record: Which trials keep their recording (``run_dir/recordings/``).
         run_dir: The run's directory; each trial writes its log to ``run_dir/logs/`` (None:
             no log file, no recording).
+        stack: The named stack of the trial's algorithms ("" for none).
     """
 
     suite: SuiteConfig
@@ -72,6 +73,7 @@ class TrialSpec:
     image_dir: str | None = None
     record: ArtifactPolicy = ArtifactPolicy.NONE
     run_dir: str | None = None
+    stack: str = ""
 
     @property
     def stem(self) -> str:
@@ -118,6 +120,8 @@ def base_row(spec: TrialSpec) -> RowBuilder:
         }
     )
     row.update({f"algo_{k}": v for k, v in spec.algorithms.recorded().items()})
+    if spec.stack:
+        row["stack"] = spec.stack
     return row
 
 
