@@ -169,13 +169,19 @@ def test_ee_pose_actions_are_solved_by_ik() -> None:
 
 
 def test_place_env_runs_vectorized() -> None:
+    # "forkserver" (or "spawn"): this process has made OpenGL contexts, which a forked child must
+    # not inherit (it would hang in its first render).
     envs = gym.vector.AsyncVectorEnv(
         [
             lambda: gym.make(
-                "placebench/Place-v0", suite="basic", image_size=(20, 15), action_mode="joint_deltas"
+                "placebench.env:placebench/Place-v0",
+                suite="basic",
+                image_size=(20, 15),
+                action_mode="joint_deltas",
             )
             for _ in range(2)
-        ]
+        ],
+        context="forkserver",
     )
     try:
         obs, infos = envs.reset(seed=[0, 1])

@@ -76,7 +76,11 @@ class Episode:
         self.servo = TargetServo(self.driver, self.side, config.step)
         self.sim.add_controller(self.servo)
         w, h = config.image_size
-        self.camera = DepthCamera(self.scene.model, w, h, mode=DepthMode.NORMAL) if w and h else None
+        self.camera = (
+            DepthCamera(self.scene.model, w, h, mode=DepthMode.NORMAL, backend=self.world.robot.depth_backend)
+            if w and h
+            else None
+        )
         self.bounds = action_bounds(config.action_mode, self.driver, self.side)
         self.targets = Targets.current(self.driver, self.side)
         self.start = self.sim.time

@@ -10,6 +10,10 @@ senses; the action space is chosen with ``action_mode`` (:mod:`placebench.env.ac
 reward is 1 when the episode ends with the object placed (the benchmark's placing verdict), else
 0; the episode terminates when the gripper opens and is truncated at ``time_limit`` simulated
 seconds. ``info`` holds the trial and, at the end, the verdict's facts.
+
+Vectorized: ``gymnasium.vector.AsyncVectorEnv([lambda: gymnasium.make("placebench.env:placebench/
+Place-v0"), ...], context="forkserver")``: the depth image is rendered with OpenGL where it exists,
+and a forked worker must not inherit its parent's OpenGL contexts.
 """
 
 from __future__ import annotations

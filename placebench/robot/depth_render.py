@@ -9,7 +9,6 @@ trial's row (``depth_backend``): the two agree closely but not bit for bit.
 
 from __future__ import annotations
 
-import contextlib
 import logging
 from enum import Enum
 from typing import Any
@@ -115,8 +114,12 @@ class RenderSession:
             self._gl = None
 
     def __del__(self) -> None:
-        with contextlib.suppress(Exception):  # at interpreter shutdown the GL library may be gone
+        # At interpreter shutdown the GL library, and module globals such as contextlib, may be
+        # gone already: nothing here may need them.
+        try:  # noqa: SIM105
             self.close()
+        except Exception:
+            pass
 
 
 class DepthRenderer:
