@@ -10,7 +10,6 @@ seconds. Observations are what the robot senses (:meth:`Episode.observe`), never
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -176,9 +175,3 @@ class Episode:
             self._ik = (key, ArmIK(world, avoid_collisions=False, restarts=2))
         result = self._ik[1].solve(tool, self.targets.arm, self._rng)
         return np.asarray(result.q, dtype=np.float64)
-
-
-def rotation_deg(a: Pose, b: Pose) -> float:
-    """The angle between two poses' orientations, degrees."""
-    r = a.rotation.T @ b.rotation
-    return math.degrees(math.acos(max(-1.0, min(1.0, (float(np.trace(r)) - 1.0) / 2.0))))
