@@ -32,16 +32,14 @@ from placebench.env.steering import (
     pose_features,
     site_features,
 )
-from placebench.evaluation.placing_judge import judge_placing
-from placebench.evaluation.surface_metrics import judge_surface
-from placebench.evaluation.trial_world import TrialWorld, build_trial_world
+from placebench.env.trial_judge import JudgeNotes, trial_world
+from placebench.evaluation.trial_world import TrialWorld
 from placebench.geometry.footprint import roll_angles
 from placebench.motion.planning_world import PlanningWorld
 from placebench.outcomes import Stage
 from placebench.pipeline.catalog import SITE
 from placebench.pipeline.pipeline import Pipeline, PipelineResult
 from placebench.placing.thesis_placer import ThesisPlacer
-from placebench.scene.scene_builder import generate_scene
 from placebench.seeding import Stream, child_rng, stream_seed
 
 #: Candidate stable poses observed, sites offered, free-space map cells per side.
@@ -89,31 +87,15 @@ class PlaceDecisionEnv(gym.Env[dict[str, Any], NDArray[np.int64]]):
         super().reset(seed=seed)
         trial = int((options or {}).get("trial", seed if seed is not None else self._next_trial))
         self._next_trial = trial + 1
-        scene = generate_scene(self.suite, trial, self.master_seed)
-        key = (self.master_seed, self.suite.name, trial)
-        world = build_trial_world(
-            scene,
-            self.suite.robot.grasp_mode,
-            stream_seed(*key, Stream.SENSORS),
-            depth=self.suite.sensors.depth,
-        )
-        held: list[Any] = []
-        found: list[str | None] = [None]
-
-        def observe(stage: Stage, product: Any) -> None:  # the judge's side: truth for the verdict
-            if stage is Stage.MODEL_OBJECT:
-                held.append(world.object_in_tool())
-            elif stage is Stage.FIND_SURFACE:
-                found[0] = judge_surface(product.surface, scene.truth).matched
-
-        pipeline_seed = stream_seed(*key, Stream.PIPELINE)
-        result = Pipeline().run(world.robot, world.side, pipeline_seed, observe, stop_before=Stage.PLACE)
+        world = trial_world(self.suite, self.master_seed, trial)
+        notes = JudgeNotes(world)
+        pipeline_seed = stream_seed(self.master_seed, self.suite.name, trial, Stream.PIPELINE)
+        result = Pipeline().run(world.robot, world.side, pipeline_seed, notes, stop_before=Stage.PLACE)
         self._state = {
             "trial": trial,
             "world": world,
             "result": result,
-            "held": held,
-            "surface_body": found[0],
+            "notes": notes,
             "seed": pipeline_seed,
         }
         obs, self._offered = self._observe(world, result)
@@ -134,7 +116,7 @@ class PlaceDecisionEnv(gym.Env[dict[str, Any], NDArray[np.int64]]):
         site_mask = np.zeros(SITES, np.int8)
         offered: list[NDArray[np.float64]] = []
         image = np.zeros((MAP, MAP), np.float32)
-        surface = _place_surface(result)
+        surface = result.place_surface
         if surface is not None and result.pose is not None and result.scan is not None:
             shoulder = PlanningWorld(world.robot.joint_states(), world.side).shoulder_position(
                 world.robot.arm(world.side).joint_positions()
@@ -164,13 +146,14 @@ class PlaceDecisionEnv(gym.Env[dict[str, Any], NDArray[np.int64]]):
         result: PipelineResult = state["result"]
         empty = {k: np.zeros(s.shape or (), s.dtype) for k, s in self._spaces.spaces.items()}
         info: dict[str, Any] = {"trial": state["trial"], "success": False}
-        surface = _place_surface(result)
+        notes: JudgeNotes = state["notes"]
+        surface = result.place_surface
         if (
             result.failed is not None
             or surface is None
             or result.context is None
             or result.scan is None
-            or not state["held"]
+            or notes.object_in_tool is None
         ):
             info["failure"] = (
                 result.failed.failure.value if result.failed and result.failed.failure else "not_ready"
@@ -186,24 +169,13 @@ class PlaceDecisionEnv(gym.Env[dict[str, Any], NDArray[np.int64]]):
         placed = placer.run(
             world.robot, result.context, surface, order[0], result.scan.model, place_rng, tuple(order[1:])
         )
-        if not placed.released or placed.tool_pose is None or placed.release_time is None:
+        verdict = notes.verdict(placed)
+        if verdict is None:
             info["failure"] = placed.failure.value if placed.failure else "not_released"
             return empty, 0.0, True, False, info
-        world.monitor.watch_collisions = False
-        intended = placed.tool_pose @ state["held"][0]
-        verdict = judge_placing(
-            world.sim, world.scene.truth, world.monitor, placed.release_time, intended, state["surface_body"]
-        )
         info.update(
             success=verdict.success,
             failure=verdict.failure.value if verdict.failure else "",
             rotation_deg=float(np.degrees(verdict.rotation)),
         )
         return empty, float(verdict.success), True, False, info
-
-
-def _place_surface(result: PipelineResult) -> Any:
-    """The surface the place stage gets (the approach's update of it, where it looked again)."""
-    if result.approach is not None and result.approach.surface is not None:
-        return result.approach.surface
-    return result.surface

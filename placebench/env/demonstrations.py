@@ -32,16 +32,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.config import SuiteConfig
+from placebench.env.episode import robot_observation
 from placebench.env.release import Release
 from placebench.env.targets import Targets
-from placebench.evaluation.placing_judge import judge_placing
-from placebench.evaluation.surface_metrics import judge_surface
-from placebench.evaluation.trial_world import TrialWorld, build_trial_world
+from placebench.env.trial_judge import JudgeNotes, trial_world
+from placebench.evaluation.trial_world import TrialWorld
 from placebench.geometry.pose import Pose
-from placebench.outcomes import Stage
 from placebench.pipeline.pipeline import Pipeline
 from placebench.robot.names import Side
-from placebench.scene.scene_builder import generate_scene
 from placebench.seeding import Stream, stream_seed
 from placebench.sim.controller import Controller
 from placebench.sim.simulation import Simulation
@@ -93,7 +91,7 @@ class DemoRecorder(Controller):
                 self.done = True
                 return
             self._next_obs += self._step
-            self.observations.append(observe_robot(self._world, self._side))
+            self.observations.append(robot_observation(driver, self._side))
         if t + sim.control_period >= self._next_aim:
             self._next_aim += self._step
             self.aims.append(Targets.current(driver, self._side, self._idle))
@@ -107,21 +105,6 @@ class DemoRecorder(Controller):
         actions[self.release_index :, -1] = 1.0  # open from the step in which the gripper opened
         obs = {key: np.stack([o[key] for o in self.observations]) for key in self.observations[0]}
         return obs, actions
-
-
-def observe_robot(world: TrialWorld, side: Side) -> dict[str, NDArray[Any]]:
-    """The environment's observation keys without the depth image (as the episode observes them)."""
-    driver = world.driver
-    states = driver.sensors.joint_states()
-    gripper = driver.gripper(side)
-    base = driver.base.pose()
-    return {
-        "joint_positions": states.positions.astype(np.float64),
-        "joint_velocities": states.velocities.astype(np.float64),
-        "gripper_gap": np.array([gripper.gap()], dtype=np.float64),
-        "pad_forces": np.asarray(gripper.pad_forces(), dtype=np.float64),
-        "base_pose": np.array([base.x, base.y, base.yaw], dtype=np.float64),
-    }
 
 
 @dataclass(frozen=True)
@@ -145,41 +128,18 @@ class Demo:
 
 def record_demo(suite: SuiteConfig, master_seed: int, trial: int, step: float) -> Demo | None:
     """Runs one trial with the thesis's pipeline; its demonstration if it placed the object."""
-    scene = generate_scene(suite, trial, master_seed)
-    seed = (master_seed, suite.name, trial)
-    world = build_trial_world(
-        scene, suite.robot.grasp_mode, stream_seed(*seed, Stream.SENSORS), depth=suite.sensors.depth
-    )
-    side = world.side
-    recorder = DemoRecorder(world, side, step)
+    world = trial_world(suite, master_seed, trial)
+    recorder = DemoRecorder(world, world.side, step)
     world.sim.add_controller(recorder)
-    held: list[Pose] = []
-    surface: list[str | None] = [None]
-
-    def observe(stage: Stage, product: Any) -> None:
-        if stage is Stage.MODEL_OBJECT:
-            held.append(world.object_in_tool())
-        elif stage is Stage.FIND_SURFACE:
-            surface[0] = judge_surface(product.surface, scene.truth).matched
-
-    result = Pipeline().run(world.robot, side, stream_seed(*seed, Stream.PIPELINE), observe)
-    place = result.place
-    if (
-        place is None
-        or not place.released
-        or place.tool_pose is None
-        or place.release_time is None
-        or not held
-    ):
-        return None
-    world.monitor.watch_collisions = False
-    verdict = judge_placing(
-        world.sim, scene.truth, world.monitor, place.release_time, place.tool_pose @ held[0], surface[0]
+    notes = JudgeNotes(world)
+    result = Pipeline().run(
+        world.robot, world.side, stream_seed(master_seed, suite.name, trial, Stream.PIPELINE), notes
     )
+    verdict = notes.verdict(result.place)
     demo = recorder.demo()
-    if not verdict.success or demo is None:
+    if verdict is None or not verdict.success or demo is None:
         return None
-    return Demo(trial, scene.truth.held_object, demo[0], demo[1], verdict.final)
+    return Demo(trial, world.scene.truth.held_object, demo[0], demo[1], verdict.final)
 
 
 def write_demos(

@@ -20,12 +20,28 @@ from placebench.config import SuiteConfig
 from placebench.env.actions import ActionMode, action_bounds, to_targets
 from placebench.env.release import Release
 from placebench.env.targets import Targets, TargetServo
+from placebench.env.trial_judge import trial_world
 from placebench.evaluation.placing_judge import PlacingVerdict, judge_placing
-from placebench.evaluation.trial_world import TrialWorld, build_trial_world
+from placebench.evaluation.trial_world import TrialWorld
 from placebench.geometry.pose import Pose
+from placebench.robot.driver import RobotDriver
 from placebench.robot.kinect import DepthCamera, DepthMode
-from placebench.scene.scene_builder import generate_scene
-from placebench.seeding import Stream, stream_rng, stream_seed
+from placebench.robot.names import Side
+from placebench.seeding import Stream, stream_rng
+
+
+def robot_observation(driver: RobotDriver, side: Side) -> dict[str, NDArray[Any]]:
+    """The observation's keys that need no camera: joint states, the gripper, odometry."""
+    states = driver.sensors.joint_states()
+    gripper = driver.gripper(side)
+    base = driver.base.pose()
+    return {
+        "joint_positions": states.positions.astype(np.float64),
+        "joint_velocities": states.velocities.astype(np.float64),
+        "gripper_gap": np.array([gripper.gap()], dtype=np.float64),
+        "pad_forces": np.asarray(gripper.pad_forces(), dtype=np.float64),
+        "base_pose": np.array([base.x, base.y, base.yaw], dtype=np.float64),
+    }
 
 
 @dataclass(frozen=True)
@@ -60,16 +76,10 @@ class Episode:
 
     def __init__(self, suite: SuiteConfig, master_seed: int, trial: int, config: EpisodeConfig) -> None:
         self.suite, self.master_seed, self.trial, self.config = suite, master_seed, trial, config
-        self.scene = generate_scene(suite, trial, master_seed)
-        truth = self.scene.truth
-        assert truth.side is not None
-        self.side = truth.side
-        seed = (master_seed, suite.name, trial)
-        self.world: TrialWorld = build_trial_world(
-            self.scene, suite.robot.grasp_mode, stream_seed(*seed, Stream.SENSORS), depth=suite.sensors.depth
-        )
+        self.world: TrialWorld = trial_world(suite, master_seed, trial)
+        self.scene, self.side = self.world.scene, self.world.side
         self.sim, self.driver = self.world.sim, self.world.driver
-        self._rng = stream_rng(*seed, Stream.PIPELINE)
+        self._rng = stream_rng(master_seed, suite.name, trial, Stream.PIPELINE)
         self.cloud = self._scan() if config.cloud_points else None
         self._object_in_tool = self.world.object_in_tool()  # truth: the judge's intended pose
         self.servo = TargetServo(self.driver, self.side, config.step)
@@ -133,16 +143,7 @@ class Episode:
 
     def observe(self) -> dict[str, NDArray[Any]]:
         """What the robot senses now: depth image, joint states, gripper, odometry (and the cloud)."""
-        states = self.driver.sensors.joint_states()
-        gripper = self.driver.gripper(self.side)
-        base = self.driver.base.pose()
-        obs: dict[str, NDArray[Any]] = {
-            "joint_positions": states.positions.astype(np.float64),
-            "joint_velocities": states.velocities.astype(np.float64),
-            "gripper_gap": np.array([gripper.gap()], dtype=np.float64),
-            "pad_forces": np.asarray(gripper.pad_forces(), dtype=np.float64),
-            "base_pose": np.array([base.x, base.y, base.yaw], dtype=np.float64),
-        }
+        obs = robot_observation(self.driver, self.side)
         if self.camera is not None:
             self.sim.forward()
             obs["depth"] = self.camera.capture(self.sim.data, self._rng).depth.astype(np.float32)

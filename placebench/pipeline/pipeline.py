@@ -120,6 +120,13 @@ class PipelineResult:
         return self.poses[0] if self.poses else None
 
     @property
+    def place_surface(self) -> Surface | None:
+        """The surface the place stage gets: the approach's update of it where it looked again."""
+        if self.approach is not None and self.approach.surface is not None:
+            return self.approach.surface
+        return self.surface
+
+    @property
     def failed(self) -> StageRecord | None:
         """The record of the stage that failed (None if every stage succeeded)."""
         return next((r for r in self.records if not r.success), None)
