@@ -167,10 +167,10 @@ def read_frame_count(path: str | Path) -> int:
     return sum(1 for _ in iio.imiter(str(path), plugin="FFMPEG"))
 
 
-def still(
-    model: mujoco.MjModel, recording: Recording, frame: int, style: FrameStyle | None = None
-) -> NDArray[np.uint8]:
-    """One captioned frame framed closely on the held object (no inset): the report's stills."""
+def stills(
+    model: mujoco.MjModel, recording: Recording, frames: list[int], style: FrameStyle | None = None
+) -> list[NDArray[np.uint8]]:
+    """Captioned frames framed closely on the held object (no inset), one renderer for them all."""
     style = style or FrameStyle(width=480, height=360, inset=0.0, elevation=-35.0)
     with FrameRenderer(model, recording, style) as renderer:
-        return renderer.render(frame, follow=False)
+        return [renderer.render(frame, follow=False) for frame in frames]

@@ -25,7 +25,7 @@ from placebench.exceptions import PlacebenchError
 from placebench.replay.frames import FrameStyle
 from placebench.replay.run_directory import RunDirectory, TrialId
 from placebench.replay.timeline import release_time
-from placebench.replay.video import VideoOptions, clip_window, encode, frame_indices, still
+from placebench.replay.video import VideoOptions, clip_window, encode, frame_indices, stills
 from placebench.runner.trial_spec import RECORDINGS
 
 logger = logging.getLogger(__name__)
@@ -116,14 +116,14 @@ def img_tag(png: bytes, alt: str, width: int | None = None) -> str:
 def _clip(run: RunDirectory, tid: TrialId, budget: MediaBudget) -> str:
     recording = run.recording(tid)
     model = run.scene(tid).model
-    parts = []
     released = release_time(recording)
-    for label, frame in (
-        ("at release", recording.frame_at(released) if released is not None else None),
-        ("at the end", recording.frames - 1),
-    ):
-        if frame is not None:
-            parts.append(img_tag(_png(still(model, recording, frame)), f"{tid} {label}", 360))
+    wanted = [("at the end", recording.frames - 1)]
+    if released is not None:
+        wanted.insert(0, ("at release", recording.frame_at(released)))
+    images = stills(model, recording, [frame for _, frame in wanted])
+    parts = [
+        img_tag(_png(image), f"{tid} {label}", 360) for (label, _), image in zip(wanted, images, strict=True)
+    ]
     if budget.used_clips >= budget.clips or budget.used_bytes >= budget.max_bytes:
         budget.skipped.append(str(tid.trial))
         return "".join(parts)
