@@ -231,16 +231,35 @@ def _marked(marker: str) -> list[int]:
     return found
 
 
+def _hung_trials(marker: str) -> list[int]:
+    """The marked processes that are trials: children of the run's fork server."""
+    marked = set(_marked(marker))
+    trials = []
+    for pid in marked:
+        try:
+            status = Path(f"/proc/{pid}/status").read_text()
+            parent = int(next(line.split()[1] for line in status.splitlines() if line.startswith("PPid:")))
+            if parent in marked and b"forkserver" in Path(f"/proc/{parent}/cmdline").read_bytes():
+                trials.append(pid)
+        except (OSError, StopIteration, ValueError):
+            continue
+    return trials
+
+
 def _running_hung_trials(tmp_path: Path) -> tuple[Path, str, subprocess.Popen[str]]:
-    """A runner in its own process with two hung trials running: (out, marker, the runner)."""
+    """A runner in its own process with two hung trials running: (out, marker, the runner).
+
+    It waits for the two trial processes themselves (children of the fork server), not for a
+    count of processes, which a process forked for an instant (before its exec) can fill.
+    """
     out = tmp_path / "out"
     marker = uuid.uuid4().hex
     proc = _spawn(out, marker)
-    deadline = time.monotonic() + 60
-    while len(_marked(marker)) < 4 and time.monotonic() < deadline:  # runner, fork server, 2 trials
+    deadline = time.monotonic() + 120
+    while len(_hung_trials(marker)) < 2 and time.monotonic() < deadline:
         time.sleep(0.2)
     time.sleep(1.0)
-    assert len(_marked(marker)) >= 4
+    assert len(_hung_trials(marker)) == 2, _marked(marker)
     return out, marker, proc
 
 
