@@ -46,13 +46,19 @@ class NonSurfaceKind(Enum):
 
 
 class ObjectSetKind(Enum):
-    """Which objects a suite draws from."""
+    """Which objects a suite draws from.
+
+    The parametric named set (``simple``, ``complex``, ``all``), the scanned ``real`` set, both
+    (``every``), ``named`` objects of either, or a user ``directory``.
+    """
 
     SIMPLE = "simple"
     COMPLEX = "complex"
     ALL = "all"
     NAMED = "named"
     DIRECTORY = "directory"
+    REAL = "real"
+    EVERY = "every"
 
 
 class SceneMode(Enum):
@@ -70,8 +76,9 @@ class ObjectsConfig:
     """The held objects of a suite.
 
     Attributes:
-        set: Which set: simple, complex, all, named (``names``) or directory (``directory``).
-        names: Object names for ``set = "named"``.
+        set: Which set: simple, complex, all (the parametric set), real (the scans), every
+            (both), named (``names``) or directory (``directory``).
+        names: Object names (of either set) for ``set = "named"``.
         directory: A user directory of meshes for ``set = "directory"``.
         scale: Range of a uniform random scale applied to each object (unseen size variants).
     """

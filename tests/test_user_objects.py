@@ -83,7 +83,7 @@ def test_two_metres_across(tmp_path: Path) -> None:
 
 def test_too_wide_for_the_gripper(tmp_path: Path) -> None:
     path = _write(trimesh.creation.box(extents=[0.2, 0.2, 0.2]), tmp_path / "crate.stl")
-    with pytest.raises(UserObjectError, match=r"crate\.stl: .*wide in every direction and cannot be held"):
+    with pytest.raises(UserObjectError, match=r"crate\.stl: .*wide in every direction; it cannot be held"):
         load_directory(path.parent)
 
 

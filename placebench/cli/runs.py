@@ -51,6 +51,17 @@ def _header_printer(quiet: bool) -> Callable[[RunPlan], None] | None:
     return header
 
 
+def _line_printer(quiet: bool) -> Callable[[str], None] | None:
+    """Lines of work before the first trial (objects being prepared), on the terminal."""
+    if quiet:
+        return None
+
+    def line(text: str) -> None:
+        print(text, file=sys.stderr, flush=True)
+
+    return line
+
+
 def _run_options(args: argparse.Namespace, out: Path, **specific: Any) -> RunOptions:
     """The options ``run`` and ``compare`` share, read from ``args``, plus the command's own."""
     from placebench.runner.executor import ExecutorKind
@@ -128,7 +139,9 @@ def _run(args: argparse.Namespace) -> int:
         images=ArtifactPolicy.parse(args.images),
         record=ArtifactPolicy.parse(args.record, "--record"),
     )
-    result = run_suite(options, _progress_printer(args.quiet), _header_printer(args.quiet))
+    result = run_suite(
+        options, _progress_printer(args.quiet), _header_printer(args.quiet), _line_printer(args.quiet)
+    )
     print(acceptance_table(result.summary))
     breakdown = format_breakdown(result.table)
     if breakdown:
@@ -167,7 +180,9 @@ def _compare(args: argparse.Namespace) -> int:
         images=ArtifactPolicy.NONE,
     )
 
-    result = run_suite(options, _progress_printer(args.quiet), _header_printer(args.quiet))
+    result = run_suite(
+        options, _progress_printer(args.quiet), _header_printer(args.quiet), _line_printer(args.quiet)
+    )
     check_columns(args.metric, args.by, result.table)
     rows = compare_table(result.table, stage, args.metric, args.by)
     text = format_comparisons(rows, args.by, args.metric)

@@ -40,7 +40,13 @@ def _stable_pose(args: argparse.Namespace) -> int:
             print(f"  {msg}", file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
-    table = run_benchmark(objects, algorithms, conditions, args.seed, progress)
+    from placebench.config import ObjectSetKind
+
+    sets = {k.value: k for k in (ObjectSetKind.ALL, ObjectSetKind.REAL, ObjectSetKind.EVERY)}
+    if args.set not in sets:
+        raise InvalidChoiceError("object set", args.set, list(sets))
+    object_set = sets[args.set]
+    table = run_benchmark(objects, algorithms, conditions, args.seed, progress, object_set)
     summary = summarize(table)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -68,7 +74,12 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds stable-pose to the ``placebench`` command's subparsers."""
     sp = sub.add_parser("stable-pose", help="run the robot-free stable-pose benchmark")
     sp.add_argument("--out", required=True, help="output directory")
-    sp.add_argument("--objects", default="", help="comma-separated object names (default: all)")
+    sp.add_argument(
+        "--objects", default="", help="comma-separated object names (default: every object of --set)"
+    )
+    sp.add_argument(
+        "--set", default="all", help="object set: all (the parametric named set), real (the scans) or every"
+    )
     sp.add_argument(
         "--algo",
         default="thesis,thesis-margin,quasi-static,ransac-plane,bbox,oracle",

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 import trimesh
 
+from placebench.config import ObjectSetKind
 from placebench.constants import BENCHMARK_VERSION, THESIS_TARGETS
 from placebench.evaluation.held_object_scan import scan_held_object
 from placebench.evaluation.stable_pose_check import ModelInput, check_prediction
@@ -34,7 +35,7 @@ from placebench.pipeline.catalog import STABLE_POSE
 from placebench.robot.names import Side
 from placebench.scene.grasp_sampler import GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import stable_poses
-from placebench.scene.object_definition import named_objects
+from placebench.scene.object_sets import object_pool
 from placebench.scene.physical_object import PhysicalObject, named_physical
 from placebench.scene.trial_scene import SceneGenerationError
 from placebench.seeding import trial_rng
@@ -79,9 +80,20 @@ def run_benchmark(
     conditions: Sequence[InputCondition] = tuple(InputCondition),
     master_seed: int = 0,
     progress: Callable[[str], None] | None = None,
+    object_set: ObjectSetKind = ObjectSetKind.ALL,
 ) -> pd.DataFrame:
-    """Runs the benchmark; returns the tidy table (one row per object x condition x algorithm)."""
-    names = list(objects) if objects else sorted(named_objects())
+    """Runs the benchmark; returns the tidy table (one row per object x condition x algorithm).
+
+    Args:
+        objects: Object names; every object of ``object_set`` if None.
+        algorithms: The stable-pose plug-ins.
+        conditions: The input conditions.
+        master_seed: Master seed.
+        progress: Called with a line per object and condition done.
+        object_set: The set when ``objects`` is None: ``all`` (the parametric set), ``real``
+            (the scans) or ``every``.
+    """
+    names = list(objects) if objects else [d.name for d in object_pool(object_set)]
     algos = {a: STABLE_POSE.create(a) for a in algorithms}
     rows: list[dict[str, Any]] = []
     for index, name in enumerate(names):

@@ -35,8 +35,9 @@ from placebench.runner.executor import ExecutorKind, default_workers, make_execu
 from placebench.runner.isolation import abort_all, allow_trials, run_isolated, start_fork_server
 from placebench.runner.progress import Progress, RunPlan
 from placebench.runner.results import ResultStore
-from placebench.runner.run_preparation import RunOptions, algorithm_groups, group_stacks, prepare
+from placebench.runner.run_preparation import RunOptions, algorithm_groups, group_stacks, prepare, run_objects
 from placebench.runner.trial_spec import SUCCESS, TrialSpec, error_row
+from placebench.scene.object_preparation import prepare_objects
 from placebench.versions import versions
 
 __all__ = ["Progress", "RunOptions", "RunPlan", "RunResult", "algorithm_groups", "run_suite"]
@@ -65,6 +66,7 @@ def run_suite(
     options: RunOptions,
     progress: Callable[[Progress], None] | None = None,
     on_plan: Callable[[RunPlan], None] | None = None,
+    on_prepare: Callable[[str], None] | None = None,
 ) -> RunResult:
     """Runs (or resumes) a suite; see the module docstring.
 
@@ -72,6 +74,8 @@ def run_suite(
         options: The command.
         progress: Called at the start and after each finished trial.
         on_plan: Called once everything is checked, before the first trial, with what will run.
+        on_prepare: Called with a line per object being prepared (decomposed, its ground truth
+            computed) before the first trial; only objects no cache holds take time.
 
     Raises:
         PlacebenchError: For bad input, before any trial runs.
@@ -80,6 +84,8 @@ def run_suite(
         StorageError: If a row cannot be stored (full disk, directory gone); what is stored stays.
     """
     cfg, groups, seed, store = prepare(options)
+    # Decompositions and ground truth once per mesh, now: never inside a trial's time limit.
+    prepare_objects(run_objects(cfg, options.objects_dir), report=on_prepare)
     stacks = group_stacks(options.algorithms, options.stacks)
     scan = store.scan(cfg.name, seed, cfg.trials, len(groups))
     for line in scan.report():

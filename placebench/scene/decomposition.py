@@ -1,7 +1,11 @@
-"""Convex decomposition of object meshes with CoACD, cached on disk by mesh hash.
+"""Convex decomposition of object meshes with CoACD, cached on disk by mesh hash and settings.
 
-CoACD takes seconds to a minute per object, so every decomposition is stored as
-``<sha256 of the mesh>.npz`` (one array of hull vertices per part). Two caches are searched: the
+Two settings (:class:`DecompositionSettings`): :data:`CLASSIC` for the parametric named set
+(unbounded parts, fine resolution: 10-60 s per object, stored as ``<sha256 of the mesh>.npz``),
+and :data:`SCAN` for meshes from files (user meshes, the real set): a solid that nearly fills its
+convex hull is that hull, and CoACD runs at a coarser resolution with a bounded number of parts,
+so a scan is decomposed in seconds (``benchmarks/bench_decomposition.py``), stored as
+``<sha256>-scan.npz``. Each file holds one array of hull vertices per part. Two caches are searched: the
 decompositions shipped with the named object set (``objects/generated/decompositions``, read-only
 data in the repository) and the user cache (``$PLACEBENCH_CACHE_DIR/decompositions``, by default
 ``~/.cache/placebench``), where new ones are written atomically (write to a temporary file, then
@@ -27,10 +31,47 @@ logger = logging.getLogger(__name__)
 
 #: Environment variable of the user cache directory.
 CACHE_DIR_ENV = "PLACEBENCH_CACHE_DIR"
-#: CoACD concavity thresholds tried in turn until the hulls' volume is within tolerance.
-THRESHOLDS = (0.03, 0.02)
-#: Largest relative excess volume of the union of the hulls over the mesh.
-VOLUME_TOLERANCE = 0.045
+
+
+@dataclass(frozen=True)
+class DecompositionSettings:
+    """How CoACD decomposes a mesh.
+
+    Attributes:
+        name: Part of the cache file name ("" for the classic settings' bare hash).
+        thresholds: CoACD concavity thresholds tried in turn until the volume is within tolerance.
+        max_parts: Most convex parts (-1: unbounded).
+        preprocess_mode: CoACD's manifold pre-processing ("auto", "on" or "off"; the loader
+            hands over watertight meshes, and re-meshing a scan costs more than it gives).
+        preprocess_resolution: CoACD's manifold pre-processing resolution.
+        resolution: CoACD's sampling resolution.
+        mcts_iterations: CoACD's tree-search iterations.
+        mcts_max_depth: CoACD's tree-search depth.
+        hull_fill: A mesh filling at least this share of its convex hull is the hull (one part);
+            0 disables the shortcut.
+        volume_tolerance: Largest relative excess volume of the union of the hulls over the mesh.
+    """
+
+    name: str
+    thresholds: tuple[float, ...]
+    max_parts: int
+    preprocess_mode: str
+    preprocess_resolution: int
+    resolution: int
+    mcts_iterations: int
+    mcts_max_depth: int
+    hull_fill: float
+    volume_tolerance: float = 0.045
+
+    def file_name(self, digest: str) -> str:
+        """The cache file of a mesh's decomposition."""
+        return f"{digest}.npz" if not self.name else f"{digest}-{self.name}.npz"
+
+
+#: The parametric named set's settings (as shipped since version 1).
+CLASSIC = DecompositionSettings("", (0.03, 0.02), -1, "auto", 50, 2000, 100, 3, 0.0)
+#: Meshes from files (user meshes, the real set): seconds per object, at most 48 parts.
+SCAN = DecompositionSettings("scan", (0.02,), 48, "off", 50, 1000, 60, 2, 0.95)
 
 
 class DecompositionError(PlacebenchError):
@@ -94,55 +135,81 @@ def _load(path: Path, digest: str) -> ConvexDecomposition | None:
     return ConvexDecomposition(parts, digest)
 
 
-def save(decomposition: ConvexDecomposition, directory: Path) -> Path:
+def save(
+    decomposition: ConvexDecomposition, directory: Path, settings: DecompositionSettings = CLASSIC
+) -> Path:
     """Writes a decomposition atomically into ``directory``; returns its path."""
-    target = directory / f"{decomposition.mesh_hash}.npz"
+    target = directory / settings.file_name(decomposition.mesh_hash)
     with atomic_path(target) as tmp, open(tmp, "wb") as fh:
         arrays = {f"part_{i}": p for i, p in enumerate(decomposition.parts)}
         np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
     return target
 
 
-def cached(mesh: trimesh.Trimesh) -> ConvexDecomposition | None:
-    """The cached decomposition of ``mesh``, if any cache has it."""
+def cached(mesh: trimesh.Trimesh, settings: DecompositionSettings = CLASSIC) -> ConvexDecomposition | None:
+    """The cached decomposition of ``mesh`` with ``settings``, if any cache has it."""
     digest = mesh_hash(mesh)
     for directory in (shipped_dir(), user_cache_dir()):
-        found = _load(directory / f"{digest}.npz", digest)
+        found = _load(directory / settings.file_name(digest), digest)
         if found is not None:
             return found
     return None
 
 
-def decompose(mesh: trimesh.Trimesh, seed: int = 0) -> ConvexDecomposition:
+def decompose(
+    mesh: trimesh.Trimesh,
+    seed: int = 0,
+    settings: DecompositionSettings = CLASSIC,
+    store: Path | None = None,
+) -> ConvexDecomposition:
     """The convex decomposition of a mesh, from a cache or computed with CoACD and cached.
 
     Args:
         mesh: A watertight mesh in metres.
         seed: CoACD's random seed (decompositions are deterministic for a seed).
+        settings: CoACD's settings.
+        store: Where a new decomposition is written (the user cache by default).
 
     Raises:
         DecompositionError: If CoACD fails or returns nothing.
     """
-    found = cached(mesh)
+    found = cached(mesh, settings)
     if found is not None:
         return found
+    best = compute(mesh, seed, settings)
+    save(best, store or user_cache_dir(), settings)
+    return best
+
+
+def compute(
+    mesh: trimesh.Trimesh, seed: int = 0, settings: DecompositionSettings = CLASSIC
+) -> ConvexDecomposition:
+    """Decomposes a mesh (no cache).
+
+    Raises:
+        DecompositionError: If CoACD fails or returns nothing.
+    """
+    digest = mesh_hash(mesh)
+    volume = float(mesh.volume)
+    hull = mesh.convex_hull
+    if settings.hull_fill > 0 and volume >= settings.hull_fill * float(hull.volume):
+        return ConvexDecomposition((np.asarray(hull.vertices, dtype=float),), digest)
     import coacd  # imported lazily: a cache hit needs no CoACD
 
     coacd.set_log_level("error")
-    digest = mesh_hash(mesh)
-    volume = float(mesh.volume)
     best: ConvexDecomposition | None = None
-    for threshold in THRESHOLDS:
+    for threshold in settings.thresholds:
         logger.info("CoACD decomposition of mesh %s (threshold %.3f)...", digest[:12], threshold)
         try:
             parts = coacd.run_coacd(
                 coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)),
                 threshold=threshold,
-                max_convex_hull=-1,
-                preprocess_resolution=50,
-                resolution=2000,
-                mcts_iterations=100,
-                mcts_max_depth=3,
+                max_convex_hull=settings.max_parts,
+                preprocess_mode=settings.preprocess_mode,
+                preprocess_resolution=settings.preprocess_resolution,
+                resolution=settings.resolution,
+                mcts_iterations=settings.mcts_iterations,
+                mcts_max_depth=settings.mcts_max_depth,
                 seed=seed,
             )
         except Exception as exc:  # CoACD raises plain RuntimeErrors from C++
@@ -150,8 +217,7 @@ def decompose(mesh: trimesh.Trimesh, seed: int = 0) -> ConvexDecomposition:
         if not parts:
             raise DecompositionError(f"CoACD returned no parts for mesh {digest[:12]}")
         best = ConvexDecomposition(tuple(np.asarray(v, dtype=float) for v, _ in parts), digest)
-        if best.volume() <= volume * (1.0 + VOLUME_TOLERANCE):
+        if best.volume() <= volume * (1.0 + settings.volume_tolerance):
             break
     assert best is not None
-    save(best, user_cache_dir())
     return best

@@ -310,20 +310,35 @@ def _from_json(text: str) -> tuple[StablePoseTruth, ...] | None:
     )
 
 
-def stable_poses(obj: PhysicalObject, seed: int = 0) -> tuple[StablePoseTruth, ...]:
-    """The object's ground-truth stable poses, from a cache or computed (and cached).
+def _key(obj: PhysicalObject, seed: int) -> str:
+    return f"{obj.fingerprint()}-v{GROUND_TRUTH_VERSION}-s{seed}.json"
 
-    Args:
-        obj: The object.
-        seed: Seed of the drop experiment (part of the cache key).
-    """
-    key = f"{obj.fingerprint()}-v{GROUND_TRUTH_VERSION}-s{seed}.json"
+
+def cached_stable_poses(obj: PhysicalObject, seed: int = 0) -> tuple[StablePoseTruth, ...] | None:
+    """The object's ground-truth stable poses if a cache holds them, else None."""
+    key = _key(obj, seed)
     for directory in (shipped_dir(), cache_dir()):
         path = directory / key
         if path.is_file():
             found = _from_json(path.read_text())
             if found is not None:
                 return found
+    return None
+
+
+def stable_poses(
+    obj: PhysicalObject, seed: int = 0, store: Path | None = None
+) -> tuple[StablePoseTruth, ...]:
+    """The object's ground-truth stable poses, from a cache or computed (and cached).
+
+    Args:
+        obj: The object.
+        seed: Seed of the drop experiment (part of the cache key).
+        store: Where new ground truth is written (the user cache by default).
+    """
+    found = cached_stable_poses(obj, seed)
+    if found is not None:
+        return found
     poses = compute_stable_poses(obj, np.random.default_rng(seed))
-    atomic_write(cache_dir() / key, _to_json(poses).encode())
+    atomic_write((store or cache_dir()) / _key(obj, seed), _to_json(poses).encode())
     return poses

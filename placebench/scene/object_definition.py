@@ -97,6 +97,7 @@ _KEYS = {
     "params",
     "scale",
     "mesh",
+    "provenance",
 }
 
 
@@ -138,6 +139,8 @@ def parse_definition(data: Mapping[str, Any], source: str, base_dir: Path | None
     mesh = data.get("mesh")
     if (gen is None) == (mesh is None):
         raise ObjectDefinitionError(f"{source}: give exactly one of 'generator' or 'mesh'")
+    if not isinstance(data.get("provenance", {}), Mapping):
+        raise ObjectDefinitionError(f"{source}: [provenance] must be a table")
     params = data.get("params", {})
     if not isinstance(params, Mapping):
         raise ObjectDefinitionError(f"{source}: [params] must be a table")
@@ -199,8 +202,23 @@ def named_objects() -> dict[str, ObjectDefinition]:
     Raises:
         ObjectDefinitionError: If a file is malformed or two files share a name.
     """
+    return _definitions(objects_dir())
+
+
+def real_objects() -> dict[str, ObjectDefinition]:
+    """The ``real`` set: scanned household objects of ``objects/real/*.toml``, by name (sorted).
+
+    Built by ``scripts/build_real_set.py`` from LIBERO's MIT-licensed scans.
+
+    Raises:
+        ObjectDefinitionError: If a file is malformed or two files share a name.
+    """
+    return _definitions(objects_dir() / "real")
+
+
+def _definitions(directory: Path) -> dict[str, ObjectDefinition]:
     found: dict[str, ObjectDefinition] = {}
-    for path in sorted(objects_dir().glob("*.toml")):
+    for path in sorted(directory.glob("*.toml")):
         definition = load_definition(path)
         if definition.name in found:
             raise ObjectDefinitionError(f"{path}: duplicate object name {definition.name!r}")
@@ -209,12 +227,15 @@ def named_objects() -> dict[str, ObjectDefinition]:
 
 
 def named_object(name: str) -> ObjectDefinition:
-    """One named object.
+    """One object of the named set or of the real set, by name.
 
     Raises:
         InvalidChoiceError: If there is no such object.
     """
     library = named_objects()
-    if name not in library:
-        raise InvalidChoiceError("object", name, sorted(library))
-    return library[name]
+    if name in library:
+        return library[name]
+    real = real_objects()
+    if name not in real:
+        raise InvalidChoiceError("object", name, sorted(library) + sorted(real))
+    return real[name]

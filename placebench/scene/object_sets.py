@@ -1,10 +1,10 @@
-"""Which objects a suite draws from: the named set by class, a list of names, or a user directory."""
+"""Which objects a suite draws from: the named set by class, the real set, names, or a user directory."""
 
 from __future__ import annotations
 
 from placebench.config import ObjectSetKind
 from placebench.exceptions import InvalidChoiceError
-from placebench.scene.object_definition import ObjectClass, ObjectDefinition, named_objects
+from placebench.scene.object_definition import ObjectClass, ObjectDefinition, named_objects, real_objects
 
 
 def object_pool(
@@ -23,8 +23,13 @@ def object_pool(
         if problems:
             raise UserObjectError("; ".join(problems))
         return definitions
+    if kind is ObjectSetKind.REAL:
+        return list(real_objects().values())
     library = named_objects()
+    if kind is ObjectSetKind.EVERY:
+        return list(library.values()) + list(real_objects().values())
     if kind is ObjectSetKind.NAMED:
+        library = {**library, **real_objects()}
         missing = [n for n in names if n not in library]
         if missing:
             raise InvalidChoiceError("object", missing[0], sorted(library))

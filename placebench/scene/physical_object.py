@@ -11,7 +11,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-from placebench.scene.decomposition import ConvexDecomposition, decompose
+from placebench.scene.decomposition import CLASSIC, SCAN, ConvexDecomposition, decompose
 from placebench.scene.generators import Primitive, generator
 from placebench.scene.object_definition import ObjectClass, ObjectDefinition
 
@@ -189,7 +189,8 @@ def build_physical(definition: ObjectDefinition, mesh: trimesh.Trimesh | None = 
     elif primitive is Primitive.CYLINDER:
         size = (max(ext[0], ext[1]) / 2.0, ext[2] / 2.0)
     else:
-        decomposition: ConvexDecomposition = decompose(mesh)
+        settings = SCAN if definition.mesh_path is not None else CLASSIC  # files: scans, user meshes
+        decomposition: ConvexDecomposition = decompose(mesh, settings=settings)
         parts = decomposition.parts
     return PhysicalObject(
         name=definition.name,

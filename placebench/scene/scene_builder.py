@@ -27,7 +27,8 @@ from placebench.robot.model import load_scene_spec
 from placebench.robot.names import Side
 from placebench.scene.clutter_layout import SurfaceLayout
 from placebench.scene.furniture import Furniture, PlacementSurface, add_furniture, sample_params
-from placebench.scene.grasp_sampler import MAX_WIDTH, Grasp, GraspSamplingError, sample_grasp
+from placebench.scene.grasp_sampler import Grasp, GraspSamplingError
+from placebench.scene.gripper_fit import largest_scale, trial_grasp
 from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
 from placebench.scene.object_definition import ObjectDefinition
 from placebench.scene.object_sets import object_pool
@@ -222,9 +223,8 @@ def generate_scene(
         definition = pool[int(rng.integers(len(pool)))]
     scale = float(rng.uniform(*cfg.objects.scale))
     if cfg.mode is SceneMode.ROBOT:
-        # A size variant must still fit the gripper somewhere.
-        smallest = float(np.min(build_physical(definition).extents))
-        scale = min(scale, MAX_WIDTH / smallest)
+        # A size variant must still fit the gripper somewhere (the one gripper-fit rule).
+        scale = largest_scale(build_physical(definition).mesh, scale)
     held = _scaled(definition, scale)
     if cfg.mode is SceneMode.ROBOT_FREE:
         return robot_free_scene(cfg, trial, seed0, held, definition, scale, rng)
@@ -244,7 +244,7 @@ def generate_scene(
     bodies = [b for b, _, _ in clutter] + [HELD_BODY]
     for attempt in range(GRASP_ATTEMPTS):
         try:
-            grasp = sample_grasp(held.mesh, rng, com=held.com)
+            grasp = trial_grasp(held.mesh, rng, com=held.com)
         except GraspSamplingError as exc:
             raise SceneGenerationError(f"trial {trial}: {definition.name}: {exc}") from None
         if _try_grasp(sim, cfg, side, grasp, bodies):

@@ -14,7 +14,7 @@ from collections.abc import Collection
 import numpy as np
 import trimesh
 
-from placebench.scene.grasp_sampler import MAX_WIDTH, GraspSamplingError, sample_grasp
+from placebench.scene.gripper_fit import fit_problem
 from placebench.scene.object_definition import ObjectDefinition
 from placebench.suite_checks import Limits
 
@@ -24,19 +24,6 @@ MASS = Limits(0.005, 1.8, "kg", "up to the PR2 arm's payload")
 DENSITY = Limits(20.0, 20000.0, "kg/m^3", "rigid foam to tungsten")
 #: Sliding friction coefficients (MuJoCo's first friction value).
 FRICTION = Limits(0.05, 2.0, "", "ice to rubber")
-
-
-def min_width(mesh: trimesh.Trimesh) -> float:
-    """The object's smallest width over the directions normal to its convex hull's facets, metres.
-
-    Unlike the axis-aligned extents, this is the same however the mesh is turned in its file (a
-    17 mm plate tilted by 45 degrees is 17 mm thin, not 95 mm).
-    """
-    hull = mesh.convex_hull
-    normals = np.asarray(hull.facets_normal if len(hull.facets) else hull.face_normals, dtype=float)
-    normals = np.vstack([normals, np.asarray(hull.face_normals, dtype=float)])
-    proj = np.asarray(hull.vertices, dtype=float) @ normals.T
-    return float(np.min(proj.max(axis=0) - proj.min(axis=0)))
 
 
 def physical_problems(
@@ -91,18 +78,8 @@ def physical_problems(
                 f"{where}: com_offset = {offset.tolist()} m puts the centre of mass outside the object "
                 f"(its extents are {np.round(mesh.extents, 3).tolist()} m)"
             )
-    width = min_width(mesh)
-    if width > MAX_WIDTH:
-        problems.append(
-            f"{definition.mesh_path}: the object is at least {width:.3f} m wide in every direction and "
-            f"cannot be held: the gripper closes on at most {MAX_WIDTH} m"
-        )
-    elif not problems:  # the scene generator's own grasp rules (pads, palm), not an estimate
-        try:
-            sample_grasp(mesh, np.random.default_rng(0))
-        except GraspSamplingError:
-            problems.append(
-                f"{definition.mesh_path}: no grasp of the PR2 gripper fits the object (the pads must "
-                f"close on at most {MAX_WIDTH} m of it, with the palm clear); it cannot be held"
-            )
+    if not problems:  # the one gripper-fit rule of the grasp sampler and the scene generator
+        fit = fit_problem(mesh)
+        if fit is not None:
+            problems.append(f"{definition.mesh_path}: {fit}; it cannot be held")
     return problems

@@ -12,6 +12,7 @@ with one name and a sidecar without a mesh are problems too.
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Collection
 from pathlib import Path
 
 import numpy as np
@@ -119,14 +120,20 @@ def load_user_mesh(definition: ObjectDefinition) -> trimesh.Trimesh:
     return mesh
 
 
-def check_user_mesh(definition: ObjectDefinition) -> list[str]:
-    """Every problem of one user mesh and its sidecar (empty if it is usable)."""
+def check_user_mesh(definition: ObjectDefinition, given: Collection[str] | None = None) -> list[str]:
+    """Every problem of one user mesh and its sidecar (empty if it is usable).
+
+    Args:
+        definition: The mesh's definition.
+        given: The keys its definition sets; read from the mesh's sidecar if None.
+    """
     try:
         mesh = load_user_mesh(definition)
     except UserObjectError as exc:
         return [str(exc)]
     assert definition.mesh_path is not None
-    return physical_problems(definition, mesh, frozenset(_sidecar(definition.mesh_path)))
+    keys = frozenset(_sidecar(definition.mesh_path) if given is None else given)
+    return physical_problems(definition, mesh, keys)
 
 
 def directory_definitions(directory: str | Path) -> tuple[list[ObjectDefinition], list[str]]:

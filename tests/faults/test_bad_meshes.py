@@ -96,7 +96,10 @@ MESH_CASES = {
     "no volume": (_flat, r"sheet\.obj: the mesh (encloses no usable volume|is not watertight)"),
     "too large": (_huge, r"beam\.stl: the object is 2\.00 m across; at most 0\.4"),
     "millimetres, no scale": (_millimetres, r"carton\.stl: .* m across.*scale = 0\.001"),
-    "wider than the gripper": (_wide, r"crate\.stl: the object is at least 0\.200 m wide in every direction"),
+    "wider than the gripper": (
+        _wide,
+        r"crate\.stl: no grasp of the PR2 gripper fits.*at least 0\.200 m wide in every direction",
+    ),
     "no grasp fits": (_plate, r"plate\.stl: no grasp of the PR2 gripper fits"),
     "two disjoint parts": (_two_parts, r"pair\.stl: the mesh has 2 disjoint parts"),
     "two files, one name": (_same_name, r"2 meshes are named 'thing' \(thing\.obj, thing\.stl\)"),
