@@ -81,3 +81,24 @@ def test_objects_are_prepared_once_before_trials_with_progress(
     second = prepare_objects([definition], report=again.append)
     assert again == []
     assert not second[0].computed
+
+
+def test_a_run_prepares_a_new_mesh_before_its_first_trial_and_says_so(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.faults.helpers import cli
+
+    monkeypatch.setenv("PLACEBENCH_CACHE_DIR", str(tmp_path / "cache"))
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    trimesh.creation.box(extents=[0.05, 0.04, 0.1]).union(
+        trimesh.creation.box(extents=[0.02, 0.09, 0.02]), engine="manifold"
+    ).export(meshes / "tee.stl")
+    out = tmp_path / "out"
+    argv = ["run", "--suite", "stable-pose", "--trials", "1", "--workers", "1", "--objects", str(meshes)]
+    ran = cli(capsys, *argv, "--out", str(out))
+    assert ran.code == 0
+    before = ran.err.index("prepared object 1/1 tee:")
+    assert before < ran.err.index("1/1 trials")  # before the first trial, not inside it
+    again = cli(capsys, *argv, "--out", str(tmp_path / "again"))
+    assert "preparing object" not in again.err  # cached by content

@@ -99,15 +99,19 @@ def _list(args: argparse.Namespace) -> int:
             print(f"{name:12s} {cfg.trials:4d} trials  {cfg.description}")
         return 0
     from placebench.scene.generators import generator
-    from placebench.scene.object_definition import named_objects
+    from placebench.scene.object_definition import named_objects, real_objects
+    from placebench.scene.user_objects import load_user_mesh
 
-    print(f"{'name':18s} {'class':8s} {'generator':15s} {'size (mm)':18s} {'mass (g)':>8s}")
-    for name, d in named_objects().items():
-        assert d.generator is not None
-        mesh = generator(d.generator)(d.params)
-        mass = d.mass if d.mass is not None else d.density * mesh.volume
-        size = " x ".join(f"{e * 1000:.0f}" for e in mesh.extents)
-        print(f"{name:18s} {d.object_class.value:8s} {d.generator:15s} {size:18s} {mass * 1000:8.0f}")
+    print(f"{'name':28s} {'set':5s} {'class':8s} {'generator':15s} {'size (mm)':18s} {'mass (g)':>8s}")
+    for set_name, library in (("named", named_objects()), ("real", real_objects())):
+        for name, d in library.items():
+            mesh = generator(d.generator)(d.params) if d.generator is not None else load_user_mesh(d)
+            mass = d.mass if d.mass is not None else d.density * mesh.volume
+            size = " x ".join(f"{e * 1000:.0f}" for e in mesh.extents)
+            made = d.generator or "scan"
+            print(
+                f"{name:28s} {set_name:5s} {d.object_class.value:8s} {made:15s} {size:18s} {mass * 1000:8.0f}"
+            )
     return 0
 
 

@@ -78,8 +78,7 @@ def physical_problems(
                 f"{where}: com_offset = {offset.tolist()} m puts the centre of mass outside the object "
                 f"(its extents are {np.round(mesh.extents, 3).tolist()} m)"
             )
-    if not problems:  # the one gripper-fit rule of the grasp sampler and the scene generator
-        fit = fit_problem(mesh)
-        if fit is not None:
-            problems.append(f"{definition.mesh_path}: {fit}; it cannot be held")
+    fit = fit_problem(mesh)  # the one gripper-fit rule of the grasp sampler and the scene generator
+    if fit is not None:
+        problems.append(f"{definition.mesh_path}: {fit}; it cannot be held")
     return problems
