@@ -22,6 +22,7 @@ from placebench.placing.site_selection import AnyReachable, SiteSelector
 from placebench.placing.thesis_placer import ThesisPlacer
 from placebench.plugins import Entry, Registry
 from placebench.stable_pose.bbox import BoundingBoxStablePose
+from placebench.stable_pose.drop_release import DropReleaseStablePose
 from placebench.stable_pose.oracle import OracleStablePose
 from placebench.stable_pose.quasi_static import QuasiStaticStablePose
 from placebench.stable_pose.ransac_plane import RansacPlaneStablePose
@@ -43,6 +44,11 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
                 "thesis-margin",
                 ThesisMarginStablePose,
                 "thesis patches ranked by stability margin (future work)",
+            ),
+            (
+                "thesis-drop",
+                DropReleaseStablePose,
+                "thesis patches, then faces released as a short drop where the fingers would touch",
             ),
             ("quasi-static", QuasiStaticStablePose, "trimesh's quasi-static stable poses of the hull"),
             ("ransac-plane", RansacPlaneStablePose, "the largest RANSAC planes of the points (UOP-Net RPF)"),

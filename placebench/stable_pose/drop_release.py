@@ -1,0 +1,62 @@
+"""Stable poses released from just above the surface where the fingers would touch it.
+
+The thesis keeps only the faces whose support plane spares the gripper (Algorithm 6). An object
+held by its rim (a plate, a shallow bowl) or pinched across its thickness (a flat pack) then has
+no face at all: every resting face puts a finger between the object and the table. A real robot
+lets such an object go a finger's thickness above the surface and it drops onto that face.
+
+``thesis-drop`` is the thesis's Algorithms 2-7 with one change: a face the fingers cut by at most
+:data:`MAX_DROP` is feasible too, so the patches are ranked largest first whether the gripper
+spares them or not (a plate's bottom before its rim's sliver). The placer already raises
+a release whose gripper would come closer to the surface than its finger clearance
+(:func:`placebench.placing.candidates.release_lift`), so such a face is released that much higher
+and the object drops that far.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from placebench.perception.object_model import ObjectModel
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePose
+from placebench.stable_pose.thesis import RELAXATION, ThesisStablePose
+
+#: Deepest cut of the gripper into a support plane that is released as a drop, metres: a
+#: finger's thickness (2 cm) and its clearance.
+MAX_DROP = 0.03
+
+
+class _AllowedCut(GripperModel):
+    """The gripper, letting a support plane cut it by up to ``allowance`` metres."""
+
+    def __init__(self, boxes: np.ndarray, allowance: float) -> None:
+        super().__init__(boxes)
+        object.__setattr__(self, "allowance", allowance)
+
+    def spared_by(self, normal: np.ndarray, offset: float, clearance: float = 0.002) -> bool:
+        return super().spared_by(normal, offset, clearance - self.allowance)  # type: ignore[attr-defined]
+
+
+def cut_depth(gripper: GripperModel, pose: StablePose) -> float:
+    """How far the gripper reaches below the pose's support plane, metres (0 if it spares it)."""
+    corners = gripper.corners()
+    if len(corners) == 0:
+        return 0.0
+    return max(0.0, -float(np.min(corners @ pose.normal + pose.offset)))
+
+
+class DropReleaseStablePose(ThesisStablePose):
+    """The thesis's patches, then faces released as a short drop where the fingers would touch."""
+
+    name = "thesis-drop"
+
+    def __init__(self, relaxation: float = RELAXATION, max_drop: float = MAX_DROP, seed: int = 0) -> None:
+        super().__init__(relaxation, seed)
+        self.max_drop = max_drop
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        """The thesis's feasible patches, largest first, with faces the fingers cut a little."""
+        if len(gripper.corners()) == 0:
+            return self.candidates(model, gripper)
+        return self.candidates(model, _AllowedCut(gripper.boxes, self.max_drop))
