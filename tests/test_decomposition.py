@@ -36,7 +36,7 @@ def test_second_decomposition_comes_from_the_cache(tmp_path: Path, monkeypatch: 
     monkeypatch.setenv(dec.CACHE_DIR_ENV, str(tmp_path))
     mesh = trimesh.creation.box(extents=[0.05, 0.06, 0.07])
     first = dec.decompose(mesh)  # CoACD on a box: fast
-    assert abs(first.volume() / mesh.volume - 1.0) < dec.VOLUME_TOLERANCE
+    assert abs(first.volume() / mesh.volume - 1.0) < dec.CLASSIC.volume_tolerance
 
     import coacd
 
@@ -54,3 +54,18 @@ def test_a_corrupt_cache_file_is_ignored(tmp_path: Path, monkeypatch: pytest.Mon
     dec.user_cache_dir().mkdir(parents=True)
     (dec.user_cache_dir() / f"{dec.mesh_hash(mesh)}.npz").write_bytes(b"not a zip")
     assert dec.cached(mesh) is None
+
+
+def test_scan_settings_take_a_solid_as_its_hull_and_cache_apart(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv(dec.CACHE_DIR_ENV, str(tmp_path))
+    box = trimesh.creation.box(extents=[0.05, 0.06, 0.07])
+    scan = dec.decompose(box, settings=dec.SCAN)
+    assert len(scan.parts) == 1  # it fills its hull: no CoACD
+    assert (tmp_path / "decompositions" / dec.SCAN.file_name(scan.mesh_hash)).is_file()
+    assert dec.SCAN.file_name(scan.mesh_hash).endswith("-scan.npz")
+    assert dec.cached(box, dec.CLASSIC) is None  # the classic settings' cache is another file
+    ell = box.union(trimesh.creation.box(extents=[0.15, 0.02, 0.02]), engine="manifold")
+    parts = dec.compute(ell, settings=dec.SCAN).parts
+    assert 1 < len(parts) <= dec.SCAN.max_parts

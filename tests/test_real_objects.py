@@ -144,7 +144,8 @@ def test_repair_drops_specks_and_fills_holes() -> None:
     fixed, how = repair(open_box)
     assert how is Repair.HOLES
     assert fixed.is_watertight
-    torn = trimesh.Trimesh(box.vertices, box.faces[:-4], process=True)
-    fixed, how = repair(torn, convex=True)
+    can = trimesh.creation.cylinder(radius=0.03, height=0.1, sections=32)
+    tube = trimesh.Trimesh(can.vertices, can.faces[np.abs(can.face_normals[:, 2]) < 0.5], process=True)
+    fixed, how = repair(tube, convex=True)  # both ends open: too big to fill; a convex solid
     assert how is Repair.HULL
-    assert fixed.volume == pytest.approx(0.05**3)
+    assert fixed.volume == pytest.approx(can.volume)

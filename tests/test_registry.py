@@ -63,7 +63,15 @@ def test_the_catalog_lists_every_built_in() -> None:
 
     assert {stage: reg.builtin_names() for stage, reg in REGISTRIES.items()} == {
         "model_object": ["multiview"],
-        "stable_pose": ["thesis", "thesis-margin", "quasi-static", "ransac-plane", "bbox", "oracle"],
+        "stable_pose": [
+            "thesis",
+            "thesis-margin",
+            "thesis-drop",
+            "quasi-static",
+            "ransac-plane",
+            "bbox",
+            "oracle",
+        ],
         "find_surface": ["ransac", "ransac-freespace"],
         "approach": ["closest-point", "room"],
         "place": ["thesis"],

@@ -156,8 +156,8 @@ def repair(mesh: trimesh.Trimesh, convex: bool = False) -> tuple[trimesh.Trimesh
     joined_pieces = trimesh.util.concatenate(kept) if len(kept) > 1 else kept[0].copy()
     assert isinstance(joined_pieces, trimesh.Trimesh)
     candidate: trimesh.Trimesh = joined_pieces
-    if _one_watertight(candidate):
-        return candidate, Repair.SPECKS
+    if _one_watertight(candidate):  # (trimesh's split closes a missing triangle by itself)
+        return candidate, Repair.SPECKS if len(kept) < len(pieces) else Repair.HOLES
     filled = candidate.copy()
     trimesh.repair.fill_holes(filled)
     trimesh.repair.fix_normals(filled)
