@@ -314,10 +314,12 @@ def _key(obj: PhysicalObject, seed: int) -> str:
     return f"{obj.fingerprint()}-v{GROUND_TRUTH_VERSION}-s{seed}.json"
 
 
-def cached_stable_poses(obj: PhysicalObject, seed: int = 0) -> tuple[StablePoseTruth, ...] | None:
-    """The object's ground-truth stable poses if a cache holds them, else None."""
+def cached_stable_poses(
+    obj: PhysicalObject, seed: int = 0, shipped_only: bool = False
+) -> tuple[StablePoseTruth, ...] | None:
+    """The object's ground-truth stable poses if a cache holds them (or the shipped data), else None."""
     key = _key(obj, seed)
-    for directory in (shipped_dir(), cache_dir()):
+    for directory in (shipped_dir(),) if shipped_only else (shipped_dir(), cache_dir()):
         path = directory / key
         if path.is_file():
             found = _from_json(path.read_text())
@@ -339,6 +341,13 @@ def stable_poses(
     found = cached_stable_poses(obj, seed)
     if found is not None:
         return found
+    return compute_and_store(obj, store, seed)
+
+
+def compute_and_store(
+    obj: PhysicalObject, store: Path | None = None, seed: int = 0
+) -> tuple[StablePoseTruth, ...]:
+    """Computes the object's ground-truth stable poses and writes them (the user cache by default)."""
     poses = compute_stable_poses(obj, np.random.default_rng(seed))
     atomic_write((store or cache_dir()) / _key(obj, seed), _to_json(poses).encode())
     return poses

@@ -76,18 +76,24 @@ def prepare_objects(
             from placebench.scene.user_objects import load_user_mesh
 
             mesh = load_user_mesh(definition)
-            if decompositions.cached(mesh, decompositions.SCAN) is None:
+            if ship:  # shipped data: what only the user cache holds is computed again for the repository
+                digest = decompositions.mesh_hash(mesh)
+                missing = not (decompositions.shipped_dir() / decompositions.SCAN.file_name(digest)).is_file()
+            else:
+                missing = decompositions.cached(mesh, decompositions.SCAN) is None
+            if missing:
                 say(f"preparing object {i}/{total} {definition.name}: convex decomposition...")
                 t0 = time.perf_counter()
                 store = decompositions.shipped_dir() if ship else None
-                decompositions.decompose(mesh, settings=decompositions.SCAN, store=store)
+                found = decompositions.compute(mesh, settings=decompositions.SCAN)
+                decompositions.save(found, store or decompositions.user_cache_dir(), decompositions.SCAN)
                 decomposition_s = time.perf_counter() - t0
         obj = build_physical(definition)
-        poses = ground_truth.cached_stable_poses(obj) if truth else ()
+        poses = ground_truth.cached_stable_poses(obj, shipped_only=ship) if truth else ()
         if poses is None:
             say(f"preparing object {i}/{total} {definition.name}: ground-truth stable poses...")
             t0 = time.perf_counter()
-            poses = ground_truth.stable_poses(obj, store=ground_truth.shipped_dir() if ship else None)
+            poses = ground_truth.compute_and_store(obj, ground_truth.shipped_dir() if ship else None)
             ground_truth_s = time.perf_counter() - t0
         record = PreparedObject(
             definition.name, len(obj.parts), round(decomposition_s, 2), round(ground_truth_s, 2), len(poses)
