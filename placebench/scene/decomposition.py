@@ -160,7 +160,6 @@ def decompose(
     mesh: trimesh.Trimesh,
     seed: int = 0,
     settings: DecompositionSettings = CLASSIC,
-    store: Path | None = None,
 ) -> ConvexDecomposition:
     """The convex decomposition of a mesh, from a cache or computed with CoACD and cached.
 
@@ -168,7 +167,6 @@ def decompose(
         mesh: A watertight mesh in metres.
         seed: CoACD's random seed (decompositions are deterministic for a seed).
         settings: CoACD's settings.
-        store: Where a new decomposition is written (the user cache by default).
 
     Raises:
         DecompositionError: If CoACD fails or returns nothing.
@@ -177,7 +175,7 @@ def decompose(
     if found is not None:
         return found
     best = compute(mesh, seed, settings)
-    save(best, store or user_cache_dir(), settings)
+    save(best, user_cache_dir(), settings)
     return best
 
 

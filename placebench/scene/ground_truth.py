@@ -328,20 +328,17 @@ def cached_stable_poses(
     return None
 
 
-def stable_poses(
-    obj: PhysicalObject, seed: int = 0, store: Path | None = None
-) -> tuple[StablePoseTruth, ...]:
+def stable_poses(obj: PhysicalObject, seed: int = 0) -> tuple[StablePoseTruth, ...]:
     """The object's ground-truth stable poses, from a cache or computed (and cached).
 
     Args:
         obj: The object.
         seed: Seed of the drop experiment (part of the cache key).
-        store: Where new ground truth is written (the user cache by default).
     """
     found = cached_stable_poses(obj, seed)
     if found is not None:
         return found
-    return compute_and_store(obj, store, seed)
+    return compute_and_store(obj, None, seed)
 
 
 def compute_and_store(
