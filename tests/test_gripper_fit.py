@@ -12,6 +12,7 @@ from placebench.scene import gripper_fit
 from placebench.scene.grasp_sampler import MAX_WIDTH, GraspSamplingError
 from placebench.scene.gripper_fit import FIT_TRIES, fit_problem, largest_scale, min_width, trial_grasp
 from placebench.scene.object_definition import real_objects
+from placebench.scene import object_preparation
 from placebench.scene.object_preparation import prepare_objects
 from placebench.scene.user_objects import definition_for, load_user_mesh
 
@@ -79,8 +80,13 @@ def test_objects_are_prepared_once_before_trials_with_progress(
     assert list((tmp_path / "cache" / "decompositions").glob("*-scan.npz"))
     again: list[str] = []
     second = prepare_objects([definition], report=again.append)
-    assert again == []
+    assert again == []  # prepared in this process: nothing to look up
     assert not second[0].computed
+    object_preparation._PREPARED.clear()  # a new process: the caches, by content
+    third = prepare_objects([definition], report=again.append)
+    assert again == []
+    assert not third[0].computed
+    assert third[0].parts == first[0].parts
 
 
 def test_a_run_prepares_a_new_mesh_before_its_first_trial_and_says_so(

@@ -13,7 +13,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from placebench.scene import decomposition as decompositions
 from placebench.scene import ground_truth
@@ -21,6 +21,9 @@ from placebench.scene.object_definition import ObjectDefinition
 from placebench.scene.physical_object import build_physical
 
 logger = logging.getLogger(__name__)
+
+#: What this process has prepared already (a definition and its mesh file's size and time).
+_PREPARED: dict[str, PreparedObject] = {}
 
 
 @dataclass(frozen=True)
@@ -71,7 +74,12 @@ def prepare_objects(
     done = []
     total = len(definitions)
     for i, definition in enumerate(definitions, 1):
+        key = _key(definition)
+        if not ship and key in _PREPARED:  # a second run in this process: nothing to look up
+            done.append(replace(_PREPARED[key], decomposition_s=0.0, ground_truth_s=0.0))
+            continue
         decomposition_s = ground_truth_s = 0.0
+        mesh = None
         if definition.mesh_path is not None:  # files decompose with the scan settings, in seconds
             from placebench.scene.user_objects import load_user_mesh
 
@@ -88,7 +96,7 @@ def prepare_objects(
                 found = decompositions.compute(mesh, settings=decompositions.SCAN)
                 decompositions.save(found, store or decompositions.user_cache_dir(), decompositions.SCAN)
                 decomposition_s = time.perf_counter() - t0
-        obj = build_physical(definition)
+        obj = build_physical(definition, mesh)
         poses = ground_truth.cached_stable_poses(obj, shipped_only=ship) if truth else ()
         if poses is None:
             say(f"preparing object {i}/{total} {definition.name}: ground-truth stable poses...")
@@ -105,4 +113,12 @@ def prepare_objects(
                 f"{record.ground_truth_s:.1f} s"
             )
         done.append(record)
+        _PREPARED[key] = record
     return done
+
+
+def _key(definition: ObjectDefinition) -> str:
+    """A definition and, for a mesh from a file, the file's size and modification time."""
+    path = definition.mesh_path
+    stat = path.stat() if path is not None and path.is_file() else None
+    return repr(definition) + (f"|{stat.st_size}|{stat.st_mtime_ns}" if stat else "")
