@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from placebench.scene import gripper_fit
+from placebench.scene import gripper_fit, object_preparation
 from placebench.scene.grasp_sampler import MAX_WIDTH, GraspSamplingError
 from placebench.scene.gripper_fit import FIT_TRIES, fit_problem, largest_scale, min_width, trial_grasp
 from placebench.scene.object_definition import real_objects
-from placebench.scene import object_preparation
 from placebench.scene.object_preparation import prepare_objects
 from placebench.scene.user_objects import definition_for, load_user_mesh
 
