@@ -38,9 +38,33 @@ def test_a_thin_pack_has_no_flat_thesis_face_but_drops_flat() -> None:
     assert abs(best.normal[2]) > 0.99  # flat, on its largest face
     depth = cut_depth(gripper, best)
     assert 0.0 < depth <= MAX_DROP
-    # The placer lets go that much higher: the fingers stay their clearance above the surface.
+    # The placer lets go that much higher, with the drop clearance (the links reach past the boxes).
     config = PlaceConfig()
-    assert release_lift(config, best, gripper) == pytest.approx(config.finger_clearance + depth)
+    assert release_lift(config, best, gripper) == pytest.approx(config.drop_clearance + depth, abs=1e-3)
+    assert config.drop_clearance > config.finger_clearance
+
+
+def test_a_face_across_the_closing_axis_is_raised_by_the_opening_too() -> None:
+    """Lying on a pad's face: opening moves the lower finger toward the table by half the opening."""
+    model = _model(trimesh.creation.box(extents=[0.06, 0.045, 0.05]))
+    gripper = GripperModel.for_gap(0.045)  # the palm, 10 cm wide, cuts a pad face's plane by 2.75 cm
+    poses = STABLE_POSE.create("thesis-drop").compute(model, gripper)
+    across = [p for p in poses if abs(p.normal[1]) > 0.99]
+    assert across
+    config = PlaceConfig()
+    lift = release_lift(config, across[0], gripper)
+    expected = config.drop_clearance + config.release_opening / 2 + cut_depth(gripper, across[0])
+    assert lift == pytest.approx(expected, abs=1e-3)
+
+
+def test_a_face_the_gripper_spares_keeps_the_thesis_release() -> None:
+    model = _model(trimesh.creation.box(extents=[0.05, 0.06, 0.16]))
+    gripper = GripperModel.for_gap(0.06)
+    pose = ThesisStablePose().compute(model, gripper)[0]
+    config = PlaceConfig()
+    lowest = float(np.min(gripper.corners() @ pose.normal + pose.offset))
+    assert lowest >= 0
+    assert release_lift(config, pose, gripper) == max(config.release_height, config.finger_clearance - lowest)
 
 
 def test_where_the_gripper_spares_a_face_the_choice_is_the_thesis() -> None:

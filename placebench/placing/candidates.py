@@ -59,13 +59,18 @@ def release_lift(config: PlaceConfig, pose: StablePose, gripper: GripperModel) -
     """Height of the support face above the surface at release, metres.
 
     The configured release height, raised where the gripper would come closer to the surface
-    than the finger clearance (an object held near its support face).
+    than the finger clearance (an object held near its support face). Where the gripper's boxes
+    cut the support plane (a face released as a drop) the drop clearance applies instead, plus
+    how far the opening fingers move toward the surface.
     """
     corners = gripper.corners()
     if len(corners) == 0:
         return config.release_height
     lowest = float(np.min(corners @ pose.normal + pose.offset))  # gripper height above the face
-    return max(config.release_height, config.finger_clearance - lowest)
+    if lowest >= 0.0:  # the gripper spares the face (every thesis pose)
+        return max(config.release_height, config.finger_clearance - lowest)
+    opening = 0.5 * config.release_opening * abs(float(pose.normal[1]))  # tool y: the closing axis
+    return max(config.release_height, config.drop_clearance + opening - lowest)
 
 
 class CandidateSearch:

@@ -16,6 +16,10 @@ class PlaceConfig:
         release_height: Height of the object's support face above the surface at release, metres.
         finger_clearance: Least height of the gripper above the surface at release (the release
             is raised when the object is held so low that its fingers would come closer), metres.
+        drop_clearance: The same for a face whose plane the gripper's boxes cut (a stable pose
+            released as a drop, ``thesis-drop``): the finger and palm links reach beyond the
+            boxes, and the fingers open by ``release_opening``, metres.
+        release_opening: How far the fingers open to let go, metres (the gap grows by this).
         pre_place_height: Height of the pre-place pose above the release pose, metres.
         descent_steps: IK waypoints of the straight descent.
         retreat: Distance to back out along the gripper's approach axis after release, metres.
@@ -43,6 +47,8 @@ class PlaceConfig:
     rolls: int = DEFAULT_ROLLS
     release_height: float = 0.004
     finger_clearance: float = 0.01
+    drop_clearance: float = 0.025
+    release_opening: float = 0.04
     pre_place_height: float = 0.10
     descent_steps: int = 4
     retreat: float = 0.10

@@ -209,7 +209,7 @@ class ThesisPlacer(Placer):
         )
         blocked = guarded_descent(robot, side, np.stack(descent), cfg.descent_speed, cfg.contact_imbalance)
         robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
-        gripper.open(min(gripper.gap() + 0.04, GRIPPER_GAP_RANGE[1]), timeout=1.0)
+        gripper.open(min(gripper.gap() + cfg.release_opening, GRIPPER_GAP_RANGE[1]), timeout=1.0)
         release_time = robot.time
         robot.wait(cfg.release_wait)
         self._retreat(ex, candidate)

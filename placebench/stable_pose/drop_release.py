@@ -7,10 +7,10 @@ lets such an object go a finger's thickness above the surface and it drops onto 
 
 ``thesis-drop`` is the thesis's Algorithms 2-7 with one change: a face the fingers cut by at most
 :data:`MAX_DROP` is feasible too, so the patches are ranked largest first whether the gripper
-spares them or not (a plate's bottom before its rim's sliver). The placer already raises
-a release whose gripper would come closer to the surface than its finger clearance
-(:func:`placebench.placing.candidates.release_lift`), so such a face is released that much higher
-and the object drops that far.
+spares them or not (a plate's bottom before its rim's sliver). The placer releases a face whose
+plane the gripper's boxes cut with its drop clearance above the surface
+(:func:`placebench.placing.candidates.release_lift`, ``PlaceConfig.drop_clearance``, plus half the
+fingers' opening where they open toward the surface), and the object drops that far.
 """
 
 from __future__ import annotations
