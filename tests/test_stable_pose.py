@@ -22,7 +22,7 @@ from placebench.stable_pose.oracle import OracleStablePose, OracleTruth
 from placebench.stable_pose.stable_pose import StablePose, StablePoseError
 from placebench.stable_pose.thesis import ThesisStablePose
 
-ALGORITHMS = ["thesis", "thesis-margin", "quasi-static", "ransac-plane", "bbox"]
+ALGORITHMS = ["thesis", "thesis-margin", "thesis-drop", "quasi-static", "ransac-plane", "bbox"]
 
 
 def _model(mesh: trimesh.Trimesh, samples: int = 1500) -> ObjectModel:
@@ -66,7 +66,7 @@ def test_a_box_rests_on_its_largest_face_first() -> None:
     model = _model(box)
     axis = box.bounding_box_oriented.primitive.transform[:3, :3]
     thin = axis[:, int(np.argmin(box.bounding_box_oriented.primitive.extents))]
-    for name in ("thesis", "thesis-margin", "quasi-static", "bbox"):
+    for name in ("thesis", "thesis-margin", "thesis-drop", "quasi-static", "bbox"):
         poses = STABLE_POSE.create(name).compute(model, GripperModel.none())
         assert poses, name
         # The largest face is normal to the box's 0.05 m axis.
@@ -88,7 +88,7 @@ def test_every_algorithm_on_a_can(name: str) -> None:
     model = _model(can)
     poses = STABLE_POSE.create(name).compute(model, GripperModel.none())
     assert poses
-    if name in ("thesis", "thesis-margin", "quasi-static"):
+    if name in ("thesis", "thesis-margin", "thesis-drop", "quasi-static"):
         assert abs(float(poses[0].normal[2])) > 0.98  # on an end, not rolling on its side
     for pose in poses:
         _check_pose(pose, model)

@@ -82,7 +82,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     sp.add_argument(
         "--algo",
-        default="thesis,thesis-margin,quasi-static,ransac-plane,bbox,oracle",
+        default="thesis,thesis-margin,thesis-drop,quasi-static,ransac-plane,bbox,oracle",
         help="comma-separated stable_pose algorithms",
     )
     sp.add_argument("--conditions", default="perfect,scan,partial", help="perfect, scan, partial")

@@ -76,7 +76,15 @@ def scanned_input(name: str, index: int, master_seed: int, views: MultiviewConfi
 
 def run_benchmark(
     objects: Sequence[str] | None = None,
-    algorithms: Sequence[str] = ("thesis", "thesis-margin", "quasi-static", "ransac-plane", "bbox", "oracle"),
+    algorithms: Sequence[str] = (
+        "thesis",
+        "thesis-margin",
+        "thesis-drop",
+        "quasi-static",
+        "ransac-plane",
+        "bbox",
+        "oracle",
+    ),
     conditions: Sequence[InputCondition] = tuple(InputCondition),
     master_seed: int = 0,
     progress: Callable[[str], None] | None = None,
