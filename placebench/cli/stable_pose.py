@@ -18,7 +18,10 @@ def _stable_pose(args: argparse.Namespace) -> int:
     from placebench.evaluation.stable_pose_benchmark import InputCondition, run_benchmark, summarize
     from placebench.pipeline.catalog import STABLE_POSE
 
-    algorithms = [a.strip() for a in args.algo.split(",") if a.strip()]
+    if args.algo is None:
+        algorithms = list(STABLE_POSE.builtin_names())
+    else:
+        algorithms = [a.strip() for a in args.algo.split(",") if a.strip()]
     if not algorithms:
         raise InvalidChoiceError("stable_pose algorithm", args.algo, STABLE_POSE.names())
     for a in algorithms:
@@ -82,8 +85,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     sp.add_argument(
         "--algo",
-        default="thesis,thesis-margin,thesis-drop,quasi-static,ransac-plane,bbox,oracle",
-        help="comma-separated stable_pose algorithms",
+        default=None,
+        help="comma-separated stable_pose algorithms (default: every built-in)",
     )
     sp.add_argument("--conditions", default="perfect,scan,partial", help="perfect, scan, partial")
     sp.add_argument("--seed", type=bounded_int(0, 2**63 - 1), default=0, help="master seed")

@@ -76,15 +76,7 @@ def scanned_input(name: str, index: int, master_seed: int, views: MultiviewConfi
 
 def run_benchmark(
     objects: Sequence[str] | None = None,
-    algorithms: Sequence[str] = (
-        "thesis",
-        "thesis-margin",
-        "thesis-drop",
-        "quasi-static",
-        "ransac-plane",
-        "bbox",
-        "oracle",
-    ),
+    algorithms: Sequence[str] | None = None,
     conditions: Sequence[InputCondition] = tuple(InputCondition),
     master_seed: int = 0,
     progress: Callable[[str], None] | None = None,
@@ -94,7 +86,7 @@ def run_benchmark(
 
     Args:
         objects: Object names; every object of ``object_set`` if None.
-        algorithms: The stable-pose plug-ins.
+        algorithms: The stable-pose plug-ins; every built-in (the catalog's order) if None.
         conditions: The input conditions.
         master_seed: Master seed.
         progress: Called with a line per object and condition done.
@@ -102,7 +94,9 @@ def run_benchmark(
             (the scans) or ``every``.
     """
     names = list(objects) if objects else [d.name for d in object_pool(object_set)]
-    algos = {a: STABLE_POSE.create(a) for a in algorithms}
+    algos = {
+        a: STABLE_POSE.create(a) for a in (STABLE_POSE.builtin_names() if algorithms is None else algorithms)
+    }
     rows: list[dict[str, Any]] = []
     for index, name in enumerate(names):
         obj = named_physical(name)

@@ -34,7 +34,7 @@ from placebench.runner.results import ResultStore
 from placebench.runner.trial_spec import ArtifactPolicy
 from placebench.scene.layout_capacity import check_layout_capacity
 from placebench.scene.object_definition import ObjectDefinition
-from placebench.scene.object_sets import object_pool
+from placebench.scene.object_sets import held_pool, object_pool
 from placebench.scene.render import check_rendering
 from placebench.scene.user_objects import load_directory
 
@@ -200,10 +200,7 @@ def _check_numbers(options: RunOptions) -> None:
 
 def run_objects(cfg: SuiteConfig, objects_dir: str | None) -> list[ObjectDefinition]:
     """Every object a run's trials may build: the held objects, then the clutter objects."""
-    if objects_dir:
-        held = object_pool(ObjectSetKind.DIRECTORY, directory=objects_dir)
-    else:
-        held = object_pool(cfg.objects.set, cfg.objects.names, cfg.objects.directory)
+    held = held_pool(cfg, objects_dir)
     clutter = object_pool(cfg.clutter.set) if any(cfg.clutter.levels) else []
     names = {d.name for d in held}
     return held + [d for d in clutter if d.name not in names]

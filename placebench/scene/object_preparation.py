@@ -92,9 +92,9 @@ def prepare_objects(
             if missing:
                 say(f"preparing object {i}/{total} {definition.name}: convex decomposition...")
                 t0 = time.perf_counter()
-                store = decompositions.shipped_dir() if ship else None
+                store = decompositions.shipped_dir() if ship else decompositions.user_cache_dir()
                 found = decompositions.compute(mesh, settings=decompositions.SCAN)
-                decompositions.save(found, store or decompositions.user_cache_dir(), decompositions.SCAN)
+                decompositions.save(found, store, decompositions.SCAN)
                 decomposition_s = time.perf_counter() - t0
         obj = build_physical(definition, mesh)
         poses = ground_truth.cached_stable_poses(obj, shipped_only=ship) if truth else ()

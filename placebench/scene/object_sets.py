@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from placebench.config import ObjectSetKind
+from placebench.config import ObjectSetKind, SuiteConfig
 from placebench.exceptions import InvalidChoiceError
 from placebench.scene.object_definition import ObjectClass, ObjectDefinition, named_objects, real_objects
 
@@ -38,3 +38,15 @@ def object_pool(
         return list(library.values())
     wanted = ObjectClass.SIMPLE if kind is ObjectSetKind.SIMPLE else ObjectClass.COMPLEX
     return [d for d in library.values() if d.object_class is wanted]
+
+
+def held_pool(cfg: SuiteConfig, objects_dir: str | None = None) -> list[ObjectDefinition]:
+    """The objects a suite's trials hold: a user directory (``--objects DIR``) or the suite's set.
+
+    Raises:
+        InvalidChoiceError: If a named object does not exist.
+        UserObjectError: If a user directory holds a broken mesh.
+    """
+    if objects_dir:
+        return object_pool(ObjectSetKind.DIRECTORY, directory=objects_dir)
+    return object_pool(cfg.objects.set, cfg.objects.names, cfg.objects.directory)

@@ -18,7 +18,7 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 
-from placebench.config import NonSurfaceKind, ObjectSetKind, SceneMode, SuiteConfig, SurfaceKind
+from placebench.config import NonSurfaceKind, SceneMode, SuiteConfig, SurfaceKind
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.robot.driver import RobotDriver
 from placebench.robot.grasp import add_grasp_welds
@@ -31,7 +31,7 @@ from placebench.scene.grasp_sampler import Grasp, GraspSamplingError
 from placebench.scene.gripper_fit import largest_scale, trial_grasp
 from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
 from placebench.scene.object_definition import ObjectDefinition
-from placebench.scene.object_sets import object_pool
+from placebench.scene.object_sets import held_pool, object_pool
 from placebench.scene.physical_object import PhysicalObject, build_physical
 from placebench.scene.robot_free_scene import robot_free_scene
 from placebench.scene.trial_scene import (
@@ -61,8 +61,7 @@ GRASP_ATTEMPTS = 20
 HOLD_CHECK = 2.0
 
 
-def _scaled(definition: ObjectDefinition, scale: float) -> PhysicalObject:
-    obj = build_physical(definition)
+def _scaled(obj: PhysicalObject, scale: float) -> PhysicalObject:
     if abs(scale - 1.0) < 1e-12:
         return obj
     mesh = obj.mesh.copy()
@@ -191,13 +190,6 @@ def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodi
     return moved < 0.001 and turned < math.radians(1.0)
 
 
-def _held_pool(cfg: SuiteConfig, objects_dir: str | None) -> list[ObjectDefinition]:
-    o = cfg.objects
-    if objects_dir:
-        return object_pool(ObjectSetKind.DIRECTORY, directory=objects_dir)
-    return object_pool(o.set, o.names, o.directory)
-
-
 def generate_scene(
     cfg: SuiteConfig, trial: int, master_seed: int | None = None, objects_dir: str | None = None
 ) -> TrialScene:
@@ -214,7 +206,7 @@ def generate_scene(
     """
     seed0 = cfg.seed if master_seed is None else master_seed
     rng = trial_rng(seed0, cfg.name, trial)
-    pool = _held_pool(cfg, objects_dir)
+    pool = held_pool(cfg, objects_dir)
     if not pool:
         raise SceneGenerationError(f"suite {cfg.name!r} has no objects to hold")
     if cfg.mode is SceneMode.ROBOT_FREE:  # every object in turn
@@ -222,10 +214,11 @@ def generate_scene(
     else:
         definition = pool[int(rng.integers(len(pool)))]
     scale = float(rng.uniform(*cfg.objects.scale))
+    unscaled = build_physical(definition)
     if cfg.mode is SceneMode.ROBOT:
         # A size variant must still fit the gripper somewhere (the one gripper-fit rule).
-        scale = largest_scale(build_physical(definition).mesh, scale)
-    held = _scaled(definition, scale)
+        scale = largest_scale(unscaled.mesh, scale)
+    held = _scaled(unscaled, scale)
     if cfg.mode is SceneMode.ROBOT_FREE:
         return robot_free_scene(cfg, trial, seed0, held, definition, scale, rng)
 
