@@ -129,3 +129,56 @@ def test_ray_cast_agrees_with_rendered_depth() -> None:
 def test_bad_image_size_is_refused(scene_model: mujoco.MjModel) -> None:
     with pytest.raises(ValueError, match="at least 2 x 2"):
         DepthCamera(scene_model, 1, 100)
+
+
+def _noise_by_the_formulas(
+    noise: KinectNoise, depth: np.ndarray, cos_incidence: np.ndarray, rng: np.random.Generator
+) -> np.ndarray:
+    """The noise model written as its docstrings say, one array per step (the reference)."""
+    valid = depth > 0
+    z = np.where(valid, depth, 1.0)
+    noisy = z + rng.normal(size=z.shape) * noise.axial_sigma(z)
+    fb = noise.focal_px * noise.baseline
+    disparity = np.round(fb / np.maximum(noisy, 1e-3) / noise.subpixel) * noise.subpixel
+    noisy = fb / np.maximum(disparity, noise.subpixel)
+    keep_p = np.ones(z.shape)
+    grazing = cos_incidence < math.cos(noise.grazing_start)
+    angle = np.arccos(np.clip(cos_incidence[grazing], 0.0, 1.0))
+    keep_p[grazing] = np.clip((noise.grazing_end - angle) / (noise.grazing_end - noise.grazing_start), 0.0, 1.0)
+    valid &= rng.random(size=z.shape) < keep_p
+    far = np.zeros_like(valid)
+    a, b = depth[1:, :], depth[:-1, :]
+    jump = np.abs(a - b) > noise.edge_jump * np.minimum(a, b)
+    far[1:] |= jump & (a > b)
+    far[:-1] |= jump & (b > a)
+    a, b = depth[:, 1:], depth[:, :-1]
+    jump = np.abs(a - b) > noise.edge_jump * np.minimum(a, b)
+    far[:, 1:] |= jump & (a > b)
+    far[:, :-1] |= jump & (b > a)
+    return np.where(valid & ~far, noisy, 0.0)
+
+
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_the_in_place_noise_model_is_its_formulas_bit_for_bit(order: str) -> None:
+    rng = np.random.default_rng(11)
+    depth = rng.uniform(0.3, 4.0, (120, 160))
+    depth[:60] = 1.0 + 0.001 * np.arange(160)[None, :]  # one smooth surface
+    depth[rng.random(depth.shape) < 0.2] = 0.0  # missing returns and their edges
+    cos_incidence = rng.uniform(0.0, 1.0, depth.shape)
+    depth, cos_incidence = np.asarray(depth, order=order), np.asarray(cos_incidence, order=order)
+    noise = KinectNoise()
+    got = noise.apply(depth, cos_incidence, np.random.default_rng(4))
+    want = _noise_by_the_formulas(noise, depth, cos_incidence, np.random.default_rng(4))
+    assert 0.1 < float(np.mean(got > 0)) < 0.8  # enough kept, enough dropped
+    np.testing.assert_array_equal(got, want)
+
+
+def test_a_frames_points_are_its_rays_times_its_depth() -> None:
+    model, data = _wall_scene(1.5)
+    frame = DepthCamera(model, 160, 120).capture(data, np.random.default_rng(0))
+    world, flat = frame.world_points()
+    organized = frame.points.reshape(-1, 3)
+    np.testing.assert_array_equal(frame.camera_pose.transform_points(organized[flat]), world)
+    assert np.isnan(organized[frame.depth.reshape(-1) <= 0]).all()
+    with pytest.raises(ValueError, match="read-only"):
+        frame.rays[0, 0] = 1.0

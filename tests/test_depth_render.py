@@ -16,7 +16,7 @@ from placebench.robot.depth_render import (
     gl_available,
     resolve_backend,
 )
-from placebench.robot.kinect import DepthCamera
+from placebench.robot.kinect import VISIBLE_GROUPS, DepthCamera
 from placebench.robot.kinect_noise import KinectNoise
 from placebench.scene.scene_builder import generate_scene
 from placebench.scene.trial_scene import START_KEYFRAME
@@ -67,6 +67,36 @@ def test_the_backends_agree_away_from_depth_edges(
     assert float(np.median(np.abs(cast.depth - drawn.depth)[both])) < 0.0005
     assert float(np.mean((cast.valid == drawn.valid)[inside])) > 0.99
     assert float(np.mean((cast_labels == drawn_labels)[inside])) > 0.999
+
+
+@needs_gl
+def test_one_sample_per_pixel_renders_the_multisampled_depth_bit_for_bit(
+    cluttered: tuple[mujoco.MjModel, mujoco.MjData],
+) -> None:
+    """The sensor's single-sample context (the default) against the model's own 4 samples."""
+    model, data = cluttered
+    assert model.vis.quality.offsamples == 4
+    cam = DepthCamera(model, noise=KinectNoise(enabled=False), backend=DepthBackend.RENDER)
+    sessions = [depth_render.RenderSession(model), depth_render.RenderSession(model, samples=4)]
+    assert model.vis.quality.offsamples == 4  # the model's setting is left as it was
+    renderers = [
+        depth_render.DepthRenderer(s, cam.width, cam.height, cam.camera_id, VISIBLE_GROUPS, cam.cutoff)
+        for s in sessions
+    ]
+    pan = model.joint("head_pan_joint").qposadr[0]
+    start = data.qpos.copy()
+    try:
+        for angle in (-0.6, 0.0, 0.5):
+            data.qpos[pan] = angle
+            mujoco.mj_forward(model, data)
+            one, four = (r.depth(data) for r in renderers)
+            assert (one > 0).sum() > 100_000
+            np.testing.assert_array_equal(one, four)
+    finally:
+        for s in sessions:
+            s.close()
+        data.qpos[:] = start
+        mujoco.mj_forward(model, data)
 
 
 def test_incidence_from_depth_matches_a_tilted_plane() -> None:

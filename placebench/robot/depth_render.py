@@ -82,14 +82,25 @@ class RenderSession:
 
     Args:
         model: The scene model.
+        samples: Multisamples per pixel of the offscreen buffer. The default, 0, is one sample
+            per pixel, like one ray per pixel: the depth is the same as with the model's own
+            setting (multisampled depth resolves to one sample; tested), the segment labels are
+            not blended at edges, and Mesa's software renderer draws a 640 x 480 view in 3.6 ms
+            instead of 6.4 ms at the model's 4.
     """
 
-    def __init__(self, model: mujoco.MjModel) -> None:
+    def __init__(self, model: mujoco.MjModel, samples: int = 0) -> None:
         self.model = model
         width, height = int(model.vis.global_.offwidth), int(model.vis.global_.offheight)
         self._gl: Any = mujoco.GLContext(width, height)
         self._gl.make_current()
-        self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
+        # MjrContext reads the sample count from the model: set it for this context only.
+        own = int(model.vis.quality.offsamples)
+        model.vis.quality.offsamples = samples
+        try:
+            self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
+        finally:
+            model.vis.quality.offsamples = own
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self.context)
         self.context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
         extent = float(model.stat.extent)

@@ -15,8 +15,9 @@ call :meth:`DepthCamera.capture_labelled`, which the robot interface does not of
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
+from functools import cached_property
 
 import mujoco
 import numpy as np
@@ -51,14 +52,14 @@ class DepthFrame:
 
     Attributes:
         depth: Depth along the optical axis, shape (H, W), metres; 0 where there is no return.
-        points: Organized point cloud in the optical frame (x right, y down, z forward),
-            shape (H, W, 3), metres; NaN where there is no return.
+        rays: Each pixel's ray in the optical frame scaled to z = 1 (x right, y down, z forward),
+            shape (H * W, 3): a pixel's point is its ray times its depth.
         camera_pose: Pose of the optical frame in the world at capture time.
         time: Simulated time of the capture, seconds.
     """
 
     depth: NDArray[np.float64]
-    points: NDArray[np.float64]
+    rays: NDArray[np.float64] = field(repr=False)
     camera_pose: Pose
     time: float
 
@@ -67,10 +68,22 @@ class DepthFrame:
         """Pixels with a return, shape (H, W)."""
         return self.depth > 0
 
+    @cached_property
+    def points(self) -> NDArray[np.float64]:
+        """Organized point cloud in the optical frame, shape (H, W, 3), metres; NaN where no return.
+
+        Made on first use: the pipeline's stages take :meth:`world_points`, which needs only the
+        valid pixels' points.
+        """
+        h, w = self.depth.shape
+        points = self.rays.reshape(h, w, 3) * self.depth[..., None]
+        points[self.depth <= 0] = np.nan
+        return points
+
     def world_points(self) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
         """The valid points in the world frame, shape (N, 3), and their flat pixel indices."""
         flat = np.flatnonzero(self.valid.reshape(-1))
-        pts = self.points.reshape(-1, 3)[flat]
+        pts = self.rays[flat] * self.depth.reshape(-1)[flat, None]
         return self.camera_pose.transform_points(pts), flat
 
 
@@ -123,6 +136,7 @@ class DepthCamera:
         u, v = np.meshgrid(np.arange(width), np.arange(height))
         rays = np.stack([(u - self.cx) / self.fx, (v - self.cy) / self.fy, np.ones_like(u, float)], -1)
         self._rays_optical = rays.reshape(-1, 3)  # z = 1: depth = distance * (1 / |ray|)
+        self._rays_optical.flags.writeable = False  # shared by every frame of this camera
         self._ray_x: NDArray[np.float64] = (np.arange(width, dtype=float) - self.cx) / self.fx
         self._ray_y: NDArray[np.float64] = (np.arange(height, dtype=float) - self.cy) / self.fy
         self._ray_norm = np.linalg.norm(self._rays_optical, axis=1)
@@ -181,9 +195,7 @@ class DepthCamera:
         depth = self.noise.apply(true_depth, cos_inc, rng)
         lo, hi = self.mode.range
         depth = np.where((depth >= lo) & (depth <= hi), depth, 0.0)
-        points = self._rays_optical.reshape(self.height, self.width, 3) * depth[..., None]
-        points[depth <= 0] = np.nan
-        return DepthFrame(depth, points, pose, float(data.time))
+        return DepthFrame(depth, self._rays_optical, pose, float(data.time))
 
     def _capture_rendered(
         self, data: mujoco.MjData, rng: np.random.Generator, labelled: bool
@@ -196,7 +208,8 @@ class DepthCamera:
             )
         pose = self.pose(data)
         depth = self._renderer.depth(data)
-        cos_inc = cos_incidence_from_depth(depth, self._ray_x, self._ray_y)
+        # The incidence angles feed the noise model alone.
+        cos_inc = cos_incidence_from_depth(depth, self._ray_x, self._ray_y) if self.noise.enabled else depth
         frame = self._finish(depth, cos_inc, pose, data, rng)
         return frame, (self._renderer.labels(data) if labelled else None)
 

@@ -80,29 +80,47 @@ class KinectNoise:
         """
         if not self.enabled:
             return depth.copy()
-        valid = depth > 0
+        # The same arithmetic, in the same order, as the formulas in the docstrings (so the same
+        # numbers bit for bit), computed in place: a capture is 307,200 pixels.
+        flat = np.ascontiguousarray(depth > 0).reshape(-1)
+        valid = flat.reshape(depth.shape)  # a view: writing either writes both
         z = np.where(valid, depth, 1.0)
-        noisy = z + rng.normal(size=z.shape) * self.axial_sigma(z)
+        noisy = rng.standard_normal(size=z.shape)  # rng.normal(0, 1): the same draws
+        sigma = z - self.axial_c
+        np.multiply(sigma, sigma, out=sigma)
+        sigma *= self.axial_b
+        sigma += self.axial_a
+        noisy *= sigma
+        noisy += z
         fb = self.focal_px * self.baseline
-        disparity = np.round(fb / np.maximum(noisy, 1e-3) / self.subpixel) * self.subpixel
-        noisy = fb / np.maximum(disparity, self.subpixel)
-        # Grazing angles (the arccos only where the angle is past the start: elsewhere keep_p is 1).
+        disparity = sigma  # reused
+        np.maximum(noisy, 1e-3, out=disparity)
+        np.divide(fb, disparity, out=disparity)
+        disparity /= self.subpixel
+        np.round(disparity, out=disparity)
+        disparity *= self.subpixel
+        np.maximum(disparity, self.subpixel, out=disparity)
+        np.divide(fb, disparity, out=noisy)
+        # Grazing angles: a return is kept with probability keep_p (1 where the angle is below
+        # the start, so only grazing pixels' uniform draws can drop them; every pixel draws one).
         span = max(self.grazing_end - self.grazing_start, 1e-9)
-        keep_p = np.ones(z.shape)
-        grazing = cos_incidence < math.cos(self.grazing_start)
-        angle = np.arccos(np.clip(cos_incidence[grazing], 0.0, 1.0))
-        keep_p[grazing] = np.clip((self.grazing_end - angle) / span, 0.0, 1.0)
-        valid &= rng.random(size=z.shape) < keep_p
+        uniform = rng.random(size=z.shape)
+        grazing = np.flatnonzero(cos_incidence < math.cos(self.grazing_start))
+        angle = np.arccos(np.clip(cos_incidence.reshape(-1)[grazing], 0.0, 1.0))
+        keep_p = np.clip((self.grazing_end - angle) / span, 0.0, 1.0)
+        flat[grazing] &= uniform.reshape(-1)[grazing] < keep_p
         # Far side of depth edges (4-neighbourhood).
-        far = np.zeros_like(valid)
         for axis in (0, 1):
             a = depth[1:, :] if axis == 0 else depth[:, 1:]
             b = depth[:-1, :] if axis == 0 else depth[:, :-1]
-            jump = np.abs(a - b) > self.edge_jump * np.minimum(a, b)
-            pad = [(0, 0), (0, 0)]
-            pad[axis] = (1, 0)
-            far |= np.pad(jump & (a > b), pad)
-            pad[axis] = (0, 1)
-            far |= np.pad(jump & (b > a), pad)
-        valid &= ~far
-        return np.where(valid, noisy, 0.0)
+            step = np.subtract(a, b)
+            np.abs(step, out=step)
+            least = np.minimum(a, b)
+            least *= self.edge_jump
+            jump = step > least
+            after = valid[1:, :] if axis == 0 else valid[:, 1:]
+            before = valid[:-1, :] if axis == 0 else valid[:, :-1]
+            after &= ~(jump & (a > b))
+            before &= ~(jump & (b > a))
+        noisy[~valid] = 0.0
+        return noisy
