@@ -69,4 +69,5 @@ class GripperModel:
             clearance: Distance the gripper must keep from the surface, metres.
         """
         c = self.corners()
-        return bool(len(c) == 0 or np.all(c @ normal + offset >= clearance))
+        # min(x) + offset is min(x + offset) exactly (rounding is monotonic): one addition.
+        return bool(len(c) == 0 or float((c @ normal).min()) + offset >= clearance)

@@ -79,22 +79,22 @@ def _flatten(
     """
     n = len(verts)
     idx = rng.integers(0, n, size=(iterations, 3))
-    u = verts[idx[:, 1]] - verts[idx[:, 0]]
-    v = verts[idx[:, 2]] - verts[idx[:, 0]]
-    normals = np.stack(
-        [
-            u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1],
-            u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2],
-            u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0],
-        ],
-        axis=1,
-    )
+    first = verts[idx[:, 0]]
+    u = verts[idx[:, 1]] - first
+    v = verts[idx[:, 2]] - first
+    normals = np.empty((iterations, 3))
+    normals[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    normals[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    normals[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
     norms = np.sqrt((normals**2).sum(axis=1))
     ok = norms > 1e-12
-    if not ok.any():
+    if ok.all():  # the usual case: no boolean indexing
+        normals /= norms[:, None]
+    elif ok.any():
+        normals, first = normals[ok] / norms[ok, None], first[ok]
+    else:
         return mean_normal
-    normals = normals[ok] / norms[ok, None]
-    offsets = -(normals * verts[idx[ok, 0]]).sum(axis=1)
+    offsets = -(normals * first).sum(axis=1)
     counts = (np.abs(verts @ normals.T + offsets) < threshold).sum(axis=0)
     best = int(np.argmax(counts))
     inliers = verts[np.abs(verts @ normals[best] + offsets[best]) < threshold]
@@ -176,7 +176,9 @@ class ThesisStablePose(StablePoseAlgorithm):
                 -mean_normal, float((hull.vertices @ mean_normal).max()), clearance=-PRESCREEN_SLACK
             ):
                 continue
-            verts = hull.vertices[np.unique(hull.triangles[members])]
+            used = np.zeros(len(hull.vertices), dtype=bool)
+            used[hull.triangles[members]] = True
+            verts = hull.vertices[used]  # ascending, as np.unique would give them
             if len(verts) >= 3:  # Algorithm 5: flatten by RANSAC
                 diag = float(np.sqrt(((verts.max(axis=0) - verts.min(axis=0)) ** 2).sum()))
                 normal = _flatten(verts, mean_normal, max(RANSAC_FRACTION * diag, 1e-4), rng)
