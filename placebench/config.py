@@ -46,11 +46,7 @@ class NonSurfaceKind(Enum):
 
 
 class ObjectSetKind(Enum):
-    """Which objects a suite draws from.
-
-    The parametric named set (``simple``, ``complex``, ``all``), the scanned ``real`` set, both
-    (``every``), ``named`` objects of either, or a user ``directory``.
-    """
+    """Objects a suite draws from: the named set's classes, real, every, named, directory, procedural."""
 
     SIMPLE = "simple"
     COMPLEX = "complex"
@@ -59,6 +55,7 @@ class ObjectSetKind(Enum):
     DIRECTORY = "directory"
     REAL = "real"
     EVERY = "every"
+    PROCEDURAL = "procedural"
 
 
 class SceneMode(Enum):

@@ -144,7 +144,9 @@ def _noise_by_the_formulas(
     keep_p = np.ones(z.shape)
     grazing = cos_incidence < math.cos(noise.grazing_start)
     angle = np.arccos(np.clip(cos_incidence[grazing], 0.0, 1.0))
-    keep_p[grazing] = np.clip((noise.grazing_end - angle) / (noise.grazing_end - noise.grazing_start), 0.0, 1.0)
+    keep_p[grazing] = np.clip(
+        (noise.grazing_end - angle) / (noise.grazing_end - noise.grazing_start), 0.0, 1.0
+    )
     valid &= rng.random(size=z.shape) < keep_p
     far = np.zeros_like(valid)
     a, b = depth[1:, :], depth[:-1, :]

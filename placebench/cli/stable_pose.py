@@ -45,11 +45,12 @@ def _stable_pose(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     from placebench.config import ObjectSetKind
 
-    sets = {k.value: k for k in (ObjectSetKind.ALL, ObjectSetKind.REAL, ObjectSetKind.EVERY)}
+    kinds = (ObjectSetKind.ALL, ObjectSetKind.REAL, ObjectSetKind.EVERY, ObjectSetKind.PROCEDURAL)
+    sets = {k.value: k for k in kinds}
     if args.set not in sets:
         raise InvalidChoiceError("object set", args.set, list(sets))
     object_set = sets[args.set]
-    table = run_benchmark(objects, algorithms, conditions, args.seed, progress, object_set)
+    table = run_benchmark(objects, algorithms, conditions, args.seed, progress, object_set, args.count)
     summary = summarize(table)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -81,7 +82,16 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--objects", default="", help="comma-separated object names (default: every object of --set)"
     )
     sp.add_argument(
-        "--set", default="all", help="object set: all (the parametric named set), real (the scans) or every"
+        "--set",
+        default="all",
+        help="object set: all (the parametric named set), real (the scans), every (both) or procedural "
+        "(random irregular solids, --count of them)",
+    )
+    sp.add_argument(
+        "--count",
+        type=bounded_int(1, 100_000),
+        default=60,
+        help="procedural objects drawn with --set procedural (default 60)",
     )
     sp.add_argument(
         "--algo",

@@ -37,6 +37,7 @@ from placebench.scene.grasp_sampler import GraspSamplingError, sample_grasp
 from placebench.scene.ground_truth import stable_poses
 from placebench.scene.object_sets import object_pool
 from placebench.scene.physical_object import PhysicalObject, named_physical
+from placebench.scene.procedural_set import draw_procedural
 from placebench.scene.trial_scene import SceneGenerationError
 from placebench.seeding import trial_rng
 from placebench.stable_pose.gripper_model import GripperModel
@@ -46,6 +47,10 @@ logger = logging.getLogger(__name__)
 #: The thesis's target for the stable pose being right.
 STABLE_POSE_TARGET = THESIS_TARGETS.stable_pose
 SUITE = "stable-pose"
+#: The seed stream of the procedural objects (``--set procedural``).
+PROCEDURAL_SUITE = "stable-pose-procedural"
+#: Procedural objects drawn by default.
+PROCEDURAL_COUNT = 60
 
 
 class InputCondition(Enum):
@@ -81,6 +86,7 @@ def run_benchmark(
     master_seed: int = 0,
     progress: Callable[[str], None] | None = None,
     object_set: ObjectSetKind = ObjectSetKind.ALL,
+    count: int = PROCEDURAL_COUNT,
 ) -> pd.DataFrame:
     """Runs the benchmark; returns the tidy table (one row per object x condition x algorithm).
 
@@ -91,9 +97,16 @@ def run_benchmark(
         master_seed: Master seed.
         progress: Called with a line per object and condition done.
         object_set: The set when ``objects`` is None: ``all`` (the parametric set), ``real``
-            (the scans) or ``every``.
+            (the scans), ``every`` or ``procedural``.
+        count: How many procedural objects (``object_set`` procedural): object ``i`` is drawn
+            from the seed (master seed, ``stable-pose-procedural``, ``i``).
     """
-    names = list(objects) if objects else [d.name for d in object_pool(object_set)]
+    if objects:
+        names = list(objects)
+    elif object_set is ObjectSetKind.PROCEDURAL:
+        names = [draw_procedural(trial_rng(master_seed, PROCEDURAL_SUITE, i)).name for i in range(count)]
+    else:
+        names = [d.name for d in object_pool(object_set)]
     algos = {
         a: STABLE_POSE.create(a) for a in (STABLE_POSE.builtin_names() if algorithms is None else algorithms)
     }

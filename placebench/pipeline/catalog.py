@@ -28,6 +28,7 @@ from placebench.stable_pose.quasi_static import QuasiStaticStablePose
 from placebench.stable_pose.ransac_plane import RansacPlaneStablePose
 from placebench.stable_pose.stable_pose import StablePoseAlgorithm
 from placebench.stable_pose.thesis import ThesisMarginStablePose, ThesisStablePose
+from placebench.stable_pose.tipping import TippingStablePose
 
 #: Every plug-in point in pipeline order: its base class and its built-ins (the thesis's first),
 #: as ``(name, class, one line)``.
@@ -49,6 +50,11 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
                 "thesis-drop",
                 DropReleaseStablePose,
                 "thesis patches, then faces released as a short drop where the fingers would touch",
+            ),
+            (
+                "tipping",
+                TippingStablePose,
+                "thesis patches ranked by the energy to tip over (tight support: curved sides roll)",
             ),
             ("quasi-static", QuasiStaticStablePose, "trimesh's quasi-static stable poses of the hull"),
             ("ransac-plane", RansacPlaneStablePose, "the largest RANSAC planes of the points (UOP-Net RPF)"),

@@ -18,6 +18,7 @@ from enum import Enum
 
 import numpy as np
 import trimesh
+from numpy.typing import NDArray
 
 from placebench.exceptions import InvalidChoiceError, PlacebenchError
 from placebench.scene.mesh_blocks import (
@@ -33,6 +34,7 @@ from placebench.scene.mesh_blocks import (
     tube,
     union,
 )
+from placebench.scene.procedural_shapes import build_shape
 
 
 class Primitive(Enum):
@@ -56,6 +58,9 @@ class Generator:
         defaults: Default parameters, metres.
         primitive: The exact MuJoCo primitive of the shape, or None.
         description: One line.
+        convex_parts: For a shape made of convex pieces, the function from the parameters to
+            the pieces' vertices (each shape (K, 3), object frame): its collision geometry, with
+            no convex decomposition to compute. None for the others.
     """
 
     name: str
@@ -63,6 +68,7 @@ class Generator:
     defaults: Mapping[str, float]
     primitive: Primitive | None
     description: str
+    convex_parts: Callable[[Mapping[str, float]], tuple[NDArray[np.float64], ...]] | None = None
 
     def params(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:
         """The defaults updated with ``overrides``, checked.
@@ -362,3 +368,23 @@ def spray_bottle_shape(p: Mapping[str, float]) -> trimesh.Trimesh:
         (p["head_length"] / 2 - 0.012, 0.0, h + p["head_height"] / 2 - 0.003),
     )
     return on_floor(union(bottle, head))
+
+
+# --------------------------------------------------------------------------- procedural shapes
+
+
+def _procedural_seed(p: Mapping[str, float]) -> int:
+    seed = p["seed"]
+    if seed != int(seed):
+        raise ShapeError(f"parameter 'seed' of 'procedural' must be a whole number, got {seed!r}")
+    return int(seed)
+
+
+_REGISTRY["procedural"] = Generator(
+    "procedural",
+    lambda p: build_shape(_procedural_seed(p)).mesh.copy(),
+    {"seed": 1.0},
+    None,
+    "A random irregular solid of the seed (placebench.scene.procedural_shapes).",
+    lambda p: build_shape(_procedural_seed(p)).parts,
+)

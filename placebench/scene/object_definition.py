@@ -227,7 +227,7 @@ def _definitions(directory: Path) -> dict[str, ObjectDefinition]:
 
 
 def named_object(name: str) -> ObjectDefinition:
-    """One object of the named set or of the real set, by name.
+    """One object of the named set, of the real set, or a procedural one (``procedural-SEED``).
 
     Raises:
         InvalidChoiceError: If there is no such object.
@@ -236,6 +236,11 @@ def named_object(name: str) -> ObjectDefinition:
     if name in library:
         return library[name]
     real = real_objects()
-    if name not in real:
-        raise InvalidChoiceError("object", name, sorted(library) + sorted(real))
-    return real[name]
+    if name in real:
+        return real[name]
+    from placebench.scene.procedural_set import procedural_definition, seed_of  # it builds on this module
+
+    seed = seed_of(name)
+    if seed is None:
+        raise InvalidChoiceError("object", name, [*sorted(library), *sorted(real), "procedural-SEED"])
+    return procedural_definition(seed)

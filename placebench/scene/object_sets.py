@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 from placebench.config import ObjectSetKind, SuiteConfig
-from placebench.exceptions import InvalidChoiceError
-from placebench.scene.object_definition import ObjectClass, ObjectDefinition, named_objects, real_objects
+from placebench.scene.object_definition import (
+    ObjectClass,
+    ObjectDefinition,
+    named_object,
+    named_objects,
+    real_objects,
+)
 
 
 def object_pool(
@@ -28,12 +33,10 @@ def object_pool(
     library = named_objects()
     if kind is ObjectSetKind.EVERY:
         return list(library.values()) + list(real_objects().values())
+    if kind is ObjectSetKind.PROCEDURAL:
+        return []  # drawn per trial (scene_builder), nothing to list or prepare
     if kind is ObjectSetKind.NAMED:
-        library = {**library, **real_objects()}
-        missing = [n for n in names if n not in library]
-        if missing:
-            raise InvalidChoiceError("object", missing[0], sorted(library))
-        return [library[n] for n in names]
+        return [named_object(n) for n in names]
     if kind is ObjectSetKind.ALL:
         return list(library.values())
     wanted = ObjectClass.SIMPLE if kind is ObjectSetKind.SIMPLE else ObjectClass.COMPLEX

@@ -171,6 +171,7 @@ def build_physical(definition: ObjectDefinition, mesh: trimesh.Trimesh | None = 
         PlacebenchError: If the shape cannot be generated or decomposed.
     """
     primitive = None
+    convex_parts = None
     if mesh is None and definition.mesh_path is not None:
         from placebench.scene.user_objects import load_user_mesh
 
@@ -180,6 +181,8 @@ def build_physical(definition: ObjectDefinition, mesh: trimesh.Trimesh | None = 
         gen = generator(definition.generator)
         mesh = gen(definition.params)
         primitive = gen.primitive
+        if gen.convex_parts is not None:
+            convex_parts = gen.convex_parts(gen.params(definition.params))
     mass, com, inertia = _mass_properties(mesh, definition)
     parts: tuple[NDArray[np.float64], ...] = ()
     size: tuple[float, ...] = ()
@@ -188,6 +191,8 @@ def build_physical(definition: ObjectDefinition, mesh: trimesh.Trimesh | None = 
         size = (ext[0] / 2.0, ext[1] / 2.0, ext[2] / 2.0)
     elif primitive is Primitive.CYLINDER:
         size = (max(ext[0], ext[1]) / 2.0, ext[2] / 2.0)
+    elif convex_parts is not None:  # built of convex pieces: they are the collision geometry
+        parts = convex_parts
     else:
         settings = SCAN if definition.mesh_path is not None else CLASSIC  # files: scans, user meshes
         decomposition: ConvexDecomposition = decompose(mesh, settings=settings)

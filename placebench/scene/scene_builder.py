@@ -18,7 +18,7 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 
-from placebench.config import NonSurfaceKind, SceneMode, SuiteConfig, SurfaceKind
+from placebench.config import NonSurfaceKind, ObjectSetKind, SceneMode, SuiteConfig, SurfaceKind
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.robot.driver import RobotDriver
 from placebench.robot.grasp import add_grasp_welds
@@ -33,6 +33,7 @@ from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
 from placebench.scene.object_definition import ObjectDefinition
 from placebench.scene.object_sets import held_pool, object_pool
 from placebench.scene.physical_object import PhysicalObject, build_physical
+from placebench.scene.procedural_set import draw_procedural
 from placebench.scene.robot_free_scene import robot_free_scene
 from placebench.scene.trial_scene import (
     HELD_BODY,
@@ -206,13 +207,16 @@ def generate_scene(
     """
     seed0 = cfg.seed if master_seed is None else master_seed
     rng = trial_rng(seed0, cfg.name, trial)
-    pool = held_pool(cfg, objects_dir)
-    if not pool:
-        raise SceneGenerationError(f"suite {cfg.name!r} has no objects to hold")
-    if cfg.mode is SceneMode.ROBOT_FREE:  # every object in turn
-        definition = pool[trial % len(pool)]
+    if cfg.objects.set is ObjectSetKind.PROCEDURAL and not objects_dir:
+        definition = draw_procedural(rng)  # a shape of its own per trial
     else:
-        definition = pool[int(rng.integers(len(pool)))]
+        pool = held_pool(cfg, objects_dir)
+        if not pool:
+            raise SceneGenerationError(f"suite {cfg.name!r} has no objects to hold")
+        if cfg.mode is SceneMode.ROBOT_FREE:  # every object in turn
+            definition = pool[trial % len(pool)]
+        else:
+            definition = pool[int(rng.integers(len(pool)))]
     scale = float(rng.uniform(*cfg.objects.scale))
     unscaled = build_physical(definition)
     if cfg.mode is SceneMode.ROBOT:

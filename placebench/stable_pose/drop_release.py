@@ -27,7 +27,7 @@ from placebench.stable_pose.thesis import RELAXATION, ThesisStablePose
 MAX_DROP = 0.03
 
 
-class _AllowedCut(GripperModel):
+class AllowedCut(GripperModel):
     """The gripper, letting a support plane cut it by up to ``allowance`` metres."""
 
     def __init__(self, boxes: np.ndarray, allowance: float) -> None:
@@ -35,6 +35,7 @@ class _AllowedCut(GripperModel):
         object.__setattr__(self, "allowance", allowance)
 
     def spared_by(self, normal: np.ndarray, offset: float, clearance: float = 0.002) -> bool:
+        """Whether the plane stays within ``allowance`` of sparing the gripper (see the base)."""
         return super().spared_by(normal, offset, clearance - self.allowance)  # type: ignore[attr-defined]
 
 
@@ -59,4 +60,4 @@ class DropReleaseStablePose(ThesisStablePose):
         """The thesis's feasible patches, largest first, with faces the fingers cut a little."""
         if len(gripper.corners()) == 0:
             return self.candidates(model, gripper)
-        return self.candidates(model, _AllowedCut(gripper.boxes, self.max_drop))
+        return self.candidates(model, AllowedCut(gripper.boxes, self.max_drop))

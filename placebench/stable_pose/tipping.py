@@ -1,0 +1,121 @@
+"""``tipping``: the thesis's candidate faces, ranked by the energy it takes to tip the object off.
+
+The thesis takes the largest flat patch whose support polygon holds the centre of mass. That
+patch is often a curved side (a can, a bottle, a rod, a rounded blob): its merged triangles are
+within the relaxation angle of each other, and the support tolerance (3 mm) makes a strip of a
+curved surface look like a face. Released with a kick, such an object rolls.
+
+``tipping`` asks, for each candidate face, how far the centre of mass must rise before the
+object rolls or tips off it: the potential-energy barrier per unit weight (metres). The object
+is turned about horizontal axes (a fan of :data:`DIRECTIONS`, and the axis of each edge of the
+face's support polygon, the way a curved side rolls), always resting on the lowest
+point of its modelled hull (a rigid convex body rolling without slipping, quasi-static). In each
+direction the centre of mass's height over that point, ``U(theta)``, is followed in steps of
+:data:`STEP` up to its first maximum::
+
+    barrier = min over directions of ( max of U(theta) up to its first maximum - U(0) )
+
+On a flat face with an edge at distance ``d`` from the centre of mass's projection, this is the
+textbook ``sqrt(h^2 + d^2) - h`` (``h`` the centre of mass's height); on a curved side the
+lowest point moves as the object rolls, ``U`` barely rises, and the barrier is near zero however
+wide the 3 mm strip of that side is. Faces are ranked by barrier, largest first. A face the
+fingers would cut by at most ``max_drop`` stays a candidate, released as a short drop (as
+``thesis-drop``; ``max_drop = 0`` is the thesis's gripper rule).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from placebench.perception.object_model import ObjectModel
+from placebench.stable_pose.drop_release import MAX_DROP, AllowedCut
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePose
+from placebench.stable_pose.thesis import MAX_PATCHES, RELAXATION, ThesisStablePose
+
+#: Horizontal directions the object is tipped in.
+DIRECTIONS = 16
+#: Tilt step, radians.
+STEP = math.radians(2.0)
+#: Largest tilt followed, radians (a face still rising there is as stable as can be told).
+MAX_TILT = math.radians(88.0)
+
+
+def tipping_barrier(vertices: NDArray[np.float64], pose: StablePose) -> float:
+    """The rise of the centre of mass needed to roll or tip the object off ``pose``'s face, metres.
+
+    Args:
+        vertices: The modelled hull's vertices, shape (V, 3), tool frame.
+        pose: The candidate face (its support frame: origin at the centre of mass's projection,
+            z into the object).
+
+    Returns:
+        The smallest barrier over :data:`DIRECTIONS` horizontal directions and the directions
+        straight over each edge of the pose's support polygon (>= 0; 0 where the object tips at
+        once in some direction).
+    """
+    to_support = pose.support_in_tool.inverse()
+    local = to_support.transform_points(vertices)
+    base = float(local[:, 2].min())  # it rests on its lowest point
+    local[:, 2] -= base
+    h = float(to_support.transform_points(pose.com[None, :])[0, 2]) - base  # the CoM is over (0, 0)
+    phi = np.arange(DIRECTIONS) * (2.0 * math.pi / DIRECTIONS)
+    directions = [np.stack([np.cos(phi), np.sin(phi)])]
+    # Also straight over each edge of the support polygon: the way a curved side rolls (its
+    # strip's long edges run along the axis it rolls about), which a fixed fan could miss.
+    polygon = to_support.transform_points(pose.polygon)[:, :2]
+    edges = np.roll(polygon, -1, axis=0) - polygon
+    lengths = np.linalg.norm(edges, axis=1)
+    keep = lengths > 1e-9
+    directions.append((np.column_stack([edges[keep, 1], -edges[keep, 0]]) / lengths[keep, None]).T)
+    fan = np.hstack(directions)  # (2, K), unit: outward of a counter-clockwise polygon
+    theta = np.arange(0.0, MAX_TILT + 1e-12, STEP)
+    along = local[:, :2] @ fan  # (V, K): toward each direction
+    cos, sin = np.cos(theta), np.sin(theta)
+    # Heights after tipping by theta toward phi: z cos(theta) - (p . u) sin(theta), (K, M, V).
+    heights = local[None, None, :, 2] * cos[None, :, None] - along.T[:, None, :] * sin[None, :, None]
+    rise = h * cos[None, :] - heights.min(axis=2)  # the centre of mass over the lowest point, (K, M)
+    falling = np.diff(rise, axis=1) < 0.0
+    first_peak = np.where(falling.any(axis=1), falling.argmax(axis=1), len(theta) - 1)
+    peaks = np.array([rise[k, : first_peak[k] + 1].max() for k in range(fan.shape[1])])
+    return float(max(0.0, (peaks - rise[:, 0]).min()))
+
+
+class TippingStablePose(ThesisStablePose):
+    """The thesis's feasible patches, ranked by tipping barrier (largest first).
+
+    Args:
+        relaxation: The patches' relaxation angle, radians (the thesis's 10 deg).
+        max_drop: Deepest cut of the fingers into a support plane that is released as a drop,
+            metres (0: the gripper must be spared, as in the thesis).
+        seed: The RANSAC's seed.
+    """
+
+    name = "tipping"
+
+    def __init__(
+        self,
+        relaxation: float = RELAXATION,
+        max_drop: float = MAX_DROP,
+        seed: int = 0,
+    ) -> None:
+        super().__init__(relaxation, seed)
+        self.max_drop = max_drop
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        """Every feasible patch (at most :data:`MAX_PATCHES`), largest barrier first."""
+        allowed = gripper
+        if self.max_drop > 0 and len(gripper.corners()):
+            allowed = AllowedCut(gripper.boxes, self.max_drop)
+        ranked = []
+        for order, pose in enumerate(self.candidates(model, allowed, limit=MAX_PATCHES)):
+            barrier = tipping_barrier(model.hull.vertices, pose)
+            ranked.append((-barrier, order, pose, barrier))
+        ranked.sort(key=lambda r: (r[0], r[1]))
+        return [
+            StablePose(p.normal, p.offset, p.polygon, p.com, barrier, p.support_in_tool)
+            for _, _, p, barrier in ranked
+        ]

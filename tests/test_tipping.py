@@ -1,0 +1,64 @@
+"""tipping: candidate faces ranked by the rise of the centre of mass it takes to tip them over."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+from placebench.perception.object_model import ObjectModel
+from placebench.pipeline.catalog import STABLE_POSE
+from placebench.robot.names import Side
+from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import make_pose
+from placebench.stable_pose.thesis import ThesisStablePose
+from placebench.stable_pose.tipping import TippingStablePose, tipping_barrier
+
+
+def _model(mesh: trimesh.Trimesh, turn: float = 0.0) -> ObjectModel:
+    """A model of ``mesh`` (surface samples and vertices), turned by ``turn`` about (1, 2, 3)."""
+    pts, _ = trimesh.sample.sample_surface(mesh, 3000, seed=0)
+    rot = trimesh.transformations.rotation_matrix(turn, [1.0, 2.0, 3.0])[:3, :3]
+    return ObjectModel.from_points(np.vstack([pts, mesh.vertices]) @ rot.T, Side.RIGHT)
+
+
+@pytest.mark.parametrize("turn", [0.0, 0.7])
+def test_a_box_face_has_the_textbook_barrier(turn: float) -> None:
+    """Lying on its 10 x 6 cm face: h = 2 cm, nearest edge 3 cm: sqrt(h^2 + d^2) - h."""
+    model = _model(trimesh.creation.box(extents=[0.1, 0.06, 0.04]), turn)
+    rot = trimesh.transformations.rotation_matrix(turn, [1.0, 2.0, 3.0])[:3, :3]
+    pose = make_pose(model.hull.vertices, rot @ [0.0, 0.0, 1.0], model.com_area_weighted, 1.0)
+    assert pose is not None
+    assert tipping_barrier(model.hull.vertices, pose) == pytest.approx(
+        math.hypot(0.02, 0.03) - 0.02, abs=2e-4
+    )
+
+
+def test_a_round_side_has_no_barrier_and_an_end_has_one() -> None:
+    rod = _model(trimesh.creation.cylinder(radius=0.015, height=0.2, sections=48))
+    side = make_pose(rod.hull.vertices, np.array([1.0, 0.0, 0.0]), rod.com_area_weighted, 1.0)
+    end = make_pose(rod.hull.vertices, np.array([0.0, 0.0, 1.0]), rod.com_area_weighted, 1.0)
+    assert side is not None
+    assert end is not None
+    assert tipping_barrier(rod.hull.vertices, side) < 2e-4  # it rolls, whichever way it lies
+    assert tipping_barrier(rod.hull.vertices, end) == pytest.approx(math.hypot(0.1, 0.015) - 0.1, abs=2e-4)
+
+
+def test_a_rod_stands_on_its_end_where_the_thesis_lays_it_on_its_round_side() -> None:
+    model = _model(trimesh.creation.cylinder(radius=0.015, height=0.2, sections=48))
+    gripper = GripperModel.none()
+    assert abs(ThesisStablePose().compute(model, gripper)[0].normal[2]) < 0.1  # a side: it rolls
+    best = STABLE_POSE.create("tipping").compute(model, gripper)
+    assert abs(best[0].normal[2]) > 0.99
+    assert [p.score for p in best] == sorted((p.score for p in best), reverse=True)
+
+
+def test_a_box_rests_on_its_largest_face_and_faces_the_gripper_cuts_are_dropped() -> None:
+    model = _model(trimesh.creation.box(extents=[0.08, 0.045, 0.02]))  # held across its width
+    gripper = GripperModel.for_gap(0.045)
+    strict = TippingStablePose(max_drop=0.0).compute(model, gripper)
+    assert strict
+    assert all(abs(p.normal[2]) < 0.9 for p in strict)
+    assert abs(TippingStablePose().compute(model, gripper)[0].normal[2]) > 0.99  # flat, dropped
