@@ -108,3 +108,25 @@ def test_the_stable_pose_command_runs_on_procedural_objects(tmp_path) -> None:  
     args = ["stable-pose", "--set", "procedural", "--count", "1", "--conditions", "perfect"]
     assert main([*args, "--algo", "thesis,tipping", "--out", str(tmp_path), "-q"]) == 0
     assert main(["stable-pose", "--set", "bogus", "--out", str(tmp_path)]) == 2
+
+
+def test_a_procedural_object_that_slips_is_drawn_again(monkeypatch: pytest.MonkeyPatch) -> None:
+    from placebench.scene import scene_builder
+
+    cfg = load_suite("basic", ["objects.set='procedural'"])
+    first = generate_scene(cfg, 3).truth.held_object
+    held = scene_builder._try_grasp
+    tried: list[int] = []
+
+    def slips_first(sim, cfg, side, grasp, bodies):  # type: ignore[no-untyped-def]
+        tried.append(1)  # every grasp of the first object slips
+        return len(tried) > scene_builder.GRASP_ATTEMPTS and held(sim, cfg, side, grasp, bodies)
+
+    monkeypatch.setattr(scene_builder, "_try_grasp", slips_first)
+    scene = generate_scene(cfg, 3)
+    assert scene.truth.held_object.startswith("procedural-")
+    assert scene.truth.held_object != first  # the first object's 20 grasps slipped
+    named = load_suite("basic", ["objects.set='named'", "objects.names=['wood_cube']"])
+    tried.clear()
+    with pytest.raises(scene_builder.GraspSlippedError, match="wood_cube"):
+        generate_scene(named, 3)  # a named object is never swapped for another

@@ -194,6 +194,8 @@ def _narrowest(points: NDArray[np.float64]) -> float:
 def build_shape(seed: int) -> ProceduralShape:
     """The procedural solid of ``seed`` (memoized: a trial builds its object more than once).
 
+    The result is shared: copy its mesh before changing it (the ``procedural`` generator does).
+
     Args:
         seed: Any integer in [0, 2^63).
 
@@ -213,4 +215,7 @@ def build_shape(seed: int) -> ProceduralShape:
     lo, hi = mesh.bounds
     shift = np.array([-(lo[0] + hi[0]) / 2.0, -(lo[1] + hi[1]) / 2.0, -lo[2]])
     mesh.apply_translation(shift)
-    return ProceduralShape(seed, kind, mesh, tuple(p + shift for p in pieces))
+    parts = tuple(p + shift for p in pieces)
+    for part in parts:
+        part.flags.writeable = False  # shared by every caller of the memo
+    return ProceduralShape(seed, kind, mesh, parts)

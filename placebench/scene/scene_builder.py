@@ -60,6 +60,8 @@ CLUTTER_DRAWS = 20
 GRASP_ATTEMPTS = 20
 #: Seconds a settled grasp must hold still (< 1 mm, < 1 deg) to be accepted.
 HOLD_CHECK = 2.0
+#: Scenes drawn for a procedural trial before its slipping objects are given up.
+PROCEDURAL_DRAWS = 5
 
 
 def _scaled(obj: PhysicalObject, scale: float) -> PhysicalObject:
@@ -191,10 +193,18 @@ def _try_grasp(sim: Simulation, cfg: SuiteConfig, side: Side, grasp: Grasp, bodi
     return moved < 0.001 and turned < math.radians(1.0)
 
 
+class GraspSlippedError(SceneGenerationError):
+    """No grasp of the held object held still (the scene is otherwise fine)."""
+
+
 def generate_scene(
     cfg: SuiteConfig, trial: int, master_seed: int | None = None, objects_dir: str | None = None
 ) -> TrialScene:
     """Generates the scene of one trial.
+
+    A procedural object that no grasp holds still is replaced: the scene is drawn again, object
+    and all, from the trial's generator as it then stands (at most :data:`PROCEDURAL_DRAWS`
+    times), so every trial of the procedural set holds an object the PR2 can hold.
 
     Args:
         cfg: The suite.
@@ -207,6 +217,20 @@ def generate_scene(
     """
     seed0 = cfg.seed if master_seed is None else master_seed
     rng = trial_rng(seed0, cfg.name, trial)
+    procedural = cfg.objects.set is ObjectSetKind.PROCEDURAL and not objects_dir
+    for draw in range(PROCEDURAL_DRAWS if procedural else 1):
+        try:
+            return _draw_scene(cfg, trial, seed0, objects_dir, rng)
+        except GraspSlippedError as exc:
+            if draw == PROCEDURAL_DRAWS - 1 or not procedural:
+                raise
+            logger.debug("trial %d: %s; drawing another procedural object", trial, exc)
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _draw_scene(
+    cfg: SuiteConfig, trial: int, seed0: int, objects_dir: str | None, rng: np.random.Generator
+) -> TrialScene:
     if cfg.objects.set is ObjectSetKind.PROCEDURAL and not objects_dir:
         definition = draw_procedural(rng)  # a shape of its own per trial
     else:
@@ -248,7 +272,7 @@ def generate_scene(
             break
         logger.debug("trial %d: grasp attempt %d of %s slipped", trial, attempt, definition.name)
     else:
-        raise SceneGenerationError(
+        raise GraspSlippedError(
             f"trial {trial}: no grasp of {definition.name} held still in {GRASP_ATTEMPTS} attempts"
         )
     spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist(), ctrl=sim.data.ctrl.tolist())
