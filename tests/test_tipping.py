@@ -14,7 +14,7 @@ from placebench.robot.names import Side
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import make_pose
 from placebench.stable_pose.thesis import ThesisStablePose
-from placebench.stable_pose.tipping import TippingStablePose, tipping_barrier
+from placebench.stable_pose.tipping import MIN_BARRIER, TippingStablePose, tipping_barrier
 
 
 def _model(mesh: trimesh.Trimesh, turn: float = 0.0) -> ObjectModel:
@@ -55,10 +55,29 @@ def test_a_rod_stands_on_its_end_where_the_thesis_lays_it_on_its_round_side() ->
     assert [p.score for p in best] == sorted((p.score for p in best), reverse=True)
 
 
-def test_a_box_rests_on_its_largest_face_and_faces_the_gripper_cuts_are_dropped() -> None:
-    model = _model(trimesh.creation.box(extents=[0.08, 0.045, 0.02]))  # held across its width
+def test_a_face_the_gripper_spares_comes_before_a_drop() -> None:
+    """A 2 cm thin pack held across its width can stand on its long edge: no drop."""
+    model = _model(trimesh.creation.box(extents=[0.08, 0.045, 0.02]))
+    gripper = GripperModel.for_gap(0.045)
+    best = TippingStablePose().compute(model, gripper)[0]
+    assert best.score >= MIN_BARRIER
+    assert abs(best.normal[2]) < 0.1  # on an edge face, not flat (which the fingers would cut)
+    assert gripper.spared_by(best.normal, best.offset)
+
+
+def test_a_disc_pinched_across_its_faces_is_dropped_flat_rather_than_rolled() -> None:
+    """A short can held across its height: the gripper spares only its round side, which rolls.
+
+    Its flat faces cut the fingers (2 cm) and the palm (2.75 cm), within the 3 cm of a drop.
+    """
+    disc = trimesh.creation.cylinder(radius=0.04, height=0.045, sections=48)
+    disc.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, [1.0, 0.0, 0.0]))
+    model = _model(disc)  # its axis along the tool's y, the way the fingers close
     gripper = GripperModel.for_gap(0.045)
     strict = TippingStablePose(max_drop=0.0).compute(model, gripper)
     assert strict
-    assert all(abs(p.normal[2]) < 0.9 for p in strict)
-    assert abs(TippingStablePose().compute(model, gripper)[0].normal[2]) > 0.99  # flat, dropped
+    assert strict[0].score < MIN_BARRIER  # the thesis's rule leaves only the rolling side
+    best = TippingStablePose().compute(model, gripper)[0]
+    assert abs(best.normal[1]) > 0.99  # flat on a face
+    assert best.score > 0.005
+    assert not gripper.spared_by(best.normal, best.offset)  # released as a drop

@@ -18,9 +18,14 @@ direction the centre of mass's height over that point, ``U(theta)``, is followed
 On a flat face with an edge at distance ``d`` from the centre of mass's projection, this is the
 textbook ``sqrt(h^2 + d^2) - h`` (``h`` the centre of mass's height); on a curved side the
 lowest point moves as the object rolls, ``U`` barely rises, and the barrier is near zero however
-wide the 3 mm strip of that side is. Faces are ranked by barrier, largest first. A face the
-fingers would cut by at most ``max_drop`` stays a candidate, released as a short drop (as
-``thesis-drop``; ``max_drop = 0`` is the thesis's gripper rule).
+wide the 3 mm strip of that side is. Faces are ranked by barrier, largest first.
+
+Faces the gripper spares (the thesis's rule) come first. Only when none of them has a barrier of
+at least :data:`MIN_BARRIER` (every one would roll: a short can pinched across its height, a
+ball-like blob) are faces the fingers cut by at most ``max_drop`` taken too, released as a short
+drop as in ``thesis-drop``. A drop can turn an object that would have stood anyway (measured on
+``basic``, 200 trials: with drops allowed on every face the robot placed 55.0 %, with none
+73.0 %; README), so it is the last resort, not a choice among equals.
 """
 
 from __future__ import annotations
@@ -42,6 +47,9 @@ DIRECTIONS = 16
 STEP = math.radians(2.0)
 #: Largest tilt followed, radians (a face still rising there is as stable as can be told).
 MAX_TILT = math.radians(88.0)
+#: A face whose barrier is below this rolls or tips at a release's kick, metres: the judge's
+#: 1.5 rad/s kick lifts a 5 cm object's centre of mass by about 0.6 mm, a can's side is 0-0.1 mm.
+MIN_BARRIER = 0.001
 
 
 def tipping_barrier(vertices: NDArray[np.float64], pose: StablePose) -> float:
@@ -89,8 +97,8 @@ class TippingStablePose(ThesisStablePose):
 
     Args:
         relaxation: The patches' relaxation angle, radians (the thesis's 10 deg).
-        max_drop: Deepest cut of the fingers into a support plane that is released as a drop,
-            metres (0: the gripper must be spared, as in the thesis).
+        max_drop: Deepest cut of the fingers into a support plane that is released as a drop
+            when every face the gripper spares would roll, metres (0: never, as in the thesis).
         seed: The RANSAC's seed.
     """
 
@@ -106,12 +114,19 @@ class TippingStablePose(ThesisStablePose):
         self.max_drop = max_drop
 
     def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        """The faces the gripper spares, largest barrier first; drops only if they all would roll."""
+        spared = self._ranked(model, gripper)
+        if spared and spared[0].score >= MIN_BARRIER:
+            return spared
+        if self.max_drop <= 0 or not len(gripper.corners()):
+            return spared
+        dropped = self._ranked(model, AllowedCut(gripper.boxes, self.max_drop))
+        return dropped if dropped and (not spared or dropped[0].score > spared[0].score) else spared
+
+    def _ranked(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
         """Every feasible patch (at most :data:`MAX_PATCHES`), largest barrier first."""
-        allowed = gripper
-        if self.max_drop > 0 and len(gripper.corners()):
-            allowed = AllowedCut(gripper.boxes, self.max_drop)
         ranked = []
-        for order, pose in enumerate(self.candidates(model, allowed, limit=MAX_PATCHES)):
+        for order, pose in enumerate(self.candidates(model, gripper, limit=MAX_PATCHES)):
             barrier = tipping_barrier(model.hull.vertices, pose)
             ranked.append((-barrier, order, pose, barrier))
         ranked.sort(key=lambda r: (r[0], r[1]))
