@@ -199,3 +199,19 @@ def test_a_second_view_frees_what_it_sees_bare_and_keeps_what_stands() -> None:
     assert again.occupied is not None
     assert again.occupied[6, 6]
     assert not again.free[2, 2], "a view that sees the top there does not make clutter go away"
+
+
+def test_each_region_of_one_plane_gets_its_own_height() -> None:
+    """One slightly tilted fit through two tops: each top is found at its own height.
+
+    A RANSAC plane within its 5 deg tilt limit can run through a table and, 1.2 m away, a drum 4 cm
+    lower; the mean height of all its inliers is neither top's (the first version reported it
+    for both, 2 cm off, so the judge matched neither and the placer aimed at the wrong height).
+    """
+    tops = [_plane_points((0.0, 0.0), (0.3, 0.5)), _plane_points((1.2, 0.0), (1.5, 0.5))]
+    for top in tops:
+        top[:, 2] = 0.7 + 0.03 * top[:, 0]  # 1.7 deg
+    found = RansacSurfaceFinder().candidates(np.vstack(tops), FOOTPRINT.area, np.random.default_rng(0))
+    want = sorted(float(top[:, 2].mean()) for top in tops)
+    assert want[1] - want[0] > 0.03
+    assert sorted(s.height for s in found) == pytest.approx(want, abs=1e-9)

@@ -201,6 +201,12 @@ class RansacSurfaceFinder(SurfaceFinder):
             clusters = euclidean_clusters(inliers, cfg.cluster_tolerance, min_size=30)
             for idx in merge_fragments(inliers, clusters, plane, cloud, cfg.max_fragment_gap):
                 region = inliers[idx]
+                # The region's own height: one plane's inliers can span two tops a few cm apart
+                # in height (a slightly tilted fit through a table and a drum beside it), and the
+                # mean of all of them is neither top's height.
+                region_height = float(region[:, 2].mean())
+                if not cfg.min_height <= region_height <= cfg.max_height:
+                    continue
                 try:
                     outline = convex_hull_2d(region[:, :2])
                 except DegenerateGeometryError:
@@ -210,7 +216,7 @@ class RansacSurfaceFinder(SurfaceFinder):
                 free, area = free_space_map(plane, region[:, :2], cloud, cfg.grid)
                 if area < footprint_area or free.free_area < footprint_area:
                     continue
-                found.append(Surface(plane, height, region, outline, region.mean(axis=0), free, area))
+                found.append(Surface(plane, region_height, region, outline, region.mean(axis=0), free, area))
         found.sort(key=lambda s: (-s.free_space.free_area, float(np.linalg.norm(s.centroid[:2]))))
         return found
 
