@@ -49,6 +49,7 @@ def test_list_suites_and_objects(capsys: pytest.CaptureFixture[str]) -> None:
     out = capsys.readouterr().out
     assert "mug" in out
     assert "complex" in out
+    assert "procedural-SEED" in out
 
 
 def test_scene_writes_mjcf_and_image(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:

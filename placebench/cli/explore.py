@@ -112,6 +112,7 @@ def _list(args: argparse.Namespace) -> int:
             print(
                 f"{name:28s} {set_name:5s} {d.object_class.value:8s} {made:15s} {size:18s} {mass * 1000:8.0f}"
             )
+    print("and the procedural set: a new random solid per trial, named procedural-SEED (set = 'procedural')")
     return 0
 
 
