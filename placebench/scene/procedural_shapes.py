@@ -31,7 +31,6 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from placebench.choices import parse_choice
 from placebench.scene.mesh_blocks import union
 
 #: Largest narrowest width of a shape, metres: the gripper opens to 0.09 m.
@@ -49,11 +48,6 @@ class ProceduralKind(Enum):
     UNION = "union"
     SLAB = "slab"
     ROD = "rod"
-
-    @staticmethod
-    def parse(value: str | ProceduralKind) -> ProceduralKind:
-        """Parses a kind's name (listing the valid ones if unknown)."""
-        return parse_choice(ProceduralKind, value, "procedural kind")
 
 
 @dataclass(frozen=True)
