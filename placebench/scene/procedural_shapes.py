@@ -97,7 +97,7 @@ def _blob(rng: np.random.Generator, radii: NDArray[np.float64]) -> NDArray[np.fl
     return _hull_points(dirs * scale[:, None] * radii)
 
 
-def _box(rng: np.random.Generator, extents: NDArray[np.float64]) -> NDArray[np.float64]:
+def _box(extents: NDArray[np.float64]) -> NDArray[np.float64]:
     corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
     return corners * extents / 2.0
 
@@ -165,7 +165,7 @@ def _pieces(kind: ProceduralKind, rng: np.random.Generator) -> list[NDArray[np.f
             at = centroid + float(rng.uniform(0.4, 0.9)) * (host[int(rng.integers(len(host)))] - centroid)
         which = int(rng.integers(3))
         if which == 0:
-            piece = _box(rng, rng.uniform(0.02, 0.08, 3))
+            piece = _box(rng.uniform(0.02, 0.08, 3))
         elif which == 1:
             piece = _blob(rng, rng.uniform(0.015, 0.035, 3))
         else:

@@ -218,20 +218,26 @@ def generate_scene(
     seed0 = cfg.seed if master_seed is None else master_seed
     rng = trial_rng(seed0, cfg.name, trial)
     procedural = cfg.objects.set is ObjectSetKind.PROCEDURAL and not objects_dir
-    for draw in range(PROCEDURAL_DRAWS if procedural else 1):
+    draws = PROCEDURAL_DRAWS if procedural else 1
+    for draw in range(draws):
         try:
-            return _draw_scene(cfg, trial, seed0, objects_dir, rng)
+            return _draw_scene(cfg, trial, seed0, objects_dir, rng, procedural)
         except GraspSlippedError as exc:
-            if draw == PROCEDURAL_DRAWS - 1 or not procedural:
+            if draw == draws - 1:
                 raise
             logger.debug("trial %d: %s; drawing another procedural object", trial, exc)
     raise AssertionError("unreachable")  # pragma: no cover
 
 
 def _draw_scene(
-    cfg: SuiteConfig, trial: int, seed0: int, objects_dir: str | None, rng: np.random.Generator
+    cfg: SuiteConfig,
+    trial: int,
+    seed0: int,
+    objects_dir: str | None,
+    rng: np.random.Generator,
+    procedural: bool,
 ) -> TrialScene:
-    if cfg.objects.set is ObjectSetKind.PROCEDURAL and not objects_dir:
+    if procedural:
         definition = draw_procedural(rng)  # a shape of its own per trial
     else:
         pool = held_pool(cfg, objects_dir)
