@@ -54,3 +54,22 @@ def test_through_checks_its_arguments() -> None:
         JointTrajectory.through(np.zeros((2, 2)), [1.0, 1.0], 0.0)
     with pytest.raises(InvalidTrajectoryError, match="velocity_limits"):
         JointTrajectory.through(np.zeros((2, 2)), [1.0], 0.5)
+
+
+def test_velocity_is_each_segments_slope_and_zero_past_the_ends() -> None:
+    traj = JointTrajectory(np.array([0.0, 1.0, 3.0]), np.array([[0.0, 2.0], [1.0, 2.0], [-1.0, 3.0]]))
+    np.testing.assert_array_equal(traj.velocity(0.5), [1.0, 0.0])
+    np.testing.assert_array_equal(traj.velocity(2.0), [-1.0, 0.5])
+    np.testing.assert_array_equal(traj.velocity(-0.1), [0.0, 0.0])
+    np.testing.assert_array_equal(traj.velocity(3.0), [0.0, 0.0])
+    np.testing.assert_array_equal(JointTrajectory(np.array([0.0]), np.ones((1, 2))).velocity(0.0), [0.0, 0.0])
+
+
+def test_state_is_sample_and_velocity_bit_for_bit() -> None:
+    traj = JointTrajectory(
+        np.array([0.0, 0.3, 1.0, 3.0]), np.array([[0.0, 2.0], [0.1, 2.0], [1.0, 2.5], [-1.0, 3.0]])
+    )
+    for t in (-0.5, 0.0, 0.1, 0.3, 0.7, 1.0, 2.9, 3.0, 4.0):
+        position, velocity = traj.state(t)
+        np.testing.assert_array_equal(position, traj.sample(t))
+        np.testing.assert_array_equal(velocity, traj.velocity(t))

@@ -63,6 +63,20 @@ class JointTrajectory:
         i = bisect.bisect_right(times, t) - 1
         return self.positions[i] + (t - times[i]) * self._slopes[i]  # type: ignore[attr-defined]
 
+    def velocity(self, t: float) -> NDArray[np.float64]:
+        """The reference velocity at time ``t``: the slope of its segment (zero past the ends), shape (J,)."""
+        return self.state(t)[1]
+
+    def state(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:meth:`sample` and :meth:`velocity` at ``t`` with one search (the servo's per-tick call)."""
+        times: list[float] = self._t_list  # type: ignore[attr-defined]
+        if t < 0.0 or t >= times[-1]:
+            return self.sample(t), np.zeros(self.positions.shape[1])
+        i = bisect.bisect_right(times, t) - 1
+        slope: NDArray[np.float64] = self._slopes[i]  # type: ignore[attr-defined]
+        position = self.positions[0].copy() if t <= 0.0 else self.positions[i] + (t - times[i]) * slope
+        return position, slope.copy()
+
     @staticmethod
     def through(
         waypoints: ArrayLike, velocity_limits: ArrayLike, speed_scale: float = 0.5
