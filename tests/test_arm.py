@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from placebench.exceptions import InvalidTrajectoryError
 from placebench.robot.driver import RobotDriver
@@ -63,3 +64,44 @@ def test_joint_states_report_every_robot_joint(driver: RobotDriver) -> None:
     assert "r_wrist_roll_joint" in states.names
     assert states.position("torso_lift_joint") == pytest.approx(0.33, abs=1e-3)
     assert states.positions.shape == states.velocities.shape == states.efforts.shape == (24,)
+
+
+def test_the_command_leads_by_the_servos_damping_over_stiffness(driver: RobotDriver) -> None:
+    m = driver.sim.model
+    arm = driver.arm("right")
+    for name, lead in zip(arm.joints.names, arm.joints.velocity_lead, strict=True):
+        a = m.actuator(name)
+        assert lead == pytest.approx(-a.biasprm[2] / a.gainprm[0])  # kv / kp, read from the MJCF
+    assert arm.joints.velocity_lead[1] == pytest.approx(40.0 / 1500.0)  # shoulder lift
+
+
+def _overshoot(driver: RobotDriver, kv: float | None) -> NDArray[np.float64]:
+    """How far each joint swings past its goal after a fast stop (rad): shoulder lift, elbow."""
+    m = driver.sim.model
+    arm = driver.arm("right")
+    if kv is not None:  # the servos as they were before they were damped
+        for name in arm.joints.names:
+            m.actuator(name).biasprm[2] = -kv
+        arm.joints.velocity_lead[:] = 0.0
+    q0 = arm.joint_positions()
+    step = np.array([0.3, 0.3, 0.0, 0.3, 0.0, 0.0, 0.0])
+    trajectory = JointTrajectory.through(np.stack([q0, q0 + step]), arm.joints.velocity_limits, 0.5)
+    arm.follow(trajectory, wait=False)
+    t0 = driver.sim.time
+    past = np.zeros(7)
+    while driver.sim.time - t0 < trajectory.duration + 1.0:
+        driver.sim.run_for(0.002)
+        if driver.sim.time - t0 > trajectory.duration:
+            past = np.maximum(past, (arm.joint_positions() - q0 - step) * np.sign(step))
+    return past[[1, 3]]
+
+
+def test_the_arm_stops_without_ringing(driver: RobotDriver) -> None:
+    # The PR2's arm controllers damp (D gains 4-18); the servos here ran at a damping ratio near
+    # 0.03 before, and the gripper bounced 8 mm on every slow descent of the placer.
+    assert np.all(_overshoot(driver, None) < [0.025, 0.012])
+
+
+def test_undamped_servos_ring_after_the_same_stop(driver: RobotDriver) -> None:
+    """The check above can fail: with the servos' damping taken out (the model before), it does."""
+    assert np.all(_overshoot(driver, 0.0) > [0.04, 0.015])

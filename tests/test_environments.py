@@ -26,14 +26,14 @@ from placebench.env.steering import pose_features
 from placebench.runner.suite_runner import RunOptions, run_suite
 from placebench.runner.trial_spec import ArtifactPolicy
 
-#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0-2 and 4 are placed, 3 is not.
-DEMO_TRIALS = 5
+#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0-6 are placed, 7 is not.
+DEMO_TRIALS = 8
 
 
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("demos") / "basic.hdf5"
-    assert write_demos(load_suite("basic"), DEMO_TRIALS, path) == 4
+    assert write_demos(load_suite("basic"), DEMO_TRIALS, path) == 7
     return path
 
 
@@ -57,7 +57,7 @@ def test_the_demonstrations_file_is_robomimics_layout_and_replays_to_the_final_p
         assert "git_revision" in data.attrs
         assert "mujoco_version" in data.attrs
         assert '"env_name": "placebench/Place-v0"' in data.attrs["env_args"]
-        assert sorted(data) == [f"demo_{k}" for k in range(4)]
+        assert sorted(data) == [f"demo_{k}" for k in range(7)]
         assert data.attrs["total"] == sum(data[d].attrs["num_samples"] for d in data)
         for name in data:
             g = data[name]
@@ -113,10 +113,11 @@ def test_the_intended_pose_is_the_judges(demos: Path, tmp_path: Path) -> None:
     angle = np.degrees(np.arccos(np.clip((np.trace(relative) - 1.0) / 2.0, -1.0, 1.0)))
     assert angle == pytest.approx(np.degrees(verdict.rotation), abs=1e-6)
     # The runner composes the planned release pose with the object's pose in the tool after the
-    # scan; the episode, the reached pose with the one at the start: the same frames, a degree or
-    # so apart (the object settles in the grip during the scan), and the same verdict.
+    # scan; the episode, the reached pose with the one at the start: the same frames, a few
+    # degrees apart (the object settles in the grip during the scan: 3.5 deg in this trial since
+    # the arm servos are damped, 2-3 before), and the same verdict.
     q = np.array([row[f"intended_quat_{a}"] for a in "wxyz"])
-    assert abs(float(np.dot(q, intended.quaternion))) > np.cos(np.radians(3.0) / 2)
+    assert abs(float(np.dot(q, intended.quaternion))) > np.cos(np.radians(4.0) / 2)
     assert abs(np.degrees(verdict.rotation) - row["rotation_deg"]) < 2.0
     assert verdict.success == bool(row["placing"])
 
@@ -195,9 +196,9 @@ def test_place_env_runs_vectorized() -> None:
 
 
 def test_the_decision_environments_thesis_action_is_the_runners_verdict(tmp_path: Path) -> None:
-    table = run_suite(RunOptions("basic", tmp_path / "run", trials=4, workers=2)).table.set_index("trial")
+    table = run_suite(RunOptions("basic", tmp_path / "run", trials=8, workers=2)).table.set_index("trial")
     env = gym.make("placebench/PlaceDecision-v0", suite="basic")
-    for trial in (0, 3):  # placed; rolled after release
+    for trial in (0, 7):  # placed; dropped on the way to the table
         obs, info = env.reset(seed=trial)
         assert info["ready"]
         assert obs["pose_mask"].sum() >= 2
@@ -206,7 +207,9 @@ def test_the_decision_environments_thesis_action_is_the_runners_verdict(tmp_path
         _, reward, terminated, _, info = env.step(thesis_action())
         assert terminated
         assert reward == float(table.loc[trial, "placing"])
-        assert info["rotation_deg"] == pytest.approx(table.loc[trial, "rotation_deg"], abs=1e-6)
+        assert info["failure"] == table.loc[trial, "failure_reason"]
+        if np.isfinite(table.loc[trial, "rotation_deg"]):  # released
+            assert info["rotation_deg"] == pytest.approx(table.loc[trial, "rotation_deg"], abs=1e-6)
 
 
 def test_the_decision_environment_passes_gymnasiums_checker() -> None:

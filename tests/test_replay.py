@@ -1,8 +1,8 @@
 """Recordings, replay, video, show and rerun of real trials (issue: watch, replay and debug any trial).
 
-One small ``basic`` run (4 trials, seed 0, every recording kept) is shared by the module: its
-trial 3 (a chips can that rolls after release) is the failed trial the tests replay, render,
-show and run again.
+One small ``clutter`` run (3 trials, seed 0, every recording kept) is shared by the module: its
+trial 1 (an object released onto a clutter item) is the failed trial the tests replay, render,
+show and run again. (``basic`` places its first seven trials since the arm servos are damped.)
 """
 
 from __future__ import annotations
@@ -27,14 +27,14 @@ from placebench.runner.trial_spec import ArtifactPolicy
 from placebench.scene.trial_scene import HELD_BODY
 from placebench.sim.recording import Recording
 
-#: The failed trial of ``basic`` seed 0's first four (chips_can, unstable after release).
-FAILED = 3
+#: The failed trial of ``clutter`` seed 0's first three (released, rests on clutter).
+FAILED = 1
 
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("replay") / "basic"
-    result = run_suite(RunOptions("basic", out, trials=4, workers=2, record=ArtifactPolicy.ALL))
+    out = tmp_path_factory.mktemp("replay") / "clutter"
+    result = run_suite(RunOptions("clutter", out, trials=3, workers=2, record=ArtifactPolicy.ALL))
     assert result.table.loc[FAILED, "outcome"] != "success", "the chosen trial must fail"
     return out
 
@@ -136,7 +136,7 @@ def test_the_commands_answer_missing_trials_and_recordings_clearly(
     assert main(["show", str(tmp_path), "--trial", "0"]) == 2
     assert "not a placebench run directory" in capsys.readouterr().err
     assert main(["show", str(run_dir), "--trial", "99"]) == 2
-    assert "has trials 0 to 3" in capsys.readouterr().err
+    assert "has trials 0 to 2" in capsys.readouterr().err
     copy = tmp_path / "copy"
     shutil.copytree(run_dir, copy)
     (copy / "recordings" / "g000-t000001.npz").unlink()

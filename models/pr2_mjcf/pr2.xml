@@ -24,19 +24,19 @@
       </default>
       <default class="arm_big">
         <joint damping="2.0" armature="0.3"/>
-        <position kp="1500" forcerange="-30 30" inheritrange="1"/>
+        <position kp="1500" kv="40" forcerange="-30 30" inheritrange="1"/>
       </default>
       <default class="arm_small">
         <joint damping="0.5" armature="0.05"/>
-        <position kp="150" forcerange="-10 10" inheritrange="1"/>
+        <position kp="150" kv="4" forcerange="-10 10" inheritrange="1"/>
       </default>
       <default class="arm_roll">
         <joint damping="1.0" armature="0.1" limited="false"/>
-        <position kp="300" forcerange="-30 30" ctrlrange="-6.2832 6.2832"/>
+        <position kp="300" kv="6" forcerange="-30 30" ctrlrange="-6.2832 6.2832"/>
       </default>
       <default class="wrist_roll">
         <joint damping="0.3" armature="0.05" limited="false"/>
-        <position kp="100" forcerange="-10 10" ctrlrange="-6.2832 6.2832"/>
+        <position kp="100" kv="4" forcerange="-10 10" ctrlrange="-6.2832 6.2832"/>
       </default>
       <default class="finger">
         <joint type="slide" axis="0 1 0" range="0 0.045" damping="20" armature="0.05"/>

@@ -37,7 +37,7 @@ class TrackingResult:
 
 
 class ArmTrajectoryController(Controller):
-    """Feeds a trajectory's interpolated positions to the arm's position servos."""
+    """Feeds a trajectory's interpolated positions, led by its velocity, to the arm's position servos."""
 
     def __init__(self, joints: JointGroup) -> None:
         self._joints = joints
@@ -77,9 +77,10 @@ class ArmTrajectoryController(Controller):
             err = float(np.abs(d.qpos[self._joints.qpos_index] - self._last_command).max())
             if err > self.max_error:
                 self.max_error = err
-        command = self._trajectory.sample(sim.time + sim.control_period - self._t0)
-        d.ctrl[self._joints.ctrl_index] = command
-        self._last_command = command
+        t = sim.time + sim.control_period - self._t0
+        reference, velocity = self._trajectory.state(t)
+        d.ctrl[self._joints.ctrl_index] = reference + self._joints.velocity_lead * velocity
+        self._last_command = reference
 
 
 class Arm:

@@ -32,6 +32,13 @@ class JointGroup:
         self.actuators: NDArray[np.int_] = np.array(
             [element_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in self.names], dtype=int
         )
+        # A position actuator with damping (MJCF ``kv``) pulls with kp (ctrl - q) - kv qdot: a
+        # command led by kv / kp times the reference velocity makes that kp e + kv de/dt, the PD
+        # on the tracking error a PR2 joint controller runs (no lag while following a motion).
+        kp = np.array([model.actuator_gainprm[a, 0] for a in self.actuators], dtype=float)
+        kv = np.array([-model.actuator_biasprm[a, 2] for a in self.actuators], dtype=float)
+        #: Seconds of reference velocity to add to a position command, per joint (kv / kp).
+        self.velocity_lead: NDArray[np.float64] = np.divide(kv, kp, out=np.zeros_like(kp), where=kp > 0)
         # Contiguous addresses are indexed by slices: views, several times cheaper per tick.
         self.qpos_index: slice | NDArray[np.int_] = _as_slice(self.qadr)
         self.qvel_index: slice | NDArray[np.int_] = _as_slice(self.vadr)
