@@ -89,6 +89,10 @@ def allow_trials() -> None:
     _ABORT.clear()
 
 
+def _ready() -> None:
+    """A trial process that does nothing: forked once the fork server has imported PRELOAD."""
+
+
 def start_fork_server() -> None:
     """Starts the fork server from the calling thread (the runner's main thread).
 
@@ -100,6 +104,11 @@ def start_fork_server() -> None:
         from multiprocessing import forkserver
 
         forkserver.ensure_running()
+        # The server imports PRELOAD before it forks anything: wait for that here, so the first
+        # trial's wall clock (its time limit) does not pay the imports the others are spared.
+        warm = ctx.Process(target=_ready, daemon=True)
+        warm.start()
+        warm.join()
 
 
 def _context() -> Any:
