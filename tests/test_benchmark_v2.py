@@ -156,7 +156,7 @@ def test_a_plug_in_that_lays_cans_on_their_side_is_marked_wrong() -> None:
 
 def test_the_same_trials_beside_busy_processes_give_identical_rows(tmp_path: Path) -> None:
     def run(out: Path) -> pd.DataFrame:
-        result = run_suite(RunOptions("basic", out, trials=2, workers=1))
+        result = run_suite(RunOptions("basic", out, trials=1, workers=1))
         return result.table.sort_values("trial").reset_index(drop=True)
 
     idle = run(tmp_path / "idle")

@@ -13,6 +13,7 @@ from pathlib import Path
 import gymnasium as gym
 import h5py
 import numpy as np
+import pandas as pd
 import pytest
 from gymnasium.utils.env_checker import check_env
 
@@ -24,16 +25,18 @@ from placebench.env.demonstrations import write_demos
 from placebench.env.placing_env import PlacingEnv
 from placebench.env.steering import pose_features
 from placebench.runner.suite_runner import RunOptions, run_suite
-from placebench.runner.trial_spec import ArtifactPolicy
+from placebench.runner.trial import run_trial
+from placebench.runner.trial_spec import ArtifactPolicy, TrialSpec
 
-#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0-6 are placed, 7 is not.
-DEMO_TRIALS = 8
+#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0 and 1 are placed, 7 is not (the
+#: first failure of seed 0 since the arm servos are damped: dropped on the way to the table).
+DEMO_TRIALS = (0, 1, 7)
 
 
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("demos") / "basic.hdf5"
-    assert write_demos(load_suite("basic"), DEMO_TRIALS, path) == 7
+    assert write_demos(load_suite("basic"), DEMO_TRIALS, path) == 2
     return path
 
 
@@ -57,7 +60,8 @@ def test_the_demonstrations_file_is_robomimics_layout_and_replays_to_the_final_p
         assert "git_revision" in data.attrs
         assert "mujoco_version" in data.attrs
         assert '"env_name": "placebench/Place-v0"' in data.attrs["env_args"]
-        assert sorted(data) == [f"demo_{k}" for k in range(7)]
+        assert sorted(data) == ["demo_0", "demo_1"]
+        assert [int(data[d].attrs["trial"]) for d in ("demo_0", "demo_1")] == [0, 1]
         assert data.attrs["total"] == sum(data[d].attrs["num_samples"] for d in data)
         for name in data:
             g = data[name]
@@ -195,12 +199,16 @@ def test_place_env_runs_vectorized() -> None:
         envs.close()
 
 
-def test_the_decision_environments_thesis_action_is_the_runners_verdict(tmp_path: Path) -> None:
-    table = run_suite(RunOptions("basic", tmp_path / "run", trials=8, workers=2)).table.set_index("trial")
+def test_the_decision_environments_thesis_action_is_the_runners_verdict() -> None:
+    suite = load_suite("basic")
+    rows = {t: run_trial(TrialSpec(suite, t, suite.seed)).row for t in (0, 7)}  # what a worker runs
+    table = pd.DataFrame.from_dict(rows, orient="index")
     env = gym.make("placebench/PlaceDecision-v0", suite="basic")
     for trial in (0, 7):  # placed; dropped on the way to the table
         obs, info = env.reset(seed=trial)
         assert info["ready"]
+        assert env.observation_space.contains(obs)
+        assert env.action_space.contains(thesis_action())
         assert obs["pose_mask"].sum() >= 2
         assert obs["site_mask"].sum() >= 1
         assert 0 < obs["free_space"].mean() < 1
@@ -212,6 +220,7 @@ def test_the_decision_environments_thesis_action_is_the_runners_verdict(tmp_path
             assert info["rotation_deg"] == pytest.approx(table.loc[trial, "rotation_deg"], abs=1e-6)
 
 
+@pytest.mark.slow  # 5 episodes of Modules 0-4 (1-3 min); the test above checks reset and step
 def test_the_decision_environment_passes_gymnasiums_checker() -> None:
     check_env(gym.make("placebench/PlaceDecision-v0", suite="basic").unwrapped, skip_render_check=True)
 

@@ -66,7 +66,7 @@ def check_scene(scene: TrialScene) -> None:
 @pytest.mark.parametrize("suite", SUITES)
 def test_scenes_of_every_suite(suite: str) -> None:
     cfg = load_suite(suite)
-    for trial in range(20):
+    for trial in range(8):  # 200 each in the slow test below
         scene = generate_scene(cfg, trial)
         check_scene(scene)
         if cfg.mode is SceneMode.ROBOT:

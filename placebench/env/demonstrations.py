@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import json
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -144,17 +144,17 @@ def record_demo(suite: SuiteConfig, master_seed: int, trial: int, step: float) -
 
 def write_demos(
     suite: SuiteConfig,
-    trials: int,
+    trials: int | Sequence[int],
     out: Path,
     master_seed: int | None = None,
     step: float = 0.01,
     progress: Callable[[int, int, int], None] | None = None,
 ) -> int:
-    """Records trials 0..``trials``-1 and writes the successful ones; returns how many.
+    """Records trials and writes the successful ones; returns how many.
 
     Args:
         suite: The suite.
-        trials: Trials to run.
+        trials: Trials to run: a count (trials 0 to ``trials`` - 1) or the trial indices.
         out: The HDF5 file (replaced).
         master_seed: The master seed (default: the suite's).
         step: Simulated seconds per step (the replaying environment's ``control_period``).
@@ -190,7 +190,8 @@ def write_demos(
             }
         )
         total = 0
-        for trial in range(trials):
+        indices = list(range(trials)) if isinstance(trials, int) else [int(t) for t in trials]
+        for done, trial in enumerate(indices, start=1):
             demo = record_demo(suite, seed, trial, step)
             if demo is not None:
                 g = data.create_group(f"demo_{count}")
@@ -216,7 +217,7 @@ def write_demos(
                 total += k
                 count += 1
             if progress is not None:
-                progress(trial + 1, trials, count)
+                progress(done, len(indices), count)
         data.attrs["total"] = total
-    logger.info("wrote %d demonstrations of %d trials to %s", count, trials, out)
+    logger.info("wrote %d demonstrations of %d trials to %s", count, len(indices), out)
     return count
