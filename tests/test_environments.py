@@ -220,7 +220,7 @@ def test_the_decision_environments_thesis_action_is_the_runners_verdict() -> Non
             assert info["rotation_deg"] == pytest.approx(table.loc[trial, "rotation_deg"], abs=1e-6)
 
 
-@pytest.mark.slow  # 5 episodes of Modules 0-4 (1-3 min); the test above checks reset and step
+@pytest.mark.slow  # several resets, each Modules 0-4 (1-3 min); the test above checks reset and step
 def test_the_decision_environment_passes_gymnasiums_checker() -> None:
     check_env(gym.make("placebench/PlaceDecision-v0", suite="basic").unwrapped, skip_render_check=True)
 
