@@ -9,8 +9,10 @@ surface's free-space map around the surface's centre (:data:`MAP` cells, 1 free,
 candidate sites (up to :data:`SITES`, from the site selection ``sites``; position relative to the
 surface's centre, distance from the shoulder, the selection's score) with masks of which entries
 are real. The action ``(pose, site, roll)`` (``MultiDiscrete``) says what the thesis's placer tries
-first: the pose of that rank, the site of that index, and roll 0 (the placer's own order) or one
-of its 10 roll angles; the placer falls back to its own order after it, so ``(0, 0, 0)`` is the
+first: the pose of that rank, the site of that index (site 0: the selection's own first site
+once the placer has looked at the surface again, which the observation shows as seen before that
+look), and roll 0 (the placer's own order) or one of its 10 roll angles; the placer falls back to
+its own order after it, so ``(0, 0, 0)`` is the
 thesis's program exactly (with ``sites="clearance"``, the clearance-aware one). The robot executes
 it; the reward is the judge's placing verdict (1 placed, 0 not); the episode ends there.
 """
@@ -162,7 +164,10 @@ class PlaceDecisionEnv(gym.Env[dict[str, Any], NDArray[np.int64]]):
         pose_i, site_i, roll_i = (int(v) for v in np.asarray(action).reshape(3))
         pose_i = min(pose_i, len(result.poses) - 1)
         order = [result.poses[pose_i], *(p for k, p in enumerate(result.poses) if k != pose_i)]
-        first = self._offered[site_i] if site_i < len(self._offered) else None
+        # Site 0 is the selection's own first site after the placer has looked at the surface
+        # again (the observation shows it as seen before that look, which can move it); naming
+        # the observed position instead would make (0, 0, 0) differ from the runner's trial.
+        first = self._offered[site_i] if 0 < site_i < len(self._offered) else None
         roll = None if roll_i == 0 else roll_angles()[roll_i - 1]
         placer = ThesisPlacer(site=SteeredSites(self.sites, first, roll))
         place_rng = child_rng(state["seed"], Stage.PLACE.value)
