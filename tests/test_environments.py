@@ -28,9 +28,10 @@ from placebench.runner.suite_runner import RunOptions, run_suite
 from placebench.runner.trial import run_trial
 from placebench.runner.trial_spec import ArtifactPolicy, TrialSpec
 
-#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0 and 1 are placed, 7 is not (the
-#: first failure of seed 0 since the arm servos are damped: dropped on the way to the table).
-DEMO_TRIALS = (0, 1, 7)
+#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0 and 1 are placed, 11 is not (the
+#: first failure of seed 0 since the head reaches every view of the surface search: a chips can
+#: that rolls after release).
+DEMO_TRIALS = (0, 1, 11)
 
 
 @pytest.fixture(scope="module")
@@ -201,23 +202,25 @@ def test_place_env_runs_vectorized() -> None:
 
 def test_the_decision_environments_thesis_action_is_the_runners_verdict() -> None:
     suite = load_suite("basic")
-    rows = {t: run_trial(TrialSpec(suite, t, suite.seed)).row for t in (0, 7)}  # what a worker runs
+    # Trial 7 is placed at the site the placer picks once it has looked at the surface again,
+    # not the first site observed; trial 11 is released and rolls (unstable_after_release).
+    rows = {t: run_trial(TrialSpec(suite, t, suite.seed)).row for t in (7, 11)}  # what a worker runs
     table = pd.DataFrame.from_dict(rows, orient="index")
+    assert table["placing"].tolist() == [True, False]
     env = gym.make("placebench/PlaceDecision-v0", suite="basic")
-    for trial in (0, 7):  # placed; dropped on the way to the table
+    for trial in (7, 11):
         obs, info = env.reset(seed=trial)
         assert info["ready"]
         assert env.observation_space.contains(obs)
         assert env.action_space.contains(thesis_action())
-        assert obs["pose_mask"].sum() >= 2
+        assert obs["pose_mask"].sum() >= 1  # trial 11: one pose the gripper spares
         assert obs["site_mask"].sum() >= 1
         assert 0 < obs["free_space"].mean() < 1
         _, reward, terminated, _, info = env.step(thesis_action())
         assert terminated
         assert reward == float(table.loc[trial, "placing"])
         assert info["failure"] == table.loc[trial, "failure_reason"]
-        if np.isfinite(table.loc[trial, "rotation_deg"]):  # released
-            assert info["rotation_deg"] == pytest.approx(table.loc[trial, "rotation_deg"], abs=1e-6)
+        assert info["rotation_deg"] == pytest.approx(table.loc[trial, "rotation_deg"], abs=1e-6)
 
 
 @pytest.mark.slow  # several resets, each Modules 0-4 (1-3 min); the test above checks reset and step

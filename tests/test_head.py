@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from placebench.perception.ransac_surface import SurfaceSearchConfig
 from placebench.robot.driver import RobotDriver
 
 
@@ -56,3 +57,15 @@ def test_unknown_frame_lists_valid_frames(driver: RobotDriver) -> None:
 
     with pytest.raises(MissingElementError, match="r_gripper_tool_frame"):
         driver.head.look_at((1.0, 0.0, 0.0), frame="no_such_frame")
+
+
+def test_the_surface_sweep_reaches_every_view(driver: RobotDriver) -> None:
+    # The torso's collision box reaches to 7 mm under the pan link; before the head and torso
+    # were excluded from colliding, every view of the sweep's lower row (tilt 0.9) timed out
+    # against it at pan ~1.2 rad and the captures came from wherever the head had stopped.
+    cfg = SurfaceSearchConfig()
+    for tilt in cfg.tilts:
+        for pan in cfg.pans:
+            t0 = driver.sim.data.time
+            assert driver.head.move_to(pan, tilt), (pan, tilt, driver.head.angles())
+            assert driver.sim.data.time - t0 < 1.5

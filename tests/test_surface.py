@@ -12,7 +12,7 @@ from placebench.evaluation.surface_metrics import centroid_reach, judge_surface
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.geometry.ransac import Plane
-from placebench.motion.approach import approach_goal
+from placebench.motion.approach import STANDOFF, approach_goal
 from placebench.perception.context import StageContext
 from placebench.perception.free_space import FreeSpaceMap
 from placebench.perception.ransac_surface import RansacSurfaceFinder, merge_fragments
@@ -146,7 +146,12 @@ def test_approach_from_random_starts(trial: int) -> None:
     pose = robot.base.pose()
     c, s = math.cos(pose.yaw), math.sin(pose.yaw)
     shoulders = [np.array([pose.x + c * -0.05 - s * y, pose.y + s * -0.05 + c * y]) for y in (-0.188, 0.188)]
-    assert min(centroid_reach(sh, found) for sh in shoulders) < 1.0
+    # The standoff is to the closest outline point, so (triangle inequality) a shoulder is no
+    # further from the centroid than its offset from the base centre, the standoff, the 2 cm the
+    # base may miss its goal by and the outline's farthest point from the centroid.
+    farthest = float(np.linalg.norm(found.polygon - found.centroid[:2], axis=1).max())
+    bound = math.hypot(0.05, 0.188) + STANDOFF + 0.02 + farthest
+    assert min(centroid_reach(sh, found) for sh in shoulders) < bound
 
 
 def test_approach_goal_faces_the_centroid_at_the_standoff() -> None:

@@ -248,6 +248,9 @@
   <contact>
     <!-- Links that touch by construction (beyond MuJoCo's automatic parent-child filter). -->
     <exclude body1="base_link" body2="head_pan_link"/>
+    <!-- The torso box reaches to 7 mm under the pan link: the real head clears its torso over
+         its whole pan and tilt range, and the boxes would stop it at pan > 1 rad, tilt > 0.85. -->
+    <exclude body1="torso_lift_link" body2="head_tilt_link"/>
     <exclude body1="torso_lift_link" body2="r_shoulder_lift_link"/>
     <exclude body1="torso_lift_link" body2="r_upper_arm_roll_link"/>
     <exclude body1="r_shoulder_pan_link" body2="r_upper_arm_roll_link"/>
