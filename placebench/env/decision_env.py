@@ -12,9 +12,9 @@ are real. The action ``(pose, site, roll)`` (``MultiDiscrete``) says what the th
 first: the pose of that rank, the site of that index (site 0: the selection's own first site
 once the placer has looked at the surface again, which the observation shows as seen before that
 look), and roll 0 (the placer's own order) or one of its 10 roll angles; the placer falls back to
-its own order after it, so ``(0, 0, 0)`` is the
-thesis's program exactly (with ``sites="clearance"``, the clearance-aware one). The robot executes
-it; the reward is the judge's placing verdict (1 placed, 0 not); the episode ends there.
+its own order after it, so ``(0, 0, 0)`` is the thesis's program exactly (with
+``sites="clearance"``, the clearance-aware one). The robot executes it; the reward is the judge's
+placing verdict (1 placed, 0 not); the episode ends there.
 """
 
 from __future__ import annotations
