@@ -150,7 +150,8 @@ def test_approach_from_random_starts(trial: int) -> None:
     # further from the centroid than its offset from the base centre, the standoff, the 2 cm the
     # base may miss its goal by and the outline's farthest point from the centroid.
     farthest = float(np.linalg.norm(found.polygon - found.centroid[:2], axis=1).max())
-    bound = math.hypot(0.05, 0.188) + STANDOFF + 0.02 + farthest
+    offset = max(float(np.linalg.norm(sh - [pose.x, pose.y])) for sh in shoulders)
+    bound = offset + STANDOFF + 0.02 + farthest
     assert min(centroid_reach(sh, found) for sh in shoulders) < bound
 
 
