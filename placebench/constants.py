@@ -52,6 +52,10 @@ class DriverTolerance:
         torso_position: Torso height error that counts as reached, in metres.
         gripper_gap: Finger gap error that counts as reached when opening, in metres.
         contact_force: Pad normal force above which a pad is in contact, in newtons.
+        rest_motion: Largest joint motion over ``rest_window`` for an arm to count as at rest,
+            in rad.
+        rest_window: Length of the window in which a blocking arm move that has not reached its
+            goal checks for rest after the trajectory's end, in seconds of simulated time.
     """
 
     base_position: float = 0.01
@@ -61,6 +65,8 @@ class DriverTolerance:
     torso_position: float = 0.002
     gripper_gap: float = 0.002
     contact_force: float = 0.5
+    rest_motion: float = 1e-3
+    rest_window: float = 0.25
 
 
 @dataclass(frozen=True)

@@ -79,20 +79,24 @@ def _overshoot(driver: RobotDriver, kv: float | None) -> NDArray[np.float64]:
     """How far each joint swings past its goal after a fast stop (rad): shoulder lift, elbow."""
     m = driver.sim.model
     arm = driver.arm("right")
+    kept = m.actuator_biasprm.copy()  # the model is the session's: put its servos back after
     if kv is not None:  # the servos as they were before they were damped
         for name in arm.joints.names:
             m.actuator(name).biasprm[2] = -kv
         arm.joints.velocity_lead[:] = 0.0
-    q0 = arm.joint_positions()
-    step = np.array([0.3, 0.3, 0.0, 0.3, 0.0, 0.0, 0.0])
-    trajectory = JointTrajectory.through(np.stack([q0, q0 + step]), arm.joints.velocity_limits, 0.5)
-    arm.follow(trajectory, wait=False)
-    t0 = driver.sim.time
-    past = np.zeros(7)
-    while driver.sim.time - t0 < trajectory.duration + 1.0:
-        driver.sim.run_for(0.002)
-        if driver.sim.time - t0 > trajectory.duration:
-            past = np.maximum(past, (arm.joint_positions() - q0 - step) * np.sign(step))
+    try:
+        q0 = arm.joint_positions()
+        step = np.array([0.3, 0.3, 0.0, 0.3, 0.0, 0.0, 0.0])
+        trajectory = JointTrajectory.through(np.stack([q0, q0 + step]), arm.joints.velocity_limits, 0.5)
+        arm.follow(trajectory, wait=False)
+        t0 = driver.sim.time
+        past = np.zeros(7)
+        while driver.sim.time - t0 < trajectory.duration + 1.0:
+            driver.sim.run_for(0.002)
+            if driver.sim.time - t0 > trajectory.duration:
+                past = np.maximum(past, (arm.joint_positions() - q0 - step) * np.sign(step))
+    finally:
+        m.actuator_biasprm[:] = kept
     return past[[1, 3]]
 
 
@@ -105,3 +109,29 @@ def test_the_arm_stops_without_ringing(driver: RobotDriver) -> None:
 def test_undamped_servos_ring_after_the_same_stop(driver: RobotDriver) -> None:
     """The check above can fail: with the servos' damping taken out (the model before), it does."""
     assert np.all(_overshoot(driver, 0.0) > [0.04, 0.015])
+
+
+def test_a_blocked_arm_stops_waiting_once_at_rest(driver: RobotDriver) -> None:
+    # A torque past the wrist servo's 10 N m holds the wrist at its limit: the move cannot reach
+    # its goal, and the wait ends once the arm is at rest, not 2 s past the trajectory's end.
+    arm = driver.arm("right")
+    flex = driver.sim.model.joint("r_wrist_flex_joint").dofadr[0]
+    driver.sim.data.qfrc_applied[flex] = -15.0
+    q0 = arm.joint_positions()
+    goal = q0.copy()
+    goal[5] = -1.0
+    trajectory = JointTrajectory.through(np.stack([q0, goal]), arm.joints.velocity_limits, 0.5)
+    result = arm.follow(trajectory)
+    assert not result.reached
+    assert result.final_error > np.radians(5.0)
+    assert result.duration < trajectory.duration + 1.0
+
+
+def test_a_loaded_arm_that_still_creeps_is_waited_for(driver: RobotDriver) -> None:
+    # With nothing holding it, the same move is reached: the rest rule never cuts a move short.
+    arm = driver.arm("right")
+    q0 = arm.joint_positions()
+    goal = q0.copy()
+    goal[5] = -1.0
+    result = arm.follow(JointTrajectory.through(np.stack([q0, goal]), arm.joints.velocity_limits, 0.5))
+    assert result.reached

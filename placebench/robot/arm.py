@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 
 import mujoco
@@ -118,7 +119,9 @@ class Arm:
 
         Args:
             trajectory: Trajectory over the 7 arm joints, shape (N, 7).
-            timeout: Simulated seconds allowed; by default the duration plus 2 s.
+            timeout: Simulated seconds allowed; by default the duration plus 2 s. The wait
+                ends sooner once the arm is within tolerance of the last waypoint, or has come
+                to rest short of it (``reached`` is then False).
             wait: If False, starts the motion and returns at once.
 
         Raises:
@@ -146,8 +149,28 @@ class Arm:
             err = np.abs(self.joint_positions() - goal)
             return bool(np.all(err < self._tol.joint_position))
 
+        window: deque[tuple[float, NDArray[np.float64]]] = deque()  # (time, q) since the end
+
+        def done() -> bool:
+            # Reached, or at rest short of the goal (a held load sags the wrist): waiting on
+            # would change nothing but the clock. At rest: over the last ``rest_window`` seconds
+            # no joint moved more than ``rest_motion``.
+            if reached():
+                return True
+            now = self._sim.time
+            if now - t0 < trajectory.duration:
+                return False
+            q = self.joint_positions()
+            window.append((now, q))
+            while now - window[0][0] > self._tol.rest_window + 1e-9:
+                window.popleft()
+            if now - window[0][0] < self._tol.rest_window - 1e-9:
+                return False
+            span = np.ptp(np.stack([w[1] for w in window]), axis=0)
+            return bool(np.all(span < self._tol.rest_motion))
+
         if wait:
-            self._sim.run_until(reached, limit)
+            self._sim.run_until(done, limit)
         final = float(np.max(np.abs(self.joint_positions() - goal)))
         return TrackingResult(reached(), self.controller.max_error, final, self._sim.time - t0)
 
