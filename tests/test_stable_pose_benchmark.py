@@ -64,6 +64,17 @@ def test_benchmark_table_and_summary() -> None:
     assert set(thesis["by_class"]) == {"simple"}
 
 
+def test_an_algorithms_rows_do_not_depend_on_the_others_in_the_list() -> None:
+    # Each algorithm is judged with the same draws: alone or after another, its rows are equal.
+    objects, perfect = ["tuna_can", "sugar_box"], [InputCondition.PERFECT]
+    cols = ["object", "success", "drift_deg", "support_normal_x", "support_normal_y", "support_normal_z"]
+    alone = run_benchmark(objects, ["tipping"], perfect)
+    after = run_benchmark(objects, ["thesis", "tipping"], perfect)
+    after = after[after["algorithm"] == "tipping"].reset_index(drop=True)
+    assert len(alone) == 2
+    assert alone[cols].equals(after[cols])
+
+
 def test_cli_writes_table_and_summary(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     code = main(
         [

@@ -39,7 +39,7 @@ from placebench.scene.object_sets import object_pool
 from placebench.scene.physical_object import PhysicalObject, named_physical
 from placebench.scene.procedural_set import draw_procedural
 from placebench.scene.trial_scene import SceneGenerationError
-from placebench.seeding import trial_rng
+from placebench.seeding import Stream, stream_rng, trial_rng
 from placebench.stable_pose.gripper_model import GripperModel
 
 logger = logging.getLogger(__name__)
@@ -115,7 +115,8 @@ def run_benchmark(
         obj = named_physical(name)
         truth = stable_poses(obj)
         for condition in conditions:
-            rng = trial_rng(master_seed, SUITE, index * 10 + list(InputCondition).index(condition))
+            key = index * 10 + list(InputCondition).index(condition)
+            rng = trial_rng(master_seed, SUITE, key)
             base = {"object": name, "class": obj.object_class.value, "condition": condition.value}
             try:
                 if condition is InputCondition.PERFECT:
@@ -142,7 +143,10 @@ def run_benchmark(
                     )
                 continue
             for algo_name, algo in algos.items():
-                check = check_prediction(algo, inp, obj, truth, rng)
+                # Every algorithm is judged with the same draws (set-down yaw, release kick), from
+                # a stream of its own: a row never depends on which other algorithms ran.
+                judge = stream_rng(master_seed, SUITE, key, Stream.JUDGE)
+                check = check_prediction(algo, inp, obj, truth, judge)
                 row = {**base, "algorithm": algo_name, "time_ms": check.time_s * 1000.0}
                 if check.outward is None:
                     reason = check.failure.value if check.failure else ""
