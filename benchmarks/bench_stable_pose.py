@@ -51,9 +51,9 @@ def main() -> None:
     wins: dict[str, int] = dict.fromkeys(ALGOS, 0)
     trials = 0
     rng = np.random.default_rng(0)
-    for index, name in enumerate(names):
+    for name in names:
         try:
-            inp = scanned_input(name, index, 0, MultiviewConfig())
+            inp = scanned_input(name, 0, MultiviewConfig())
         except ObjectModelError:
             continue
         trials += 1

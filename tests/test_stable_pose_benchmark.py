@@ -40,7 +40,9 @@ def test_judge_tells_stable_from_unstable_faces() -> None:
 
 
 def test_benchmark_table_and_summary() -> None:
-    table = run_benchmark(["wood_cube", "tomato_soup_can"], ["thesis", "oracle"], [InputCondition.PERFECT])
+    # Not the 5 cm wood cube: its 7.75 cm fingers reach past it in most grasps, so whether any
+    # face is spared depends on the grasp drawn (the oracle too finds none in 3 of 5 draws).
+    table = run_benchmark(["sugar_box", "tomato_soup_can"], ["thesis", "oracle"], [InputCondition.PERFECT])
     assert len(table) == 4
     for col in (
         "object",
@@ -64,7 +66,7 @@ def test_benchmark_table_and_summary() -> None:
     assert set(thesis["by_class"]) == {"simple"}
 
 
-def test_an_algorithms_rows_do_not_depend_on_the_others_in_the_list() -> None:
+def test_a_row_depends_on_neither_the_other_algorithms_nor_the_objects_order() -> None:
     # Each algorithm is judged with the same draws: alone or after another, its rows are equal.
     objects, perfect = ["tuna_can", "sugar_box"], [InputCondition.PERFECT]
     cols = ["object", "success", "drift_deg", "support_normal_x", "support_normal_y", "support_normal_z"]
@@ -73,6 +75,9 @@ def test_an_algorithms_rows_do_not_depend_on_the_others_in_the_list() -> None:
     after = after[after["algorithm"] == "tipping"].reset_index(drop=True)
     assert len(alone) == 2
     assert alone[cols].equals(after[cols])
+    # Nor on its place in the list of objects.
+    later = run_benchmark(["wood_cube", "sugar_box"], ["tipping"], perfect)
+    assert later[cols].iloc[[1]].reset_index(drop=True).equals(alone[cols].iloc[[1]].reset_index(drop=True))
 
 
 def test_cli_writes_table_and_summary(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:

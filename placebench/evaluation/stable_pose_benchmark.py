@@ -9,8 +9,9 @@ ground-truth stable faces, and the time per call. Input conditions:
 - ``scan``: the full noisy 9-view scan of Module 1 in the ``basic`` table scene;
 - ``partial``: a 3-view scan, so part of the object is never seen.
 
-Every algorithm of a row group sees the identical model; seeds derive from (master seed,
-"stable-pose", object index, condition).
+Every algorithm of a row group sees the identical model and is judged with the identical draws;
+seeds derive from (master seed, "stable-pose", the object's name, condition), so an object's rows
+are the same in whatever list or set it is benchmarked.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ from placebench.scene.object_sets import object_pool
 from placebench.scene.physical_object import PhysicalObject, named_physical
 from placebench.scene.procedural_set import draw_procedural
 from placebench.scene.trial_scene import SceneGenerationError
-from placebench.seeding import Stream, stream_rng, trial_rng
+from placebench.seeding import Stream, child_rng, stable_key, stream_seed, trial_rng
 from placebench.stable_pose.gripper_model import GripperModel
 
 logger = logging.getLogger(__name__)
@@ -70,9 +71,31 @@ def perfect_input(obj: PhysicalObject, rng: np.random.Generator) -> ModelInput:
     return ModelInput(model, GripperModel.for_gap(grasp.width), grasp.object_in_tool)
 
 
-def scanned_input(name: str, index: int, master_seed: int, views: MultiviewConfig) -> ModelInput:
-    """A model from a Module-1 scan of the object held in the ``basic`` table scene."""
-    scan = scan_held_object(name, index, trial_rng(master_seed, SUITE, 1000 + index), master_seed, views)
+def object_key(name: str) -> int:
+    """An object's key in the benchmark's seeds: its name's, never its place in the list."""
+    return stable_key(name)
+
+
+def input_rng(master_seed: int, name: str, condition: InputCondition) -> np.random.Generator:
+    """The generator of one object's input under one condition (grasp, surface samples, scan)."""
+    return child_rng(stream_seed(master_seed, SUITE, object_key(name), Stream.PIPELINE), condition.value)
+
+
+def judge_rng(master_seed: int, name: str, condition: InputCondition) -> np.random.Generator:
+    """The judge's generator for one object and condition: every algorithm gets the same draws."""
+    return child_rng(stream_seed(master_seed, SUITE, object_key(name), Stream.JUDGE), condition.value)
+
+
+def scanned_input(
+    name: str, master_seed: int, views: MultiviewConfig, condition: InputCondition = InputCondition.SCAN
+) -> ModelInput:
+    """A model from a Module-1 scan of the object held in the ``basic`` table scene.
+
+    The scene is the ``basic`` suite's trial numbered by the object's key, so an object is held
+    and scanned the same way whichever list or set it is benchmarked in.
+    """
+    rng = input_rng(master_seed, name, condition)
+    scan = scan_held_object(name, object_key(name), rng, master_seed, views)
     side = scan.scene.truth.side
     assert side is not None
     gap = scan.driver.gripper(side).gap()
@@ -111,23 +134,21 @@ def run_benchmark(
         a: STABLE_POSE.create(a) for a in (STABLE_POSE.builtin_names() if algorithms is None else algorithms)
     }
     rows: list[dict[str, Any]] = []
-    for index, name in enumerate(names):
+    for name in names:
         obj = named_physical(name)
         truth = stable_poses(obj)
         for condition in conditions:
-            key = index * 10 + list(InputCondition).index(condition)
-            rng = trial_rng(master_seed, SUITE, key)
             base = {"object": name, "class": obj.object_class.value, "condition": condition.value}
             try:
                 if condition is InputCondition.PERFECT:
-                    inp = perfect_input(obj, rng)
+                    inp = perfect_input(obj, input_rng(master_seed, name, condition))
                 else:
                     cfg = (
                         MultiviewConfig()
                         if condition is InputCondition.SCAN
                         else MultiviewConfig(lateral=2, top=0, below=1)
                     )
-                    inp = scanned_input(name, index, master_seed, cfg)
+                    inp = scanned_input(name, master_seed, cfg, condition)
             except (ObjectModelError, SceneGenerationError, GraspSamplingError) as exc:
                 stage = "object_model" if isinstance(exc, ObjectModelError) else "scene"
                 for algo_key in algos:
@@ -145,8 +166,7 @@ def run_benchmark(
             for algo_name, algo in algos.items():
                 # Every algorithm is judged with the same draws (set-down yaw, release kick), from
                 # a stream of its own: a row never depends on which other algorithms ran.
-                judge = stream_rng(master_seed, SUITE, key, Stream.JUDGE)
-                check = check_prediction(algo, inp, obj, truth, judge)
+                check = check_prediction(algo, inp, obj, truth, judge_rng(master_seed, name, condition))
                 row = {**base, "algorithm": algo_name, "time_ms": check.time_s * 1000.0}
                 if check.outward is None:
                     reason = check.failure.value if check.failure else ""
