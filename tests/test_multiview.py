@@ -30,7 +30,10 @@ def scan(names: list[str], trial: int):
 @pytest.mark.parametrize(("name", "trial"), [("cracker_box", 0), ("tomato_soup_can", 1), ("sugar_box", 2)])
 def test_simple_objects_meet_the_targets_with_noise(name: str, trial: int) -> None:
     scene, result, metrics = scan([name], trial)
-    assert result.model.views == 9
+    # Nine views, less those whose move would swing the object into the forearm (the boxes' top
+    # and last views from below).
+    assert result.model.views == 9 - len(result.skipped_views)
+    assert len(result.skipped_views) <= 2
     assert metrics.coverage >= COVERAGE_TARGET, metrics
     assert metrics.chamfer <= CHAMFER_TARGET, metrics
     assert metrics.contamination < 0.01, metrics

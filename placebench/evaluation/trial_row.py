@@ -74,6 +74,7 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         },
         # Measurements.
         "model_points": "points of the object model",
+        "scan_views_skipped": "scan views left out: their move would swing the object into the arm",
         "stable_pose_drift_deg": "largest rotation of the robot-free check's draws, degrees",
         "stable_pose_v1": "benchmark version 1's robot-free verdict (undisturbed set-down), for comparison",
         "rotation_deg": "rotation between intended and final pose, degrees",

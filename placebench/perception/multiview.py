@@ -2,7 +2,9 @@
 
 The other arm stays aside (at its home pose), the holding gripper is shown to the camera in several
 wrist poses; each view is self-filtered, cut to a 0.40 m box around the gripper, voxel-downsampled,
-moved into the tool frame and merged, and the merged cloud is cleaned of outliers.
+moved into the tool frame and merged, and the merged cloud is cleaned of outliers. Before each
+move the robot checks that what it has seen of the object so far stays clear of its own body along
+the way, and skips a view that would swing the object into its forearm.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from numpy.typing import NDArray
 
 from placebench.geometry.point_cloud import statistical_outlier_mask, voxel_downsample_indices
 from placebench.perception.object_model import ObjectDroppedError, ObjectModel, ObjectModelError
+from placebench.perception.scan_clearance import move_clearance
 from placebench.perception.self_filter import DEFAULT_PADDING, RobotSelfModel, self_filter_mask
 from placebench.perception.view_poses import SHOW_POSITION, scan_views
 from placebench.robot.kinect import DepthMode
@@ -35,10 +38,13 @@ class ScanResult:
     Attributes:
         model: The object model.
         duration: Simulated seconds the scan took.
+        skipped_views: Views left out because the move would have swung the object seen so far
+            into the robot's own body.
     """
 
     model: ObjectModel
     duration: float
+    skipped_views: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,10 @@ class MultiviewConfig:
         view_voxel: Voxel size per view (keeps about 2 % of a view's points), metres.
         merged_voxel: Voxel size of the merged model, metres.
         speed_scale: Fraction of the joint velocity limits used between views.
+        clearance: Smallest distance the object seen so far must keep from the robot's body
+            (the holding gripper excepted) along each move to a view, metres; a view whose move
+            comes closer is skipped (:mod:`~placebench.perception.scan_clearance`). Below the
+            self-filter's padding, which every kept point already clears; 0 disables the check.
     """
 
     lateral: int = 4
@@ -64,6 +74,7 @@ class MultiviewConfig:
     view_voxel: float = 0.003
     merged_voxel: float = 0.003
     speed_scale: float = 0.3
+    clearance: float = 0.005
     show_position: tuple[float, float, float] = field(
         default=(float(SHOW_POSITION[0]), float(SHOW_POSITION[1]), float(SHOW_POSITION[2]))
     )
@@ -110,7 +121,16 @@ class MultiviewModeller(ObjectModeller):
         if not views:
             raise ObjectModelError(f"the {side.value} arm can reach none of the scanning views")
         merged: list[NDArray[np.float64]] = []
+        skipped: list[str] = []
         for view in views:
+            if merged and cfg.clearance > 0:
+                self._robot.update(robot.joint_states())
+                seen = np.vstack(merged)
+                gap = move_clearance(self._robot, side, arm.joint_positions(), view.joints, seen)
+                if gap < cfg.clearance:
+                    logger.debug("view %s skipped: the object would pass %.3f m from the arm", view.name, gap)
+                    skipped.append(view.name)
+                    continue
             arm.move_to(view.joints, speed_scale=cfg.speed_scale)
             tool = arm.tool_pose()
             robot.head.look_at(tool.position)
@@ -136,5 +156,5 @@ class MultiviewModeller(ObjectModeller):
         points = np.vstack(merged)
         points = points[voxel_downsample_indices(points, cfg.merged_voxel)]
         points = points[statistical_outlier_mask(points, k=12, std_ratio=2.5)]
-        model = ObjectModel.from_points(points, side, views=len(views))
-        return ScanResult(model, robot.time - t0)
+        model = ObjectModel.from_points(points, side, views=len(views) - len(skipped))
+        return ScanResult(model, robot.time - t0, tuple(skipped))

@@ -42,11 +42,27 @@ class RobotSelfModel:
                 self.data.qpos[adr] = q
         mujoco.mj_kinematics(self.model, self.data)
 
-    def signed_distance(self, points: ArrayLike) -> NDArray[np.float64]:
+    def arm_positions(self, joints: tuple[str, ...]) -> NDArray[np.float64]:
+        """The model's current positions of ``joints``, shape (len(joints),)."""
+        return np.array([self.data.qpos[self._qadr[j]] for j in joints])
+
+    def set_arm(self, joints: tuple[str, ...], q: ArrayLike) -> None:
+        """Sets ``joints`` to ``q`` (the rest as they are) and recomputes the kinematics."""
+        for name, value in zip(joints, np.asarray(q, dtype=float), strict=True):
+            self.data.qpos[self._qadr[name]] = value
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def site_frame(self, site: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """A site's world position (3,) and rotation matrix (9,) at the current joints."""
+        i = self.model.site(site).id
+        return self.data.site_xpos[i].copy(), self.data.site_xmat[i].copy()
+
+    def signed_distance(self, points: ArrayLike, geoms: ArrayLike | None = None) -> NDArray[np.float64]:
         """Smallest signed distance of each point to the robot's collision geometry, metres.
 
         Args:
             points: World points, shape (N, 3).
+            geoms: The collision geoms to measure against; all of them if None.
 
         Returns:
             Distances, shape (N,): negative inside a geom.
@@ -54,14 +70,17 @@ class RobotSelfModel:
         all_pts = np.asarray(points, dtype=float).reshape(-1, 3)
         out = np.full(len(all_pts), np.inf)
         m, d = self.model, self.data
+        used = self.geoms if geoms is None else np.asarray(geoms, dtype=int)
+        if used.size == 0:
+            return out
         # Only points inside the box around every geom's bounding sphere can be near the robot.
-        reach = m.geom_rbound[self.geoms][:, None] + 0.05
-        lo = (d.geom_xpos[self.geoms] - reach).min(axis=0)
-        hi = (d.geom_xpos[self.geoms] + reach).max(axis=0)
+        reach = m.geom_rbound[used][:, None] + 0.05
+        lo = (d.geom_xpos[used] - reach).min(axis=0)
+        hi = (d.geom_xpos[used] + reach).max(axis=0)
         candidates = np.flatnonzero(np.all((all_pts >= lo) & (all_pts <= hi), axis=1))
         pts = all_pts[candidates]
         best = np.full(len(pts), np.inf)
-        for g in self.geoms:
+        for g in used:
             center = d.geom_xpos[g]
             rbound = float(m.geom_rbound[g])
             near = np.flatnonzero(np.sum((pts - center) ** 2, axis=1) < (rbound + 0.05) ** 2)

@@ -36,7 +36,11 @@ def product_facts(stage: Stage, product: Any) -> dict[str, Any]:
             :class:`~placebench.placing.placer.PlaceResult` for ``place``).
     """
     if stage is Stage.MODEL_OBJECT and isinstance(product, ScanResult):
-        return {"model_points": len(product.model.points), "scan_s": round(product.duration, 2)}
+        return {
+            "model_points": len(product.model.points),
+            "scan_s": round(product.duration, 2),
+            "skipped_views": list(product.skipped_views),
+        }
     if stage is Stage.STABLE_POSE and isinstance(product, Sequence) and product:
         return _poses(product)
     if stage is Stage.FIND_SURFACE and isinstance(product, SurfaceSearch):

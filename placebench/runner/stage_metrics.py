@@ -96,6 +96,7 @@ class StageJudge:
         self.object_in_tool = self.world.object_in_tool()
         self.row["object_model"] = True
         self.row["model_points"] = len(scan.model.points)
+        self.row["scan_views_skipped"] = len(scan.skipped_views)
         held = self.world.scene.held
         if isinstance(self._stable_pose, OracleStablePose) and held is not None:
             self._stable_pose.bind(OracleTruth(held.mesh, self.object_in_tool, held.com, stable_poses(held)))

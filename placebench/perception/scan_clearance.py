@@ -1,0 +1,72 @@
+"""Whether a scanning move would swing the held object into the robot's own body.
+
+A scan turns the held object about the wrist; a large object (a cereal box held by one end) can
+meet the holding arm's forearm on the way, which pushes it through the fingers and drops it later
+in the trial. Before each view the robot checks the move against what it has seen of the object
+so far: the points of the partial model (tool frame) are carried along the move's joint-space line
+by the robot's own kinematics, and the move is refused if any comes closer than a margin to the
+robot's collision geometry (the holding gripper's palm and fingers excepted: they touch the object
+by design). Only the robot's own model and joint states are used.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from placebench.geometry.pose import Pose
+from placebench.perception.self_filter import RobotSelfModel
+from placebench.robot.names import ArmNames, Side
+
+#: Largest joint step between two checked configurations of a move, radians.
+CLEARANCE_STEP = 0.05
+
+
+def holding_gripper_geoms(robot: RobotSelfModel, side: Side) -> NDArray[np.int_]:
+    """The robot's collision geoms other than ``side``'s palm and fingers."""
+    names = ArmNames.of(side)
+    m = robot.model
+    gripper = {m.body(b).id for b in (names.palm_body, *names.finger_bodies)}
+    return np.array([g for g in robot.geoms if int(m.geom_bodyid[g]) not in gripper], dtype=int)
+
+
+def move_clearance(
+    robot: RobotSelfModel,
+    side: Side,
+    start: ArrayLike,
+    goal: ArrayLike,
+    points_in_tool: ArrayLike,
+    step: float = CLEARANCE_STEP,
+) -> float:
+    """The smallest distance of the held points to the robot along a straight joint-space move.
+
+    Args:
+        robot: The robot's self model, updated with its current joint states (every joint but
+            the arm's is taken from there).
+        side: The arm that moves and holds the object.
+        start: Arm joint positions at the move's start, shape (7,), rad.
+        goal: Arm joint positions at its end, shape (7,), rad.
+        points_in_tool: What is known of the held object, tool frame, shape (N, 3), metres.
+        step: Largest joint step between checked configurations, rad.
+
+    Returns:
+        The distance, metres (negative inside the robot; inf without points). The arm's joints
+        of the self model are restored afterwards.
+    """
+    pts = np.asarray(points_in_tool, dtype=float).reshape(-1, 3)
+    if len(pts) == 0:
+        return float("inf")
+    names = ArmNames.of(side)
+    qa, qb = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+    n = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / step)))
+    geoms = holding_gripper_geoms(robot, side)
+    kept = robot.arm_positions(names.joints)
+    closest = float("inf")
+    try:
+        for i in range(n + 1):
+            robot.set_arm(names.joints, qa + (qb - qa) * (i / n))
+            tool = Pose.from_matrix(*robot.site_frame(names.tool_frame))
+            closest = min(closest, float(robot.signed_distance(tool.transform_points(pts), geoms).min()))
+    finally:
+        robot.set_arm(names.joints, kept)
+    return closest

@@ -1,0 +1,101 @@
+"""The scan's check that a move keeps the object seen so far clear of the robot's own body."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from placebench.config import load_suite
+from placebench.evaluation.trial_world import build_trial_world
+from placebench.geometry.pose import Pose
+from placebench.perception.multiview import MultiviewConfig, MultiviewModeller
+from placebench.perception.scan_clearance import move_clearance
+from placebench.perception.self_filter import RobotSelfModel
+from placebench.robot.driver import RobotDriver
+from placebench.robot.names import ArmNames, Side
+from placebench.scene.scene_builder import generate_scene
+from placebench.scene.trial_scene import HELD_BODY
+from placebench.sim.controller import Controller
+from placebench.sim.simulation import Simulation
+
+
+def _forearm_in_tool(robot: RobotSelfModel, side: Side, q: np.ndarray, along: float = 0.22) -> np.ndarray:
+    """A point on the forearm capsule's axis in the tool frame at arm joints ``q``, shape (1, 3).
+
+    ``along`` is the distance along the forearm link, metres (the capsule spans 0.14-0.30).
+    """
+    names = ArmNames.of(side)
+    robot.set_arm(names.joints, q)
+    tool = Pose.from_matrix(*robot.site_frame(names.tool_frame))
+    b = robot.model.body(f"{side.prefix}forearm_roll_link").id
+    point = robot.data.xpos[b] + robot.data.xmat[b].reshape(3, 3) @ np.array([along, 0.0, 0.0])
+    return tool.inverse().transform_points(point[None])
+
+
+def test_points_in_the_forearm_are_found_and_the_holding_gripper_is_ignored(driver: RobotDriver) -> None:
+    robot = RobotSelfModel()
+    robot.update(driver.sensors.joint_states())
+    side = Side.LEFT
+    q = driver.arm("left").joint_positions()
+    inside = _forearm_in_tool(robot, side, q)
+    assert move_clearance(robot, side, q, q, inside) < -0.05  # the capsule's radius is 6 cm
+    # Between the fingers: the palm and the fingers hold the object by design.
+    assert move_clearance(robot, side, q, q, np.zeros((1, 3))) > 0.05
+    np.testing.assert_allclose(robot.arm_positions(ArmNames.of(side).joints), q)  # restored
+
+
+def test_the_whole_move_is_checked_not_only_its_ends(driver: RobotDriver) -> None:
+    # A point where the forearm's near end is halfway through a wrist turn (0.18 m from the wrist
+    # axis, so 0.6 rad either way moves it 11 cm, past the capsule's 6 cm radius): clear at both
+    # ends of the move, inside the forearm on the way.
+    robot = RobotSelfModel()
+    robot.update(driver.sensors.joint_states())
+    side = Side.LEFT
+    a = driver.arm("left").joint_positions()
+    b = a.copy()
+    b[5] = a[5] - 1.2  # wrist flex
+    mid = (a + b) / 2.0
+    point = _forearm_in_tool(robot, side, mid, along=0.14)
+    robot.update(driver.sensors.joint_states())
+    assert move_clearance(robot, side, a, a, point) > 0.0
+    assert move_clearance(robot, side, b, b, point) > 0.0
+    assert move_clearance(robot, side, a, b, point) < 0.0
+
+
+class _ForearmContacts(Controller):
+    """Counts the control ticks at which the held object touches the holding arm's forearm."""
+
+    def __init__(self, model: mujoco.MjModel, side: Side) -> None:
+        self._held = model.body(HELD_BODY).id
+        self._forearm = model.body(f"{side.prefix}forearm_roll_link").id
+        self.ticks = 0
+
+    def update(self, sim: Simulation) -> None:
+        m, d = sim.model, sim.data
+        bodies = {(int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])) for c in d.contact[: d.ncon]}
+        if (self._held, self._forearm) in bodies or (self._forearm, self._held) in bodies:
+            self.ticks += 1
+
+
+def _scan_contacts(clearance: float) -> tuple[int, tuple[str, ...]]:
+    # `surfaces` trial 186: a cracker box (16 x 6 x 21 cm) held by one end in the left gripper.
+    # Without the check, two of the scan's moves swing it into the forearm; it is pushed through
+    # the fingers and falls on the way back to the carrying pose.
+    scene = generate_scene(load_suite("surfaces"), 186, 0)
+    world = build_trial_world(scene)
+    side = world.side
+    contacts = _ForearmContacts(world.driver.sim.model, side)
+    world.driver.sim.add_controller(contacts)
+    result = MultiviewModeller(MultiviewConfig(clearance=clearance)).run(
+        world.robot, side, np.random.default_rng(0)
+    )
+    return contacts.ticks, result.skipped_views
+
+
+def test_the_scan_skips_the_views_that_would_swing_the_object_into_the_arm() -> None:
+    ticks, skipped = _scan_contacts(MultiviewConfig().clearance)
+    assert skipped
+    assert ticks == 0
+    unchecked, none = _scan_contacts(0.0)  # the check can fail: without it the object hits the arm
+    assert not none
+    assert unchecked > 50
