@@ -11,7 +11,7 @@
    must stay within 1 point and 0.3 mm of the ray cast.
 
 Usage: MUJOCO_GL=egl python benchmarks/bench_perception.py [--repeats 5] [--objects all|none|a,b]
-       [--backends raycast,render]
+       [--backends raycast,render] [--clearance 0.005]
 Prints one JSON line as its last line.
 """
 
@@ -34,6 +34,7 @@ from placebench.evaluation.object_model_metrics import (
     COVERAGE_TARGET,
     object_model_metrics,
 )
+from placebench.perception.multiview import MultiviewConfig
 from placebench.perception.object_model import ObjectModelError
 from placebench.robot.depth_render import DepthBackend
 from placebench.robot.kinect import DepthCamera
@@ -52,10 +53,12 @@ def best_time(fn, repeats: int) -> float:
     return min(times)
 
 
-def scan_object(name: str, backend: DepthBackend, trial: int = 0) -> dict[str, float | str]:
+def scan_object(
+    name: str, backend: DepthBackend, trial: int = 0, config: MultiviewConfig | None = None
+) -> dict[str, float | str]:
     t = time.perf_counter()
     try:
-        done = scan_held_object(name, trial, np.random.default_rng(trial), depth=backend)
+        done = scan_held_object(name, trial, np.random.default_rng(trial), config=config, depth=backend)
     except ObjectModelError as exc:
         cls = named_objects()[name].object_class.value
         return {"object": name, "class": cls, "error": str(exc)}
@@ -72,6 +75,7 @@ def scan_object(name: str, backend: DepthBackend, trial: int = 0) -> dict[str, f
         "object": name,
         "class": done.scene.truth.object_class.value,
         "views": result.model.views,
+        "skipped_views": list(result.skipped_views),
         "coverage": round(metrics.coverage, 4),
         "chamfer_mm": round(metrics.chamfer * 1000, 3),
         "contamination": round(metrics.contamination, 5),
@@ -124,6 +128,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--objects", default="all", help="'all', 'none' or a comma-separated list")
     parser.add_argument("--backends", default="raycast,render", help="depth backends for the scans")
+    parser.add_argument(
+        "--clearance",
+        type=float,
+        default=MultiviewConfig().clearance,
+        help="the scan's clearance check, metres (0: every view, as before the check)",
+    )
     args = parser.parse_args()
 
     scene = generate_scene(load_suite("clutter"), 4)
@@ -154,7 +164,8 @@ def main() -> None:
         else (sorted(named_objects()) if args.objects == "all" else args.objects.split(","))
     )
     backends = [DepthBackend.parse(b) for b in args.backends.split(",")]
-    fidelity = {b.value: _fidelity([scan_object(n, b) for n in names]) for b in backends}
+    config = MultiviewConfig(clearance=args.clearance)
+    fidelity = {b.value: _fidelity([scan_object(n, b, 0, config) for n in names]) for b in backends}
 
     result = {
         "benchmark": "perception",
@@ -163,6 +174,7 @@ def main() -> None:
         "ratio_perfect_raycast_vs_render": round(captures["raycast_perfect"] / captures["render_perfect"], 2),
         "median_abs_depth_difference_away_from_edges_m": agreement,
         "targets": {"coverage_min": COVERAGE_TARGET, "chamfer_max_mm": CHAMFER_TARGET * 1000},
+        "scan_clearance_m": args.clearance,
         "fidelity": fidelity,
     }
     print(json.dumps(result))
