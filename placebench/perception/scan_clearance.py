@@ -15,14 +15,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from placebench.geometry.pose import Pose
-from placebench.perception.self_filter import RobotSelfModel
+from placebench.perception.self_filter import SIGNED_DISTANCE_REACH, RobotSelfModel
 from placebench.robot.names import ArmNames, Side
 
 #: Largest joint step between two checked configurations of a move, radians.
 CLEARANCE_STEP = 0.05
 
 
-def holding_gripper_geoms(robot: RobotSelfModel, side: Side) -> NDArray[np.int_]:
+def geoms_but_gripper(robot: RobotSelfModel, side: Side) -> NDArray[np.int_]:
     """The robot's collision geoms other than ``side``'s palm and fingers."""
     names = ArmNames.of(side)
     m = robot.model
@@ -59,14 +59,22 @@ def move_clearance(
     names = ArmNames.of(side)
     qa, qb = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     n = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / step)))
-    geoms = holding_gripper_geoms(robot, side)
+    geoms = geoms_but_gripper(robot, side)
+    reach = robot.model.geom_rbound[geoms] + SIGNED_DISTANCE_REACH
+    # The points' bounding sphere (tool frame): a geom farther from it than its own reach
+    # measures nothing (signed_distance gives inf there), so it is left out, which is exact.
+    center = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
+    radius = float(np.sqrt(np.max(np.sum((pts - center) ** 2, axis=1))))
     kept = robot.arm_positions(names.joints)
     closest = float("inf")
     try:
         for i in range(n + 1):
             robot.set_arm(names.joints, qa + (qb - qa) * (i / n))
             tool = Pose.from_matrix(*robot.site_frame(names.tool_frame))
-            closest = min(closest, float(robot.signed_distance(tool.transform_points(pts), geoms).min()))
+            away = np.linalg.norm(robot.data.geom_xpos[geoms] - tool.transform_points(center[None]), axis=1)
+            near = geoms[away < radius + reach]
+            if near.size:
+                closest = min(closest, float(robot.signed_distance(tool.transform_points(pts), near).min()))
     finally:
         robot.set_arm(names.joints, kept)
     return closest

@@ -20,6 +20,9 @@ from placebench.sim.mjcf import compile_spec
 DEFAULT_PADDING = 0.009
 #: Geom group of the robot's collision geoms.
 ROBOT_COLLISION_GROUP = 3
+#: How far beyond a geom's bounding sphere :meth:`RobotSelfModel.signed_distance` measures, metres
+#: (points farther away get inf for that geom).
+SIGNED_DISTANCE_REACH = 0.05
 
 
 class RobotSelfModel:
@@ -74,7 +77,7 @@ class RobotSelfModel:
         if used.size == 0:
             return out
         # Only points inside the box around every geom's bounding sphere can be near the robot.
-        reach = m.geom_rbound[used][:, None] + 0.05
+        reach = m.geom_rbound[used][:, None] + SIGNED_DISTANCE_REACH
         lo = (d.geom_xpos[used] - reach).min(axis=0)
         hi = (d.geom_xpos[used] + reach).max(axis=0)
         candidates = np.flatnonzero(np.all((all_pts >= lo) & (all_pts <= hi), axis=1))
@@ -83,7 +86,7 @@ class RobotSelfModel:
         for g in used:
             center = d.geom_xpos[g]
             rbound = float(m.geom_rbound[g])
-            near = np.flatnonzero(np.sum((pts - center) ** 2, axis=1) < (rbound + 0.05) ** 2)
+            near = np.flatnonzero(np.sum((pts - center) ** 2, axis=1) < (rbound + SIGNED_DISTANCE_REACH) ** 2)
             if near.size == 0:
                 continue
             local = (pts[near] - center) @ d.geom_xmat[g].reshape(3, 3)
