@@ -41,7 +41,7 @@ def test_judge_tells_stable_from_unstable_faces() -> None:
 
 def test_benchmark_table_and_summary() -> None:
     # Not the 5 cm wood cube: its 7.75 cm fingers reach past it in most grasps, so whether any
-    # face is spared depends on the grasp drawn (the oracle too finds none in 3 of 5 draws).
+    # face is spared depends on the grasp drawn (`thesis` finds none in 3 of 5 draws).
     table = run_benchmark(["sugar_box", "tomato_soup_can"], ["thesis", "oracle"], [InputCondition.PERFECT])
     assert len(table) == 4
     for col in (
