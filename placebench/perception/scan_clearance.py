@@ -71,7 +71,7 @@ def move_clearance(
         for i in range(n + 1):
             robot.set_arm(names.joints, qa + (qb - qa) * (i / n))
             tool = Pose.from_matrix(*robot.site_frame(names.tool_frame))
-            away = np.linalg.norm(robot.data.geom_xpos[geoms] - tool.transform_points(center[None]), axis=1)
+            away = np.linalg.norm(robot.geom_positions(geoms) - tool.transform_points(center[None]), axis=1)
             near = geoms[away < radius + reach]
             if near.size:
                 closest = min(closest, float(robot.signed_distance(tool.transform_points(pts), near).min()))

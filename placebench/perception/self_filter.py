@@ -60,6 +60,10 @@ class RobotSelfModel:
         i = self.model.site(site).id
         return self.data.site_xpos[i].copy(), self.data.site_xmat[i].copy()
 
+    def geom_positions(self, geoms: ArrayLike) -> NDArray[np.float64]:
+        """World positions of the robot's own geoms ``geoms`` at the current joints, shape (G, 3)."""
+        return self.data.geom_xpos[np.asarray(geoms, dtype=int)].copy()
+
     def signed_distance(self, points: ArrayLike, geoms: ArrayLike | None = None) -> NDArray[np.float64]:
         """Smallest signed distance of each point to the robot's collision geometry, metres.
 
