@@ -15,6 +15,7 @@ from placebench.robot.driver import RobotDriver
 from placebench.robot.names import ArmNames, Side
 from placebench.scene.scene_builder import generate_scene
 from placebench.scene.trial_scene import HELD_BODY
+from placebench.sim.contacts import contact_bodies
 from placebench.sim.controller import Controller
 from placebench.sim.simulation import Simulation
 
@@ -71,9 +72,9 @@ class _ForearmContacts(Controller):
         self.ticks = 0
 
     def update(self, sim: Simulation) -> None:
-        m, d = sim.model, sim.data
-        bodies = {(int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])) for c in d.contact[: d.ncon]}
-        if (self._held, self._forearm) in bodies or (self._forearm, self._held) in bodies:
+        b1, b2, _ = contact_bodies(sim.model, sim.data)
+        pair = {self._held, self._forearm}
+        if any({int(a), int(b)} == pair for a, b in zip(b1, b2, strict=True)):
             self.ticks += 1
 
 
