@@ -63,6 +63,37 @@ def test_the_whole_move_is_checked_not_only_its_ends(driver: RobotDriver) -> Non
     assert move_clearance(robot, side, a, b, point) < 0.0
 
 
+def test_a_limit_leaves_every_decision_and_every_distance_under_it_unchanged(driver: RobotDriver) -> None:
+    # Clouds of 2,000 points spread around a point the forearm passes during a wrist turn, and
+    # around the tool frame (between the fingers), at spreads from 1 cm to 10 cm.
+    robot = RobotSelfModel()
+    robot.update(driver.sensors.joint_states())
+    side = Side.LEFT
+    a = driver.arm("left").joint_positions()
+    b = a.copy()
+    b[5] = a[5] - 1.2
+    rng = np.random.default_rng(0)
+    limit = MultiviewConfig().clearance
+    outcomes = set()
+    for spread in (0.01, 0.03, 0.06, 0.1):
+        for along in (None, 0.14, 0.3):
+            robot.update(driver.sensors.joint_states())
+            if along is None:
+                centre = np.zeros((1, 3))
+            else:
+                centre = _forearm_in_tool(robot, side, (a + b) / 2.0, along=along) + rng.normal(0.0, 0.05, 3)
+            pts = centre + rng.normal(0.0, spread, (2000, 3))
+            robot.update(driver.sensors.joint_states())
+            exact = move_clearance(robot, side, a, b, pts)
+            bounded = move_clearance(robot, side, a, b, pts, limit=limit)
+            outcomes.add(exact < limit)
+            if exact < limit:  # the same distance (a subset's products may round in the last bit)
+                assert abs(bounded - exact) < 1e-12
+            else:
+                assert bounded >= limit
+    assert outcomes == {True, False}  # both kinds of decision were tested
+
+
 class _ForearmContacts(Controller):
     """Counts the control ticks at which the held object touches the holding arm's forearm."""
 

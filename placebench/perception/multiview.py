@@ -126,7 +126,9 @@ class MultiviewModeller(ObjectModeller):
             if merged and cfg.clearance > 0:
                 self._robot.update(robot.joint_states())
                 seen = np.vstack(merged)
-                gap = move_clearance(self._robot, side, arm.joint_positions(), view.joints, seen)
+                gap = move_clearance(
+                    self._robot, side, arm.joint_positions(), view.joints, seen, limit=cfg.clearance
+                )
                 if gap < cfg.clearance:
                     logger.debug("view %s skipped: the object would pass %.3f m from the arm", view.name, gap)
                     skipped.append(view.name)

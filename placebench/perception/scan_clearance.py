@@ -20,6 +20,28 @@ from placebench.robot.names import ArmNames, Side
 
 #: Largest joint step between two checked configurations of a move, radians.
 CLEARANCE_STEP = 0.05
+#: Edge of the cells the points are grouped by when a move is checked against a limit, metres.
+CLUSTER_PITCH = 0.02
+
+
+def _clusters(
+    pts: NDArray[np.float64], pitch: float
+) -> tuple[NDArray[np.int_], NDArray[np.float64], NDArray[np.float64]]:
+    """The points grouped by cells of ``pitch``.
+
+    Returns:
+        Each point's group, shape (N,); each group's centroid, shape (G, 3), and radius (its
+        farthest point from the centroid), shape (G,), metres.
+    """
+    cells = np.floor(pts / pitch).astype(np.int64)
+    cells -= cells.min(axis=0)
+    span = cells.max(axis=0) + 1
+    _, group = np.unique((cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2], return_inverse=True)
+    count = np.bincount(group)
+    centers = np.stack([np.bincount(group, weights=pts[:, k]) for k in range(3)], axis=1) / count[:, None]
+    radii = np.zeros(len(count))
+    np.maximum.at(radii, group, np.linalg.norm(pts - centers[group], axis=1))
+    return group, centers, radii
 
 
 def geoms_but_gripper(robot: RobotSelfModel, side: Side) -> NDArray[np.int_]:
@@ -37,6 +59,7 @@ def move_clearance(
     goal: ArrayLike,
     points_in_tool: ArrayLike,
     step: float = CLEARANCE_STEP,
+    limit: float = float("inf"),
 ) -> float:
     """The smallest distance of the held points to the robot along a straight joint-space move.
 
@@ -48,6 +71,13 @@ def move_clearance(
         goal: Arm joint positions at its end, shape (7,), rad.
         points_in_tool: What is known of the held object, tool frame, shape (N, 3), metres.
         step: Largest joint step between checked configurations, rad.
+        limit: Distances of ``limit`` or more need not be resolved, metres: a result below it
+            is the smallest distance (to within rounding in the last bit), and a result of
+            ``limit`` or more only says that no point comes closer than ``limit``. With a
+            finite limit the points are grouped in cells of :data:`CLUSTER_PITCH`, and a group
+            is measured point by point only where its centroid's distance less its radius (a
+            lower bound: a distance changes by at most the distance moved) is under the limit,
+            so the answer to ``< limit`` is that of every point measured.
 
     Returns:
         The distance, metres (negative inside the robot; inf without points). The arm's joints
@@ -65,6 +95,7 @@ def move_clearance(
     # measures nothing (signed_distance gives inf there), so it is left out, which is exact.
     center = (pts.min(axis=0) + pts.max(axis=0)) / 2.0
     radius = float(np.sqrt(np.max(np.sum((pts - center) ** 2, axis=1))))
+    groups = _clusters(pts, CLUSTER_PITCH) if np.isfinite(limit) else None
     kept = robot.arm_positions(names.joints)
     closest = float("inf")
     try:
@@ -73,8 +104,18 @@ def move_clearance(
             tool = Pose.from_matrix(*robot.site_frame(names.tool_frame))
             away = np.linalg.norm(robot.geom_positions(geoms) - tool.transform_points(center[None]), axis=1)
             near = geoms[away < radius + reach]
-            if near.size:
+            if not near.size:
+                continue
+            if groups is None:
                 closest = min(closest, float(robot.signed_distance(tool.transform_points(pts), near).min()))
+                continue
+            group, centers, radii = groups
+            # A centroid beyond every geom's reach is at least SIGNED_DISTANCE_REACH away.
+            bound = robot.signed_distance(tool.transform_points(centers), near)
+            close = np.minimum(bound, SIGNED_DISTANCE_REACH) - radii < min(limit, closest)
+            if close.any():
+                world = tool.transform_points(pts[close[group]])
+                closest = min(closest, float(robot.signed_distance(world, near).min()))
     finally:
         robot.set_arm(names.joints, kept)
     return closest
