@@ -64,8 +64,56 @@ def test_scan_settings_take_a_solid_as_its_hull_and_cache_apart(
     scan = dec.decompose(box, settings=dec.SCAN)
     assert len(scan.parts) == 1  # it fills its hull: no CoACD
     assert (tmp_path / "decompositions" / dec.SCAN.file_name(scan.mesh_hash)).is_file()
-    assert dec.SCAN.file_name(scan.mesh_hash).endswith("-scan.npz")
+    assert dec.SCAN.file_name(scan.mesh_hash).endswith("-scan2.npz")
     assert dec.cached(box, dec.CLASSIC) is None  # the classic settings' cache is another file
     ell = box.union(trimesh.creation.box(extents=[0.15, 0.02, 0.02]), engine="manifold")
     parts = dec.compute(ell, settings=dec.SCAN).parts
     assert 1 < len(parts) <= dec.SCAN.max_parts
+
+
+def _fake_coacd(monkeypatch: pytest.MonkeyPatch, parts_per_call: int, scale: float) -> list[float]:
+    """Makes CoACD return ``parts_per_call`` copies of a box ``scale`` times the mesh's size."""
+    import coacd
+
+    thresholds: list[float] = []
+    big = trimesh.creation.box(extents=[scale * 0.1] * 3)
+
+    def run(mesh: object, threshold: float, **kwargs: object) -> list[tuple[np.ndarray, np.ndarray]]:
+        thresholds.append(threshold)
+        return [(np.asarray(big.vertices), np.asarray(big.faces))] * parts_per_call
+
+    monkeypatch.setattr(coacd, "run_coacd", run)
+    return thresholds
+
+
+def _concave() -> trimesh.Trimesh:
+    """An L of two boxes: far from filling its hull, so CoACD runs."""
+    return trimesh.creation.box(extents=[0.1, 0.1, 0.02]).union(
+        trimesh.creation.box(extents=[0.02, 0.1, 0.1]).apply_translation([0.04, 0.0, 0.04]), engine="manifold"
+    )
+
+
+def test_scan_settings_try_the_finer_threshold_while_parts_are_left(monkeypatch: pytest.MonkeyPatch) -> None:
+    assert dec.SCAN.thresholds[0] > dec.SCAN.thresholds[-1]  # coarsest first
+    calls = _fake_coacd(monkeypatch, parts_per_call=3, scale=1.5)  # far too much volume, 3 parts
+    dec.compute(_concave(), settings=dec.SCAN)
+    assert calls == list(dec.SCAN.thresholds)
+
+
+def test_scan_settings_stop_once_the_part_budget_is_spent(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = _fake_coacd(monkeypatch, parts_per_call=dec.SCAN.max_parts, scale=1.5)
+    found = dec.compute(_concave(), settings=dec.SCAN)
+    assert calls == [dec.SCAN.thresholds[0]]
+    assert len(found.parts) == dec.SCAN.max_parts
+
+
+def test_scan_settings_stop_once_the_volume_is_within_tolerance(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = _fake_coacd(monkeypatch, parts_per_call=1, scale=0.5)  # a small part: no excess volume
+    dec.compute(_concave(), settings=dec.SCAN)
+    assert calls == [dec.SCAN.thresholds[0]]
+
+
+def test_classic_settings_have_no_part_budget_to_stop_at(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = _fake_coacd(monkeypatch, parts_per_call=200, scale=1.5)
+    dec.compute(_concave(), settings=dec.CLASSIC)
+    assert calls == list(dec.CLASSIC.thresholds)

@@ -76,7 +76,7 @@ def test_objects_are_prepared_once_before_trials_with_progress(
     assert first[0].computed
     assert first[0].parts >= 1
     assert first[0].poses >= 1
-    assert list((tmp_path / "cache" / "decompositions").glob("*-scan.npz"))
+    assert list((tmp_path / "cache" / "decompositions").glob("*-scan2.npz"))
     again: list[str] = []
     second = prepare_objects([definition], report=again.append)
     assert again == []  # prepared in this process: nothing to look up

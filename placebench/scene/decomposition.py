@@ -5,7 +5,7 @@ Two settings (:class:`DecompositionSettings`): :data:`CLASSIC` for the parametri
 and :data:`SCAN` for meshes from files (user meshes, the real set): a solid that nearly fills its
 convex hull is that hull, and CoACD runs at a coarser resolution with a bounded number of parts,
 so a scan is decomposed in seconds (``benchmarks/bench_decomposition.py``), stored as
-``<sha256>-scan.npz``. Each file holds one array of hull vertices per part. Two caches are searched: the
+``<sha256>-scan2.npz``. Each file holds one array of hull vertices per part. Two caches are searched: the
 decompositions shipped with the named object set (``objects/generated/decompositions``, read-only
 data in the repository) and the user cache (``$PLACEBENCH_CACHE_DIR/decompositions``, by default
 ``~/.cache/placebench``), where new ones are written atomically (write to a temporary file, then
@@ -39,7 +39,9 @@ class DecompositionSettings:
 
     Attributes:
         name: Part of the cache file name ("" for the classic settings' bare hash).
-        thresholds: CoACD concavity thresholds tried in turn until the volume is within tolerance.
+        thresholds: CoACD concavity thresholds tried in turn, coarsest first, until the volume is
+            within tolerance or a result has used up ``max_parts`` (a finer threshold then only
+            cuts more parts that are merged back into the same budget).
         max_parts: Most convex parts (-1: unbounded).
         preprocess_mode: CoACD's manifold pre-processing ("auto", "on" or "off"; the loader
             hands over watertight meshes, and re-meshing a scan costs more than it gives).
@@ -70,8 +72,11 @@ class DecompositionSettings:
 
 #: The parametric named set's settings (as shipped since version 1).
 CLASSIC = DecompositionSettings("", (0.03, 0.02), -1, "auto", 50, 2000, 100, 3, 0.0)
-#: Meshes from files (user meshes, the real set): seconds per object, at most 48 parts.
-SCAN = DecompositionSettings("scan", (0.02,), 48, "off", 50, 1000, 60, 2, 0.95)
+#: Meshes from files (user meshes, the real set): seconds per object, at most 48 parts. The
+#: concavity threshold 0.03 first; 0.02 only where 0.03 left the volume over tolerance with parts
+#: to spare (``benchmarks/bench_decomposition.py``). Version 2 of these settings ("scan2"):
+#: version 1 ("scan") ran 0.02 alone, 1.5-7x slower on the real set's CoACD objects.
+SCAN = DecompositionSettings("scan2", (0.03, 0.02), 48, "off", 50, 1000, 60, 2, 0.95)
 
 
 class DecompositionError(PlacebenchError):
@@ -216,6 +221,8 @@ def compute(
             raise DecompositionError(f"CoACD returned no parts for mesh {digest[:12]}")
         best = ConvexDecomposition(tuple(np.asarray(v, dtype=float) for v, _ in parts), digest)
         if best.volume() <= volume * (1.0 + settings.volume_tolerance):
+            break
+        if 0 < settings.max_parts <= len(best.parts):  # the part budget is spent: finer cuts merge back
             break
     assert best is not None
     return best
