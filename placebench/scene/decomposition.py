@@ -74,8 +74,8 @@ class DecompositionSettings:
 CLASSIC = DecompositionSettings("", (0.03, 0.02), -1, "auto", 50, 2000, 100, 3, 0.0)
 #: Meshes from files (user meshes, the real set): seconds per object, at most 48 parts. The
 #: concavity threshold 0.03 first; 0.02 only where 0.03 left the volume over tolerance with parts
-#: to spare (``benchmarks/bench_decomposition.py``). Version 2 of these settings ("scan2"):
-#: version 1 ("scan") ran 0.02 alone, 1.5-7x slower on the real set's CoACD objects.
+#: to spare. Version 2 of these settings ("scan2"); version 1 ("scan") ran 0.02 alone (README,
+#: real-object figures: ``benchmarks/bench_decomposition.py``).
 SCAN = DecompositionSettings("scan2", (0.03, 0.02), 48, "off", 50, 1000, 60, 2, 0.95)
 
 
