@@ -1,12 +1,15 @@
-"""Convex decomposition of the real set: the scan settings against the classic ones, one process.
+"""Convex decomposition of the real set: the scan settings against a peer, in one process.
 
-For every object of ``objects/real`` (as the loader hands it over) both settings decompose the
-mesh without a cache, one core (``OMP_NUM_THREADS=1``). Per object and setting: wall seconds,
-parts, and the volume error (union of the hulls over the mesh volume, minus one). Prints one JSON
-line: the scan settings' median and max seconds, their speed-up over the classic settings, the
-parts and volume errors; ``--table`` also prints a Markdown table per object.
+For every object of ``objects/real`` (as the loader hands it over) the scan settings and the
+peer's decompose the mesh without a cache, one core (``OMP_NUM_THREADS=1``). The peer is the
+classic settings (the parametric set's: minutes per object), or with ``--peer scan1`` version 1
+of the scan settings (concavity 0.02 alone). Per object and setting: wall seconds, parts, and the
+volume error (union of the hulls over the mesh volume, minus one). Prints one JSON line: the scan
+settings' median and max seconds, their speed-up over the peer, the parts and volume errors;
+``--table`` also prints a Markdown table per object; ``--scan-only`` runs no peer.
 
     OMP_NUM_THREADS=1 python benchmarks/bench_decomposition.py [--table] [--scan-only]
+        [--peer classic|scan1]
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import os
 import statistics
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -25,6 +29,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from placebench.scene.decomposition import CLASSIC, SCAN, DecompositionSettings, compute
 from placebench.scene.object_definition import real_objects
 from placebench.scene.user_objects import load_user_mesh
+
+#: Version 1 of the scan settings: the concavity threshold 0.02 alone.
+SCAN_V1 = replace(SCAN, name="scan", thresholds=(0.02,))
+PEERS = {"classic": CLASSIC, "scan1": SCAN_V1}
 
 
 def measure(mesh: object, settings: DecompositionSettings) -> dict[str, float]:
@@ -42,14 +50,16 @@ def measure(mesh: object, settings: DecompositionSettings) -> dict[str, float]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--table", action="store_true", help="also print a Markdown table per object")
-    parser.add_argument("--scan-only", action="store_true", help="skip the classic settings (minutes)")
+    parser.add_argument("--scan-only", action="store_true", help="run no peer")
+    parser.add_argument("--peer", choices=sorted(PEERS), default="classic", help="the peer's settings")
     args = parser.parse_args()
+    peer = PEERS[args.peer]
     rows = []
     for name, definition in real_objects().items():
         mesh = load_user_mesh(definition)
         row = {"object": name, "scan": measure(mesh, SCAN)}
         if not args.scan_only:
-            row["classic"] = measure(mesh, CLASSIC)
+            row["peer"] = measure(mesh, peer)
         rows.append(row)
         print(json.dumps(row), file=sys.stderr, flush=True)
     scan = [r["scan"]["seconds"] for r in rows]
@@ -64,16 +74,17 @@ def main() -> int:
         "goal_max_s": 30.0,
     }
     if not args.scan_only:
-        classic = [r["classic"]["seconds"] for r in rows]
-        out["classic_median_s"] = round(statistics.median(classic), 2)
-        out["classic_max_s"] = round(max(classic), 2)
-        out["speedup_total"] = round(sum(classic) / max(sum(scan), 1e-9), 2)
-        out["classic_max_volume_error"] = max(r["classic"]["volume_error"] for r in rows)
+        out["peer"] = args.peer
+        peer_s = [r["peer"]["seconds"] for r in rows]
+        out["peer_median_s"] = round(statistics.median(peer_s), 2)
+        out["peer_max_s"] = round(max(peer_s), 2)
+        out["speedup_total"] = round(sum(peer_s) / max(sum(scan), 1e-9), 2)
+        out["peer_max_volume_error"] = max(r["peer"]["volume_error"] for r in rows)
     if args.table:
-        print("| object | scan s | parts | volume error | classic s | parts | volume error |")
+        print(f"| object | scan s | parts | volume error | {args.peer} s | parts | volume error |")
         print("|---|---|---|---|---|---|---|")
         for r in rows:
-            s, c = r["scan"], r.get("classic", {})
+            s, c = r["scan"], r.get("peer", {})
             print(
                 f"| {r['object']} | {s['seconds']} | {s['parts']} | {s['volume_error']:+.1%} | "
                 f"{c.get('seconds', '-')} | {c.get('parts', '-')} | "
