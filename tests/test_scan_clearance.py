@@ -45,16 +45,21 @@ def test_points_in_the_forearm_are_found_and_the_holding_gripper_is_ignored(driv
     np.testing.assert_allclose(robot.arm_positions(ArmNames.of(side).joints), q)  # restored
 
 
+def _wrist_turn(driver: RobotDriver) -> tuple[RobotSelfModel, Side, np.ndarray, np.ndarray]:
+    """The self model, the left arm, and a move of its wrist flex by -1.2 rad (start, goal)."""
+    robot = RobotSelfModel()
+    robot.update(driver.sensors.joint_states())
+    a = driver.arm("left").joint_positions()
+    b = a.copy()
+    b[5] = a[5] - 1.2  # wrist flex
+    return robot, Side.LEFT, a, b
+
+
 def test_the_whole_move_is_checked_not_only_its_ends(driver: RobotDriver) -> None:
     # A point where the forearm's near end is halfway through a wrist turn (0.18 m from the wrist
     # axis, so 0.6 rad either way moves it 11 cm, past the capsule's 6 cm radius): clear at both
     # ends of the move, inside the forearm on the way.
-    robot = RobotSelfModel()
-    robot.update(driver.sensors.joint_states())
-    side = Side.LEFT
-    a = driver.arm("left").joint_positions()
-    b = a.copy()
-    b[5] = a[5] - 1.2  # wrist flex
+    robot, side, a, b = _wrist_turn(driver)
     mid = (a + b) / 2.0
     point = _forearm_in_tool(robot, side, mid, along=0.14)
     robot.update(driver.sensors.joint_states())
@@ -66,12 +71,7 @@ def test_the_whole_move_is_checked_not_only_its_ends(driver: RobotDriver) -> Non
 def test_a_limit_leaves_every_decision_and_every_distance_under_it_unchanged(driver: RobotDriver) -> None:
     # Clouds of 2,000 points spread around a point the forearm passes during a wrist turn, and
     # around the tool frame (between the fingers), at spreads from 1 cm to 10 cm.
-    robot = RobotSelfModel()
-    robot.update(driver.sensors.joint_states())
-    side = Side.LEFT
-    a = driver.arm("left").joint_positions()
-    b = a.copy()
-    b[5] = a[5] - 1.2
+    robot, side, a, b = _wrist_turn(driver)
     rng = np.random.default_rng(0)
     limit = MultiviewConfig().clearance
     outcomes = set()
