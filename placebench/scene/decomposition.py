@@ -220,9 +220,9 @@ def compute(
         if not parts:
             raise DecompositionError(f"CoACD returned no parts for mesh {digest[:12]}")
         best = ConvexDecomposition(tuple(np.asarray(v, dtype=float) for v, _ in parts), digest)
-        if best.volume() <= volume * (1.0 + settings.volume_tolerance):
-            break
         if 0 < settings.max_parts <= len(best.parts):  # the part budget is spent: finer cuts merge back
+            break
+        if best.volume() <= volume * (1.0 + settings.volume_tolerance):
             break
     assert best is not None
     return best
