@@ -3,13 +3,14 @@
 For every object of ``objects/real`` (as the loader hands it over) the scan settings and the
 peer's decompose the mesh without a cache, one core (``OMP_NUM_THREADS=1``). The peer is the
 classic settings (the parametric set's: minutes per object), or with ``--peer scan1`` version 1
-of the scan settings (concavity 0.02 alone). Per object and setting: wall seconds, parts, and the
+of the scan settings (concavity 0.02 alone), or with ``--peer scan2`` version 2 (0.03, then
+0.02, with no coarse try for compact solids). Per object and setting: wall seconds, parts, and the
 volume error (union of the hulls over the mesh volume, minus one). Prints one JSON line: the scan
 settings' median and max seconds, their speed-up over the peer, the parts and volume errors;
 ``--table`` also prints a Markdown table per object; ``--scan-only`` runs no peer.
 
     OMP_NUM_THREADS=1 python benchmarks/bench_decomposition.py [--table] [--scan-only]
-        [--peer classic|scan1]
+        [--peer classic|scan1|scan2]
 """
 
 from __future__ import annotations
@@ -31,8 +32,10 @@ from placebench.scene.object_definition import real_objects
 from placebench.scene.user_objects import load_user_mesh
 
 #: Version 1 of the scan settings: the concavity threshold 0.02 alone.
-SCAN_V1 = replace(SCAN, name="scan", thresholds=(0.02,))
-PEERS = {"classic": CLASSIC, "scan1": SCAN_V1}
+SCAN_V1 = replace(SCAN, name="scan", thresholds=(0.02,), solid_thresholds=())
+#: Version 2: 0.03, then 0.02 while parts are left; no coarse try for compact solids.
+SCAN_V2 = replace(SCAN, name="scan2", solid_thresholds=())
+PEERS = {"classic": CLASSIC, "scan1": SCAN_V1, "scan2": SCAN_V2}
 
 
 def measure(mesh: object, settings: DecompositionSettings) -> dict[str, float]:

@@ -64,7 +64,7 @@ def test_scan_settings_take_a_solid_as_its_hull_and_cache_apart(
     scan = dec.decompose(box, settings=dec.SCAN)
     assert len(scan.parts) == 1  # it fills its hull: no CoACD
     assert (tmp_path / "decompositions" / dec.SCAN.file_name(scan.mesh_hash)).is_file()
-    assert dec.SCAN.file_name(scan.mesh_hash).endswith("-scan2.npz")
+    assert dec.SCAN.file_name(scan.mesh_hash).endswith("-scan3.npz")
     assert dec.cached(box, dec.CLASSIC) is None  # the classic settings' cache is another file
     ell = box.union(trimesh.creation.box(extents=[0.15, 0.02, 0.02]), engine="manifold")
     parts = dec.compute(ell, settings=dec.SCAN).parts
@@ -93,11 +93,53 @@ def _concave() -> trimesh.Trimesh:
     )
 
 
+def _grooved() -> trimesh.Trimesh:
+    """A cube with a shallow groove: a compact solid (about 91 % of its hull), not its hull."""
+    groove = trimesh.creation.box(extents=[0.11, 0.03, 0.03]).apply_translation([0.0, 0.0, 0.045])
+    return trimesh.creation.box(extents=[0.1] * 3).difference(groove, engine="manifold")
+
+
+def _fill(mesh: trimesh.Trimesh) -> float:
+    return float(mesh.volume / mesh.convex_hull.volume)
+
+
 def test_scan_settings_try_the_finer_threshold_while_parts_are_left(monkeypatch: pytest.MonkeyPatch) -> None:
     assert dec.SCAN.thresholds[0] > dec.SCAN.thresholds[-1]  # coarsest first
+    assert _fill(_concave()) < dec.SCAN.solid_fill  # thin-walled enough to skip the coarse try
     calls = _fake_coacd(monkeypatch, parts_per_call=3, scale=1.5)  # far too much volume, 3 parts
     dec.compute(_concave(), settings=dec.SCAN)
     assert calls == list(dec.SCAN.thresholds)
+
+
+def test_a_compact_solid_tries_the_coarse_threshold_first(monkeypatch: pytest.MonkeyPatch) -> None:
+    solid = _grooved()
+    assert dec.SCAN.solid_fill <= _fill(solid) < dec.SCAN.hull_fill
+    assert min(dec.SCAN.solid_thresholds) > dec.SCAN.thresholds[0]  # coarser than the rest
+    calls = _fake_coacd(monkeypatch, parts_per_call=3, scale=1.5)  # over tolerance every time
+    dec.compute(solid, settings=dec.SCAN)
+    assert calls == [*dec.SCAN.solid_thresholds, *dec.SCAN.thresholds]
+    calls = _fake_coacd(monkeypatch, parts_per_call=1, scale=0.5)  # within tolerance at once
+    dec.compute(solid, settings=dec.SCAN)
+    assert calls == [dec.SCAN.solid_thresholds[0]]
+
+
+def test_the_coarse_try_stops_within_tolerance_on_a_real_coacd_run(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Real CoACD on the grooved cube: the coarse threshold's parts come within tolerance."""
+    import coacd
+
+    real = coacd.run_coacd
+    calls: list[float] = []
+
+    def spy(mesh: object, threshold: float, **kwargs: object) -> object:
+        calls.append(threshold)
+        return real(mesh, threshold=threshold, **kwargs)
+
+    monkeypatch.setattr(coacd, "run_coacd", spy)
+    solid = _grooved()
+    found = dec.compute(solid, settings=dec.SCAN)
+    assert calls == [dec.SCAN.solid_thresholds[0]]
+    assert found.volume() <= solid.volume * (1.0 + dec.SCAN.volume_tolerance)
+    assert 1 < len(found.parts) <= dec.SCAN.max_parts
 
 
 def test_scan_settings_stop_once_the_part_budget_is_spent(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -9,6 +9,7 @@ import pytest
 import trimesh
 
 from placebench.scene import gripper_fit, object_preparation
+from placebench.scene.decomposition import SCAN
 from placebench.scene.grasp_sampler import MAX_WIDTH, GraspSamplingError
 from placebench.scene.gripper_fit import FIT_TRIES, fit_problem, largest_scale, min_width, trial_grasp
 from placebench.scene.object_definition import real_objects
@@ -76,7 +77,7 @@ def test_objects_are_prepared_once_before_trials_with_progress(
     assert first[0].computed
     assert first[0].parts >= 1
     assert first[0].poses >= 1
-    assert list((tmp_path / "cache" / "decompositions").glob("*-scan2.npz"))
+    assert list((tmp_path / "cache" / "decompositions").glob(f"*-{SCAN.name}.npz"))
     again: list[str] = []
     second = prepare_objects([definition], report=again.append)
     assert again == []  # prepared in this process: nothing to look up

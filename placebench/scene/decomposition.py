@@ -3,10 +3,11 @@
 Two settings (:class:`DecompositionSettings`): :data:`CLASSIC` for the parametric named set
 (unbounded parts, fine resolution: 10-60 s per object, stored as ``<sha256 of the mesh>.npz``),
 and :data:`SCAN` for meshes from files (user meshes, the real set): a solid that nearly fills its
-convex hull is that hull, and CoACD runs at a coarser resolution with a bounded number of parts,
-so a scan is decomposed in seconds (``benchmarks/bench_decomposition.py``), stored as
-``<sha256>-scan2.npz``. Each file holds one array of hull vertices per part. Two caches are searched: the
-decompositions shipped with the named object set (``objects/generated/decompositions``, read-only
+convex hull is that hull, a compact solid tries a coarse concavity threshold first, and CoACD runs
+at a coarser resolution with a bounded number of parts, so a scan is decomposed in seconds
+(``benchmarks/bench_decomposition.py``), stored as ``<sha256>-scan3.npz``. Each file holds one
+array of hull vertices per part. Two caches are searched: the decompositions shipped with the
+named object set (``objects/generated/decompositions``, read-only
 data in the repository) and the user cache (``$PLACEBENCH_CACHE_DIR/decompositions``, by default
 ``~/.cache/placebench``), where new ones are written atomically (write to a temporary file, then
 rename), so concurrent workers never read a half-written file.
@@ -52,6 +53,11 @@ class DecompositionSettings:
         hull_fill: A mesh filling at least this share of its convex hull is the hull (one part);
             0 disables the shortcut.
         volume_tolerance: Largest relative excess volume of the union of the hulls over the mesh.
+        solid_thresholds: Thresholds tried before ``thresholds`` by a compact solid, one filling
+            at least ``solid_fill`` of its hull: its concavities are shallow (rims, grooves), so a
+            coarse threshold often comes within the volume tolerance with fewer cuts. A
+            thin-walled mesh (bowls, mugs, plates) cannot, so it does not pay for the try.
+        solid_fill: Least share of its hull a mesh fills to try ``solid_thresholds``.
     """
 
     name: str
@@ -64,6 +70,12 @@ class DecompositionSettings:
     mcts_max_depth: int
     hull_fill: float
     volume_tolerance: float = 0.045
+    solid_thresholds: tuple[float, ...] = ()
+    solid_fill: float = 1.0
+
+    def thresholds_for(self, fill: float) -> tuple[float, ...]:
+        """The concavity thresholds tried, in turn, on a mesh filling ``fill`` of its hull."""
+        return (self.solid_thresholds if fill >= self.solid_fill else ()) + self.thresholds
 
     def file_name(self, digest: str) -> str:
         """The cache file of a mesh's decomposition."""
@@ -72,11 +84,14 @@ class DecompositionSettings:
 
 #: The parametric named set's settings (as shipped since version 1).
 CLASSIC = DecompositionSettings("", (0.03, 0.02), -1, "auto", 50, 2000, 100, 3, 0.0)
-#: Meshes from files (user meshes, the real set): seconds per object, at most 48 parts. The
-#: concavity threshold 0.03 first; 0.02 only where 0.03 left the volume over tolerance with parts
-#: to spare. Version 2 of these settings ("scan2"); version 1 ("scan") ran 0.02 alone (README,
-#: real-object figures: ``benchmarks/bench_decomposition.py``).
-SCAN = DecompositionSettings("scan2", (0.03, 0.02), 48, "off", 50, 1000, 60, 2, 0.95)
+#: Meshes from files (user meshes, the real set): seconds per object, at most 48 parts. A mesh
+#: filling 80 % of its hull tries the concavity threshold 0.08 first; then 0.03; 0.02 only where
+#: 0.03 left the volume over tolerance with parts to spare. Version 3 of these settings ("scan3");
+#: version 2 ("scan2") had no coarse try, version 1 ("scan") ran 0.02 alone (README, real-object
+#: figures: ``benchmarks/bench_decomposition.py``).
+SCAN = DecompositionSettings(
+    "scan3", (0.03, 0.02), 48, "off", 50, 1000, 60, 2, 0.95, solid_thresholds=(0.08,), solid_fill=0.8
+)
 
 
 class DecompositionError(PlacebenchError):
@@ -195,13 +210,14 @@ def compute(
     digest = mesh_hash(mesh)
     volume = float(mesh.volume)
     hull = mesh.convex_hull
-    if settings.hull_fill > 0 and volume >= settings.hull_fill * float(hull.volume):
+    fill = volume / float(hull.volume)
+    if settings.hull_fill > 0 and fill >= settings.hull_fill:
         return ConvexDecomposition((np.asarray(hull.vertices, dtype=float),), digest)
     import coacd  # imported lazily: a cache hit needs no CoACD
 
     coacd.set_log_level("error")
     best: ConvexDecomposition | None = None
-    for threshold in settings.thresholds:
+    for threshold in settings.thresholds_for(fill):
         logger.info("CoACD decomposition of mesh %s (threshold %.3f)...", digest[:12], threshold)
         try:
             parts = coacd.run_coacd(

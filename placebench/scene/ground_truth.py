@@ -310,7 +310,8 @@ def _from_json(text: str) -> tuple[StablePoseTruth, ...] | None:
     )
 
 
-def _key(obj: PhysicalObject, seed: int) -> str:
+def file_name(obj: PhysicalObject, seed: int = 0) -> str:
+    """The cache file of an object's ground truth (its physics fingerprint, version and seed)."""
     return f"{obj.fingerprint()}-v{GROUND_TRUTH_VERSION}-s{seed}.json"
 
 
@@ -318,7 +319,7 @@ def cached_stable_poses(
     obj: PhysicalObject, seed: int = 0, shipped_only: bool = False
 ) -> tuple[StablePoseTruth, ...] | None:
     """The object's ground-truth stable poses if a cache holds them (or the shipped data), else None."""
-    key = _key(obj, seed)
+    key = file_name(obj, seed)
     for directory in (shipped_dir(),) if shipped_only else (shipped_dir(), cache_dir()):
         path = directory / key
         if path.is_file():
@@ -346,5 +347,5 @@ def compute_and_store(
 ) -> tuple[StablePoseTruth, ...]:
     """Computes the object's ground-truth stable poses and writes them (the user cache by default)."""
     poses = compute_stable_poses(obj, np.random.default_rng(seed))
-    atomic_write((store or cache_dir()) / _key(obj, seed), _to_json(poses).encode())
+    atomic_write((store or cache_dir()) / file_name(obj, seed), _to_json(poses).encode())
     return poses
