@@ -112,6 +112,33 @@ def test_voxel_downsample_keeps_one_point_per_voxel(rng: np.random.Generator) ->
     assert len(keys) == len(idx) == 64
 
 
+def _nearest_per_voxel_by_sorting(pts: np.ndarray, voxel: float) -> np.ndarray:
+    """The definition, by brute force: per voxel, the point nearest its mean, ties to the first."""
+    keys = np.floor(pts / voxel).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    sums = np.stack(
+        [np.bincount(inverse, weights=pts[:, a], minlength=len(counts)) for a in range(3)], axis=1
+    )
+    dist = np.linalg.norm(pts - (sums / counts[:, None])[inverse], axis=1)
+    order = np.lexsort((np.arange(len(pts)), dist, inverse))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = inverse[order][1:] != inverse[order][:-1]
+    return np.sort(order[first])
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 3000), st.sampled_from([0.003, 0.01, 0.05]), st.booleans())
+def test_voxel_downsample_picks_what_sorting_picks(seed: int, n: int, voxel: float, coarse: bool) -> None:
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-0.2, 0.2, size=(n, 3))
+    if coarse:  # points on a grid: many exactly equal distances, and duplicate points
+        pts = np.round(pts / 0.004) * 0.004
+    np.testing.assert_array_equal(
+        voxel_downsample_indices(pts, voxel), _nearest_per_voxel_by_sorting(pts, voxel)
+    )
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.integers(2, 5), st.floats(0.05, 0.3))
 def test_clusters_separate_distant_blobs(k: int, spread: float) -> None:

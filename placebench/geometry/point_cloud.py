@@ -45,10 +45,14 @@ def voxel_downsample_indices(points: ArrayLike, voxel: float) -> NDArray[np.int_
     )
     means = sums / counts[:, None]
     dist = np.linalg.norm(pts - means[inverse], axis=1)
-    order = np.lexsort((dist, inverse))  # by voxel, then by distance to the voxel mean
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = inverse[order][1:] != inverse[order][:-1]
-    return np.sort(order[first])
+    # Per voxel, the nearest point; of equally near ones, the first. Minima are exact, so this is
+    # what sorting by (voxel, distance, index) picks, without a second sort of every point.
+    nearest = np.full(len(counts), np.inf)
+    np.minimum.at(nearest, inverse, dist)
+    ties = np.flatnonzero(dist == nearest[inverse])
+    chosen = np.full(len(counts), len(pts))
+    np.minimum.at(chosen, inverse[ties], ties)
+    return np.sort(chosen)
 
 
 def voxel_downsample(points: ArrayLike, voxel: float) -> NDArray[np.float64]:
