@@ -99,6 +99,35 @@ def test_one_sample_per_pixel_renders_the_multisampled_depth_bit_for_bit(
         mujoco.mj_forward(model, data)
 
 
+@needs_gl
+def test_no_shadow_map_renders_the_same_depth_and_labels(
+    cluttered: tuple[mujoco.MjModel, mujoco.MjData],
+) -> None:
+    """The sensor's context without a shadow map (the default) against the model's own map."""
+    model, data = cluttered
+    own = int(model.vis.quality.shadowsize)
+    assert own > 0
+    cam = DepthCamera(model, noise=KinectNoise(enabled=False), backend=DepthBackend.RENDER)
+    sessions = [depth_render.RenderSession(model), depth_render.RenderSession(model, shadow_size=own)]
+    assert model.vis.quality.shadowsize == own  # the model's setting is left as it was
+    assert sessions[0].context.shadowSize == 0
+    assert sessions[1].context.shadowSize == own
+    renderers = [
+        depth_render.DepthRenderer(s, cam.width, cam.height, cam.camera_id, VISIBLE_GROUPS, cam.cutoff)
+        for s in sessions
+    ]
+    try:
+        depths = [r.depth(data) for r in renderers]
+        labels = [r.labels(data) for r in renderers]
+        assert (depths[0] > 0).sum() > 100_000
+        np.testing.assert_array_equal(depths[0], depths[1])
+        assert (labels[0] >= 0).sum() > 100_000
+        np.testing.assert_array_equal(labels[0], labels[1])
+    finally:
+        for s in sessions:
+            s.close()
+
+
 def test_incidence_from_depth_matches_a_tilted_plane() -> None:
     """A plane tilted 45 deg from the optical axis: |cos| = 0.707 at the centre ray."""
     h, w = 41, 61

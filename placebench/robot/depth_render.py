@@ -87,20 +87,25 @@ class RenderSession:
             setting (multisampled depth resolves to one sample; tested), the segment labels are
             not blended at edges, and Mesa's software renderer draws a 640 x 480 view in 3.6 ms
             instead of 6.4 ms at the model's 4.
+        shadow_size: Edge of the context's shadow map, pixels. The sensor draws unlit segment
+            passes, which never read it, so the default is 0 (none; the same depth and labels,
+            tested), where the model's 4096 allocates a 64 MB map per trial.
     """
 
-    def __init__(self, model: mujoco.MjModel, samples: int = 0) -> None:
+    def __init__(self, model: mujoco.MjModel, samples: int = 0, shadow_size: int = 0) -> None:
         self.model = model
         width, height = int(model.vis.global_.offwidth), int(model.vis.global_.offheight)
         self._gl: Any = mujoco.GLContext(width, height)
         self._gl.make_current()
-        # MjrContext reads the sample count from the model: set it for this context only.
-        own = int(model.vis.quality.offsamples)
-        model.vis.quality.offsamples = samples
+        # MjrContext reads the sample count and shadow size from the model: set them for this
+        # context only.
+        quality = model.vis.quality
+        own = (int(quality.offsamples), int(quality.shadowsize))
+        quality.offsamples, quality.shadowsize = samples, shadow_size
         try:
             self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
         finally:
-            model.vis.quality.offsamples = own
+            quality.offsamples, quality.shadowsize = own
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self.context)
         self.context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
         extent = float(model.stat.extent)
