@@ -7,10 +7,10 @@ convex hull is that hull, a compact solid tries a coarse concavity threshold fir
 at a coarser resolution with a bounded number of parts, so a scan is decomposed in seconds
 (``benchmarks/bench_decomposition.py``), stored as ``<sha256>-scan3.npz``. Each file holds one
 array of hull vertices per part. Two caches are searched: the decompositions shipped with the
-named object set (``objects/generated/decompositions``, read-only
-data in the repository) and the user cache (``$PLACEBENCH_CACHE_DIR/decompositions``, by default
-``~/.cache/placebench``), where new ones are written atomically (write to a temporary file, then
-rename), so concurrent workers never read a half-written file.
+named object set (``objects/generated/decompositions``, read-only data in the repository) and the
+user cache (``$PLACEBENCH_CACHE_DIR/decompositions``, by default ``~/.cache/placebench``), where
+new ones are written atomically (write to a temporary file, then rename), so concurrent workers
+never read a half-written file.
 """
 
 from __future__ import annotations
