@@ -13,6 +13,36 @@ from scipy.spatial import cKDTree
 from placebench.geometry.errors import DegenerateGeometryError, as_points
 
 
+def voxel_groups(
+    points: ArrayLike, voxel: float
+) -> tuple[NDArray[np.int_], NDArray[np.int_], NDArray[np.float64]]:
+    """The points grouped by the occupied cells of a voxel grid.
+
+    Args:
+        points: Points, shape (N, 3), metres (N >= 1).
+        voxel: Voxel edge length, metres (> 0).
+
+    Returns:
+        Each point's voxel, shape (N,) (voxels numbered in grid order); each voxel's number of
+        points, shape (M,), and the mean of its points, shape (M, 3), metres.
+    """
+    pts = as_points(points, minimum=1)
+    keys = np.floor(pts / voxel).astype(np.int64)
+    keys -= keys.min(axis=0)
+    dims = keys.max(axis=0) + 1
+    if float(np.prod(dims.astype(float))) < 2**62:  # one integer per voxel: a fast 1-D unique
+        flat = (keys[:, 0] * dims[1] + keys[:, 1]) * dims[2] + keys[:, 2]
+        _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    else:
+        _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    # Per-voxel sums, accumulated in input order as np.add.at would (bincount is its fast form).
+    sums = np.stack(
+        [np.bincount(inverse, weights=pts[:, a], minlength=len(counts)) for a in range(3)], axis=1
+    )
+    return inverse, counts, sums / counts[:, None]
+
+
 def voxel_downsample_indices(points: ArrayLike, voxel: float) -> NDArray[np.int_]:
     """Indices of one representative point per occupied voxel (the one nearest the voxel's mean).
 
@@ -30,20 +60,7 @@ def voxel_downsample_indices(points: ArrayLike, voxel: float) -> NDArray[np.int_
         raise DegenerateGeometryError(f"voxel size must be > 0, got {voxel}")
     if len(pts) == 0:
         return np.zeros(0, dtype=int)
-    keys = np.floor(pts / voxel).astype(np.int64)
-    keys -= keys.min(axis=0)
-    dims = keys.max(axis=0) + 1
-    if float(np.prod(dims.astype(float))) < 2**62:  # one integer per voxel: a fast 1-D unique
-        flat = (keys[:, 0] * dims[1] + keys[:, 1]) * dims[2] + keys[:, 2]
-        _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
-    else:
-        _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.reshape(-1)
-    # Per-voxel sums, accumulated in input order as np.add.at would (bincount is its fast form).
-    sums = np.stack(
-        [np.bincount(inverse, weights=pts[:, a], minlength=len(counts)) for a in range(3)], axis=1
-    )
-    means = sums / counts[:, None]
+    inverse, counts, means = voxel_groups(pts, voxel)
     dist = np.linalg.norm(pts - means[inverse], axis=1)
     # Per voxel, the nearest point; of equally near ones, the first. Minima are exact, so this is
     # what sorting by (voxel, distance, index) picks, without a second sort of every point.

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from placebench.geometry.point_cloud import voxel_groups
 from placebench.geometry.pose import Pose
 from placebench.perception.self_filter import SIGNED_DISTANCE_REACH, RobotSelfModel
 from placebench.robot.names import ArmNames, Side
@@ -33,12 +34,7 @@ def _clusters(
         Each point's group, shape (N,); each group's centroid, shape (G, 3), and radius (its
         farthest point from the centroid), shape (G,), metres.
     """
-    cells = np.floor(pts / pitch).astype(np.int64)
-    cells -= cells.min(axis=0)
-    span = cells.max(axis=0) + 1
-    _, group = np.unique((cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2], return_inverse=True)
-    count = np.bincount(group)
-    centers = np.stack([np.bincount(group, weights=pts[:, k]) for k in range(3)], axis=1) / count[:, None]
+    group, count, centers = voxel_groups(pts, pitch)
     radii = np.zeros(len(count))
     np.maximum.at(radii, group, np.linalg.norm(pts - centers[group], axis=1))
     return group, centers, radii
