@@ -26,11 +26,15 @@ def straight_path(
     *,
     skip_failed: bool = False,
     end: NDArray[np.float64] | None = None,
+    max_step: float = np.inf,
 ) -> list[NDArray[np.float64]]:
     """Joint waypoints moving the tool from ``start`` in straight steps by each of ``moves`` in turn.
 
     Each move is split into ``steps`` IK targets at the start's orientation, each solved from the
-    waypoint before.
+    waypoint before. A solution farther than ``max_step`` from the waypoint before (in any joint)
+    counts as failed: IK's random restarts can land on another branch of the arm, and the arm
+    would swing between the two, sweeping what lies around the tool's straight path. Waypoints
+    before ``end`` that are that far from it are dropped (down to ``q0`` alone).
 
     Args:
         ik: The arm's IK.
@@ -41,6 +45,7 @@ def straight_path(
         rng: Generator of the IK restarts.
         skip_failed: Leave out a target IK cannot reach and go on (else the path ends there).
         end: Known joints of the last target (used instead of solving it), shape (7,).
+        max_step: Largest joint change between two waypoints, radians.
 
     Returns:
         The waypoints, ``q0`` first.
@@ -50,16 +55,23 @@ def straight_path(
     for m, move in enumerate(moves):
         for k in range(1, steps + 1):
             if end is not None and m == len(moves) - 1 and k == steps:
+                while len(path) > 1 and _jump(path[-1], end) > max_step:
+                    path.pop()
                 path.append(end)
                 break
             target = Pose.from_matrix(position + move * (k / steps), start.rotation)
             sol = ik.solve(target, path[-1], rng)
-            if sol.success:
+            if sol.success and _jump(path[-1], sol.q) <= max_step:
                 path.append(sol.q)
             elif not skip_failed:
                 return path
         position = position + move
     return path
+
+
+def _jump(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """The largest joint change from ``a`` to ``b``, radians."""
+    return float(np.max(np.abs(np.asarray(b, dtype=float) - np.asarray(a, dtype=float))))
 
 
 def guarded_descent(

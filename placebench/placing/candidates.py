@@ -59,15 +59,19 @@ def release_lift(config: PlaceConfig, pose: StablePose, gripper: GripperModel) -
     """Height of the support face above the surface at release, metres.
 
     The configured release height, raised where the gripper would come closer to the surface
-    than the finger clearance (an object held near its support face). Where the gripper's boxes
-    cut the support plane (a face released as a drop) the drop clearance applies instead, plus
-    how far the opening fingers move toward the surface.
+    than the finger clearance (an object held near its support face), with its fingers closed
+    on the object or opened by ``release_opening`` to let go: a finger that opens toward the
+    surface (the closing axis not parallel to it) must not be driven into it. Where the closed
+    gripper's boxes cut the support plane (a face released as a drop) the drop clearance applies
+    instead, plus how far the opening fingers move toward the surface.
     """
     corners = gripper.corners()
     if len(corners) == 0:
         return config.release_height
     lowest = float(np.min(corners @ pose.normal + pose.offset))  # gripper height above the face
     if lowest >= 0.0:  # the gripper spares the face (every thesis pose)
+        opened = GripperModel.for_gap(gripper.gap + config.release_opening).corners()
+        lowest = min(lowest, float(np.min(opened @ pose.normal + pose.offset)))
         return max(config.release_height, config.finger_clearance - lowest)
     opening = 0.5 * config.release_opening * abs(float(pose.normal[1]))  # tool y: the closing axis
     return max(config.release_height, config.drop_clearance + opening - lowest)

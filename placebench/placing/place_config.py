@@ -22,8 +22,13 @@ class PlaceConfig:
         release_opening: How far the fingers open to let go, metres (the gap grows by this).
         pre_place_height: Height of the pre-place pose above the release pose, metres.
         descent_steps: IK waypoints of the straight descent.
+        max_waypoint_step: Largest joint change between two waypoints of a straight move (the
+            descent, the back-out), radians: an IK solution farther from the waypoint before is
+            on another branch of the arm, and is not taken.
         retreat: Distance to back out along the gripper's approach axis after release, metres.
         retreat_rise: Height gained while backing out, metres.
+        retreat_clearance: Room the way out should keep from everything seen (the voxels grown
+            by it; a way out that keeps less but touches nothing is the fallback), metres.
         lift: Height to lift the gripper after the retreat, metres.
         max_candidates: IK queries at most (sites x rolls), before giving up.
         pose_fallbacks: Alternative stable poses tried, in rank order, while the site selection
@@ -51,8 +56,10 @@ class PlaceConfig:
     release_opening: float = 0.04
     pre_place_height: float = 0.10
     descent_steps: int = 4
+    max_waypoint_step: float = 0.5
     retreat: float = 0.10
     retreat_rise: float = 0.03
+    retreat_clearance: float = 0.01
     lift: float = 0.10
     max_candidates: int = 60
     pose_fallbacks: int = 2

@@ -19,11 +19,11 @@ suited to the arm first, so that a site the arm cannot work at does not use up t
 
 from __future__ import annotations
 
-import itertools
 import logging
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from itertools import pairwise
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -100,9 +100,11 @@ class ThesisPlacer(Placer):
         obstacles: NDArray[np.float64],
         attached: ObjectModel | None,
         placed: Candidate | None = None,
+        pad: float = 0.0,
     ) -> PlanningWorld:
         release = placed.release if placed is not None else None
-        return planning_world(robot, side, surface, obstacles, attached, self.config.obstacle_voxel, release)
+        voxel = self.config.obstacle_voxel
+        return planning_world(robot, side, surface, obstacles, attached, voxel, release, pad)
 
     def run(
         self,
@@ -206,6 +208,7 @@ class ThesisPlacer(Placer):
             rng,
             skip_failed=True,
             end=candidate.q_release,
+            max_step=cfg.max_waypoint_step,
         )
         blocked = guarded_descent(robot, side, np.stack(descent), cfg.descent_speed, cfg.contact_imbalance)
         robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
@@ -228,27 +231,40 @@ class ThesisPlacer(Placer):
         )
 
     def _retreat(self, ex: _Execution, candidate: Candidate) -> None:
-        """Backs out along the approach axis, lifts, and moves the arm aside (best effort)."""
+        """Backs out along the approach axis, lifts, and moves the arm aside (best effort).
+
+        The ways out, in order: back out rising a little, then lift; lift, then back out; back out
+        only. The first that keeps :attr:`PlaceConfig.retreat_clearance` from everything seen is
+        taken, else the first that touches nothing seen; where none is free, the arm makes no
+        straight move (a move known to touch something is never made) and only the planner may
+        take it away.
+        """
         cfg = self.config
         robot, side, surface, obstacles, ik, rng = ex.robot, ex.side, ex.surface, ex.obstacles, ex.ik, ex.rng
         arm = robot.arm(side)
-        # The fingers still surround the object just placed: check the way out against the rest.
-        around = self._world(robot, side, surface, obstacles, None)
         here = arm.tool_pose()
-        # Back out along the approach axis, rising a little so the fingers never brush the surface;
-        # if that would brush something seen (or the object just placed), rise straight up first.
-        away = -cfg.retreat * here.rotation[:, 0] + cfg.retreat_rise * candidate.site.normal
+        back = -cfg.retreat * here.rotation[:, 0]
+        away = back + cfg.retreat_rise * candidate.site.normal
         up = cfg.lift * candidate.site.normal
+        q_here = arm.joints.clip(arm.joint_positions())
+        paths = [
+            straight_path(ik, q_here, here, moves, cfg.descent_steps, rng, max_step=cfg.max_waypoint_step)
+            for moves in ((away, up), (up, away), (back,))
+        ]
+        paths = [p for p in paths if len(p) > 1]
         resolution = self.planner.config.resolution
-        for moves in ((away, up), (up, away)):
-            path = straight_path(
-                ik, arm.joints.clip(arm.joint_positions()), here, moves, cfg.descent_steps, rng
-            )
-            free = all(around.segment_free(a, b, resolution) for a, b in itertools.pairwise(path))
-            if len(path) > 1 and free:
+        chosen = None
+        # The fingers still surround the object just placed: check the way out against the rest.
+        for pad in (cfg.retreat_clearance, 0.0):
+            around = self._world(robot, side, surface, obstacles, None, pad=pad)
+            free = (p for p in paths if all(around.segment_free(a, b, resolution) for a, b in pairwise(p)))
+            chosen = next(free, None)
+            if chosen is not None:
                 break
-        if len(path) > 1:
-            robot.follow_path(side, path, cfg.descent_speed)
+        if chosen is not None:
+            robot.follow_path(side, chosen, cfg.descent_speed)
+        else:
+            logger.debug("every straight way out touches something seen: none is taken")
         world = self._world(robot, side, surface, obstacles, ex.model, placed=candidate)
         plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), ex.q_carry, rng)
         if plan.success:

@@ -7,6 +7,7 @@ voxel obstacles (minus the held object's points) and the object model attached t
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -63,6 +64,7 @@ def planning_world(
     attached: ObjectModel | None,
     voxel: float,
     placed: Pose | None = None,
+    pad: float = 0.0,
 ) -> PlanningWorld:
     """The planning world: surface slab, voxel obstacles, attached (or placed) object.
 
@@ -75,8 +77,10 @@ def planning_world(
         voxel: Voxel size of the obstacles, metres.
         placed: Where the object now stands (its tool pose at release): the model becomes a
             fixed obstacle there instead of attached.
+        pad: Grows every voxel by this much on each side (the surface slab keeps its size), for
+            moves that should keep clear of what was seen, metres.
     """
-    boxes = voxel_obstacles(obstacles, voxel)
+    boxes = [replace(b, half_extents=b.half_extents + pad) for b in voxel_obstacles(obstacles, voxel)]
     meshes = [surface.collision_mesh()]
     if placed is not None and attached is not None:
         verts = placed.transform_points(np.asarray(attached.collision_mesh.vertices))

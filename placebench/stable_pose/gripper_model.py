@@ -56,6 +56,13 @@ class GripperModel:
         """No gripper (robot-free tests): nothing to spare."""
         return GripperModel(np.zeros((0, 2, 3)))
 
+    @property
+    def gap(self) -> float:
+        """The gap between the fingers, metres (0 without a gripper)."""
+        if len(self.boxes) < 3:
+            return 0.0
+        return float(self.boxes[1][0][1] - self.boxes[2][1][1])
+
     def corners(self) -> NDArray[np.float64]:
         """Every box corner, shape (8 * boxes, 3)."""
         return self._corners  # type: ignore[attr-defined]

@@ -1,0 +1,171 @@
+"""The placer's moves near the surface: straight paths stay on one arm branch, the release spares
+the surface from the opening fingers, and the back-out never makes a move known to touch."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from placebench.geometry.pose import Pose
+from placebench.placing.arm_moves import straight_path
+from placebench.placing.candidates import release_lift
+from placebench.placing.place_config import PlaceConfig
+from placebench.stable_pose.gripper_model import FINGER_THICKNESS, PALM_HALF_Y, PALM_HALF_Z, GripperModel
+from placebench.stable_pose.stable_pose import StablePose, support_frame
+
+
+@dataclass(frozen=True)
+class _Solution:
+    success: bool
+    q: np.ndarray
+
+
+class _ScriptedIK:
+    """IK that answers each query with the next scripted joint vector (all successful)."""
+
+    def __init__(self, answers: list[np.ndarray]) -> None:
+        self.answers = list(answers)
+
+    def solve(self, target: Pose, seed: np.ndarray, rng: np.random.Generator) -> _Solution:
+        return _Solution(True, self.answers.pop(0))
+
+
+def _q(value: float) -> np.ndarray:
+    return np.full(7, value)
+
+
+def _path(ik: _ScriptedIK, steps: int, **kw: object) -> list[np.ndarray]:
+    start = Pose.from_matrix(np.zeros(3), np.eye(3))
+    move = (np.array([0.0, 0.0, 0.1]),)
+    rng = np.random.default_rng(0)
+    return straight_path(ik, _q(0.0), start, move, steps, rng, **kw)  # type: ignore[arg-type]
+
+
+def test_a_waypoint_on_another_arm_branch_ends_the_path() -> None:
+    ik = _ScriptedIK([_q(0.05), _q(3.0), _q(0.15)])  # a restart landed 2.95 rad away
+    path = _path(ik, 3, max_step=0.5)
+    assert len(path) == 2
+    np.testing.assert_allclose(path[-1], _q(0.05))
+
+
+def test_without_a_bound_the_jump_is_taken() -> None:
+    ik = _ScriptedIK([_q(0.05), _q(3.0), _q(0.15)])
+    assert len(_path(ik, 3)) == 4
+
+
+def test_skipped_jumps_and_waypoints_far_from_the_end_are_left_out() -> None:
+    ik = _ScriptedIK([_q(0.1), _q(2.0), _q(1.5)])  # the third target is the known end
+    path = _path(ik, 4, max_step=0.5, skip_failed=True, end=_q(0.3))
+    # 2.0 is a jump from 0.1 and skipped; 1.5 is a jump too; the end follows 0.1 directly.
+    assert [float(q[0]) for q in path] == [0.0, 0.1, 0.3]
+    far_end = _ScriptedIK([_q(0.1), _q(0.2), _q(0.3)])
+    path = _path(far_end, 4, max_step=0.5, skip_failed=True, end=_q(0.75))
+    # Every waypoint is within 0.5 rad of the one before, but only 0.3 is within 0.5 of the end.
+    assert [float(q[0]) for q in path] == [0.0, 0.1, 0.2, 0.3, 0.75]
+    path = _path(_ScriptedIK([_q(0.1), _q(0.2), _q(0.3)]), 4, max_step=0.5, skip_failed=True, end=_q(2.0))
+    assert [float(q[0]) for q in path] == [0.0, 2.0]
+
+
+def _pose_along(normal: np.ndarray, height: float) -> StablePose:
+    """A support face ``height`` below the tool frame's centre along ``-normal`` (tool frame)."""
+    n = normal / np.linalg.norm(normal)
+    offset = height
+    com = np.zeros(3)
+    return StablePose(n, offset, np.zeros((0, 3)), com, 0.0, support_frame(n, offset, com))
+
+
+def test_a_finger_that_opens_toward_the_surface_raises_the_release() -> None:
+    """The closing axis (tool y) along the surface normal: the lower finger opens downward."""
+    config = PlaceConfig()
+    gap = 0.035
+    gripper = GripperModel.for_gap(gap)
+    height = PALM_HALF_Y + 0.008  # the palm (10 cm wide) 8 mm above the face, the finger 20.5 mm
+    pose = _pose_along(np.array([0.0, 1.0, 0.0]), height)
+    assert float(np.min(gripper.corners() @ pose.normal + pose.offset)) == pytest.approx(0.008)
+    closed_only = max(config.release_height, config.finger_clearance - 0.008)  # the rule before
+    opened = gap / 2 + FINGER_THICKNESS + config.release_opening / 2  # the opened finger's outer face
+    assert opened > PALM_HALF_Y
+    # Opened, the finger is 0.5 mm above the face: the release rises to keep the finger clearance.
+    expected = config.finger_clearance - (height - opened)
+    assert release_lift(config, pose, gripper) == pytest.approx(expected)
+    assert expected > closed_only
+
+
+def test_a_finger_opening_parallel_to_the_surface_changes_nothing() -> None:
+    config = PlaceConfig()
+    gripper = GripperModel.for_gap(0.035)
+    height = PALM_HALF_Z + 0.003  # the palm 3 mm above the face, the fingers opening sideways
+    pose = _pose_along(np.array([0.0, 0.0, 1.0]), height)
+    assert release_lift(config, pose, gripper) == pytest.approx(config.finger_clearance - 0.003)
+
+
+def test_the_gripper_model_knows_its_gap() -> None:
+    assert GripperModel.for_gap(0.035).gap == pytest.approx(0.035)
+    assert GripperModel.for_gap(1.0).gap == pytest.approx(0.09)  # clipped to the PR2's range
+    assert GripperModel.none().gap == 0.0
+
+
+class _Arm:
+    class joints:  # noqa: N801 - mirrors the robot's attribute
+        @staticmethod
+        def clip(q: np.ndarray) -> np.ndarray:
+            return q
+
+    def tool_pose(self) -> Pose:
+        return Pose.from_matrix(np.zeros(3), np.eye(3))
+
+    def joint_positions(self) -> np.ndarray:
+        return _q(0.0)
+
+
+class _Robot:
+    def __init__(self) -> None:
+        self.moves: list[list[np.ndarray]] = []
+
+    def arm(self, side: object) -> _Arm:
+        return _Arm()
+
+    def follow_path(self, side: object, path: list[np.ndarray], speed: float) -> None:
+        self.moves.append(path)
+
+
+class _World:
+    def __init__(self, free: bool) -> None:
+        self.free = free
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+        return self.free
+
+
+@pytest.mark.parametrize(
+    ("padded", "unpadded", "moved"), [(True, True, 1), (False, True, 1), (False, False, 0)]
+)
+def test_the_back_out_is_never_a_move_known_to_touch(
+    monkeypatch: pytest.MonkeyPatch, padded: bool, unpadded: bool, moved: int
+) -> None:
+    """Before, when neither way out was free the last one was made anyway (the arm swept the table)."""
+    from types import SimpleNamespace
+
+    import placebench.placing.thesis_placer as tp
+
+    monkeypatch.setattr(tp, "straight_path", lambda *a, **k: [_q(0.0), _q(0.1)])
+    placer = tp.ThesisPlacer()
+    worlds = {placer.config.retreat_clearance: _World(padded), 0.0: _World(unpadded)}
+
+    def world(
+        robot: object, side: object, surface: object, obstacles: object, attached: object, **kw: object
+    ) -> object:
+        return worlds[kw.get("pad", 0.0)] if "pad" in kw else _World(True)  # type: ignore[index]
+
+    monkeypatch.setattr(placer, "_world", world)
+    monkeypatch.setattr(placer.planner, "plan", lambda *a: SimpleNamespace(success=False))
+    robot = _Robot()
+    normal = np.array([0.0, 0.0, 1.0])
+    candidate = SimpleNamespace(site=SimpleNamespace(normal=normal))
+    ex = SimpleNamespace(
+        robot=robot, side=None, surface=None, obstacles=None, ik=None, rng=None, model=None, q_carry=None
+    )
+    placer._retreat(ex, candidate)  # type: ignore[arg-type]
+    assert len(robot.moves) == moved
