@@ -103,13 +103,22 @@ def already_at(here: PlanarPose, goal: PlanarPose) -> bool:
     return here.distance_to(goal) < SKIP_DISTANCE and abs(here.yaw_error_to(goal)) < math.radians(5)
 
 
-def drive_to(robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64]) -> None:
+def drive_to(
+    robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64], radius: float = STANDOFF - 0.05
+) -> None:
     """Plans a base path to ``goal`` around ``obstacles`` (shape (K, 2)) and drives it.
+
+    Args:
+        robot: The robot.
+        goal: The base goal.
+        obstacles: Seen obstacle points (x, y), shape (K, 2).
+        radius: Clearance the path keeps from every point, metres (by default less than the
+            stand-off, so that a stand-off goal can be reached).
 
     Raises:
         BasePathError: If no path exists in the seen map.
     """
-    path = plan_base_path(robot.base.pose(), goal, obstacles, robot_radius=min(0.45, STANDOFF - 0.05))
+    path = plan_base_path(robot.base.pose(), goal, obstacles, robot_radius=radius)
     drive_along(robot.base, path)
 
 
