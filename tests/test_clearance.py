@@ -164,3 +164,30 @@ def test_a_pose_with_no_room_falls_back_on_the_next_ranked_one() -> None:
     assert {c.pose_rank for c in found} == {1}
     # Without an alternative there is nothing to place: the failure is no room, not a topple.
     assert placer.search.ranked(*args, [big], model, np.random.default_rng(0), Counter()) == []  # type: ignore[arg-type]
+
+
+class _Blocked:
+    """The opened fingers' world where every release has the fingers opening into something."""
+
+    def in_collision(self, q: np.ndarray) -> bool:
+        return True
+
+
+def test_a_release_whose_opened_fingers_would_touch_is_left_out() -> None:
+    from collections import Counter
+
+    from placebench.placing.candidates import FINGERS_BLOCKED
+    from placebench.placing.thesis_placer import ThesisPlacer
+    from tests.test_placing import box_model
+
+    model = box_model()
+    pose = STABLE_POSE.create("bbox").compute(model, GripperModel.none())[0]
+    placer = ThesisPlacer(site=SITE.create("clearance"))
+    args = (_World(), _IK(), np.zeros(7), table())
+    free: Counter[str] = Counter()
+    assert placer.search.ranked(*args, [pose], model, np.random.default_rng(0), free)  # type: ignore[arg-type]
+    blocked: Counter[str] = Counter()
+    found = placer.search.ranked(*args, [pose], model, np.random.default_rng(0), blocked, _Blocked())  # type: ignore[arg-type]
+    assert found == []
+    assert blocked[FINGERS_BLOCKED] > 0
+    assert set(blocked) == {FINGERS_BLOCKED}

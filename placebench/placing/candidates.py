@@ -34,6 +34,10 @@ from placebench.stable_pose.stable_pose import StablePose
 logger = logging.getLogger(__name__)
 
 
+#: The count, among a search's failures, of releases where the opened fingers would touch something.
+FINGERS_BLOCKED = "fingers_blocked"
+
+
 @dataclass(frozen=True)
 class Candidate:
     """A feasible placement: a site, a roll, the release pose and the arm's joints for it.
@@ -101,8 +105,14 @@ class CandidateSearch:
         model: ObjectModel,
         rng: np.random.Generator,
         failures: Counter[str],
+        opened: PlanningWorld | None = None,
     ) -> list[Candidate]:
-        """Feasible candidates in order (IK for release and pre-place, straight descent free)."""
+        """Feasible candidates in order (IK for release and pre-place, straight descent free).
+
+        With ``opened`` (the planning world with the fingers opened to let go, nothing held), a
+        release where the opened fingers would touch something is left out too, counted as
+        :data:`FINGERS_BLOCKED`.
+        """
         cfg = self.config
         shoulder = world.shoulder_position(q_now)
         lift = release_lift(cfg, pose, GripperModel.for_gap(world.finger_gap))
@@ -121,6 +131,9 @@ class CandidateSearch:
                 sol = ik.solve(release, q_now, rng)
                 if not sol.success:
                     failures[FailureReason.IK_FAILED.value] += 1
+                    continue
+                if opened is not None and opened.in_collision(sol.q):
+                    failures[FINGERS_BLOCKED] += 1
                     continue
                 pre = Pose.from_matrix(
                     release.position + cfg.pre_place_height * site.normal, release.rotation
@@ -148,6 +161,7 @@ class CandidateSearch:
         model: ObjectModel,
         rng: np.random.Generator,
         failures: Counter[str],
+        opened: PlanningWorld | None = None,
     ) -> list[Candidate]:
         """The candidates of the first of ``poses`` (best first) the site selection offers a site for.
 
@@ -156,7 +170,7 @@ class CandidateSearch:
         """
         found: list[Candidate] = []
         for rank, pose in enumerate(poses):
-            found = self.candidates(world, ik, q_now, surface, pose, model, rng, failures)
+            found = self.candidates(world, ik, q_now, surface, pose, model, rng, failures, opened)
             if found or failures:  # sites were offered: this pose had room
                 return [replace(c, pose_rank=rank) for c in found]
             logger.debug("no site for stable pose %d of %d", rank, len(poses))

@@ -43,6 +43,10 @@ class PlaceConfig:
             centroid, then the ends of the outline's longest diagonal): what they see is the
             planning world's obstacles and updates the free-space map.
         obstacle_voxel: Voxel size of the sensed obstacles, metres.
+        near_surface_voxel: Voxel size of the sensed obstacles on and just around the surface
+            (:func:`~placebench.placing.world_model.near_surface`), metres (None: all at
+            ``obstacle_voxel``). 3 cm cells on a world grid block up to 3 cm beside what stands
+            there: on a crowded table, every site the free-space map offered (2 cm cells).
         object_margin: Points this close to the modelled held object are its own, metres.
         release_wait: Seconds to wait with the fingers open before retreating.
         contact_imbalance: Change of the difference between the pads' normal forces that means
@@ -70,6 +74,7 @@ class PlaceConfig:
     descent_speed: float = 0.15
     views: int = 3
     obstacle_voxel: float = 0.03
+    near_surface_voxel: float | None = 0.015
     object_margin: float = 0.03
     release_wait: float = 0.3
     contact_imbalance: float = 6.0

@@ -101,10 +101,12 @@ class ThesisPlacer(Placer):
         attached: ObjectModel | None,
         placed: Candidate | None = None,
         pad: float = 0.0,
+        gap: float | None = None,
     ) -> PlanningWorld:
         release = placed.release if placed is not None else None
-        voxel = self.config.obstacle_voxel
-        return planning_world(robot, side, surface, obstacles, attached, voxel, release, pad)
+        cfg = self.config
+        voxel, fine = cfg.obstacle_voxel, cfg.near_surface_voxel
+        return planning_world(robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap)
 
     def run(
         self,
@@ -129,7 +131,10 @@ class ThesisPlacer(Placer):
         ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
         failures: Counter[str] = Counter()
         poses = (pose, *alternatives[: cfg.pose_fallbacks])
-        found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures)
+        # The fingers open to let go: at the release they must not open into what stands there.
+        opened_gap = min(world.finger_gap + cfg.release_opening, GRIPPER_GAP_RANGE[1])
+        opened = self._world(robot, side, surface, obstacles, None, gap=opened_gap)
+        found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures, opened)
         tried = int(sum(failures.values())) + len(found)
         if not found:
             if tried == 0:

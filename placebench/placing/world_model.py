@@ -20,7 +20,7 @@ from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
 from placebench.perception.views import robot_free_points, without_held
-from placebench.robot.names import Side
+from placebench.robot.names import ArmNames, Side
 
 if TYPE_CHECKING:
     from placebench.robot.interface import RobotInterface
@@ -56,6 +56,26 @@ def sensed_view(
     return without_held(np.vstack(found), robot.arm(side).tool_pose(), model, object_margin)
 
 
+#: How far beyond the surface's outline (x, y) and above its plane the obstacles are fine, metres.
+NEAR_SURFACE_REACH = 0.1
+NEAR_SURFACE_HEIGHT = 0.35
+
+
+def near_surface(points: NDArray[np.float64], surface: Surface) -> NDArray[np.bool_]:
+    """Which points stand on or just around the surface, shape (N,).
+
+    Within :data:`NEAR_SURFACE_REACH` of the outline's bounding box and from that far below the
+    plane to :data:`NEAR_SURFACE_HEIGHT` above it: the clutter between which the object goes down.
+    """
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    lo = surface.polygon.min(axis=0) - NEAR_SURFACE_REACH
+    hi = surface.polygon.max(axis=0) + NEAR_SURFACE_REACH
+    height = surface.plane.distances(points)
+    inside = np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1)
+    return np.asarray(inside & (height > -NEAR_SURFACE_REACH) & (height < NEAR_SURFACE_HEIGHT))
+
+
 def planning_world(
     robot: RobotInterface,
     side: Side,
@@ -65,6 +85,8 @@ def planning_world(
     voxel: float,
     placed: Pose | None = None,
     pad: float = 0.0,
+    fine_voxel: float | None = None,
+    gap: float | None = None,
 ) -> PlanningWorld:
     """The planning world: surface slab, voxel obstacles, attached (or placed) object.
 
@@ -79,12 +101,30 @@ def planning_world(
             fixed obstacle there instead of attached.
         pad: Grows every voxel by this much on each side (the surface slab keeps its size), for
             moves that should keep clear of what was seen, metres.
+        fine_voxel: Voxel size of the points :func:`near_surface` (where the object goes down
+            between the clutter), metres (None: ``voxel`` everywhere).
+        gap: The planning arm's finger gap in this world, metres (None: as the joint states
+            say); the fingers opened to let go are checked with the gap they open to.
     """
-    boxes = [replace(b, half_extents=b.half_extents + pad) for b in voxel_obstacles(obstacles, voxel)]
+    near = near_surface(obstacles, surface) if fine_voxel is not None else np.zeros(len(obstacles), bool)
+    voxels = voxel_obstacles(obstacles[~near], voxel)
+    if fine_voxel is not None and near.any():
+        voxels += voxel_obstacles(obstacles[near], fine_voxel)
+    boxes = [replace(b, half_extents=b.half_extents + pad) for b in voxels]
     meshes = [surface.collision_mesh()]
     if placed is not None and attached is not None:
         verts = placed.transform_points(np.asarray(attached.collision_mesh.vertices))
         meshes.append(trimesh.Trimesh(verts).convex_hull)
         attached = None
     mesh_attached = attached.collision_mesh if attached is not None else None
-    return PlanningWorld(robot.joint_states(), side, boxes, meshes, mesh_attached)
+    states = robot.joint_states()
+    if gap is not None:
+        fingers = ArmNames.of(side).finger_joints
+        positions = np.array(
+            [
+                gap / len(fingers) if n in fingers else q
+                for n, q in zip(states.names, states.positions, strict=True)
+            ]
+        )
+        states = replace(states, positions=positions)
+    return PlanningWorld(states, side, boxes, meshes, mesh_attached)
