@@ -65,7 +65,7 @@ def test_stacks_run_and_compare_on_identical_trials(
     result = run_suite(RunOptions("stable-pose", out, trials=4, workers=2, stacks=("thesis", "best")))
     table = result.table
     assert sorted(set(table["stack"])) == ["best", "thesis"]
-    assert set(table[table["stack"] == "best"]["algo_stable_pose"]) == {"thesis-margin"}
+    assert set(table[table["stack"] == "best"]["algo_site"]) == {"clearance"}
     assert [g["stack"] for g in result.summary["groups"]] == ["thesis", "best"]
     argv = ["compare", "--suite", "stable-pose", "--trials", "4", "--workers", "2", "--stack", "thesis,best"]
     assert main([*argv, "--metric", "stable_pose", "--out", str(tmp_path / "cmp"), "-q"]) == 0
