@@ -106,10 +106,11 @@ def planning_world(
         gap: The planning arm's finger gap in this world, metres (None: as the joint states
             say); the fingers opened to let go are checked with the gap they open to.
     """
-    near = near_surface(obstacles, surface) if fine_voxel is not None else np.zeros(len(obstacles), bool)
-    voxels = voxel_obstacles(obstacles[~near], voxel)
-    if fine_voxel is not None and near.any():
-        voxels += voxel_obstacles(obstacles[near], fine_voxel)
+    if fine_voxel is None:
+        voxels = voxel_obstacles(obstacles, voxel)
+    else:
+        near = near_surface(obstacles, surface)
+        voxels = voxel_obstacles(obstacles[~near], voxel) + voxel_obstacles(obstacles[near], fine_voxel)
     boxes = [replace(b, half_extents=b.half_extents + pad) for b in voxels]
     meshes = [surface.collision_mesh()]
     if placed is not None and attached is not None:
@@ -120,11 +121,6 @@ def planning_world(
     states = robot.joint_states()
     if gap is not None:
         fingers = ArmNames.of(side).finger_joints
-        positions = np.array(
-            [
-                gap / len(fingers) if n in fingers else q
-                for n, q in zip(states.names, states.positions, strict=True)
-            ]
-        )
-        states = replace(states, positions=positions)
+        finger = np.isin(np.asarray(states.names), fingers)
+        states = replace(states, positions=np.where(finger, gap / len(fingers), states.positions))
     return PlanningWorld(states, side, boxes, meshes, mesh_attached)
