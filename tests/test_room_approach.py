@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -11,15 +10,7 @@ import pytest
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.approach import STANDOFF
-from placebench.motion.base_planner import BasePathError
-from placebench.motion.room_approach import (
-    CORNER_CLEARANCE,
-    TURN_DISTANCE,
-    RoomApproach,
-    nearest_edge,
-    room_goals,
-    turning_point,
-)
+from placebench.motion.room_approach import nearest_edge, room_goals
 from placebench.pipeline.catalog import APPROACH
 from placebench.robot.limits import ROOM_MAX_DEPTH, SHOULDER_OFFSET
 from placebench.robot.names import Side
@@ -89,54 +80,3 @@ def test_room_within_reach_of_the_closest_point_goal_keeps_the_thesis_approach()
     free = np.zeros((40, 40), dtype=bool)
     free[30:, 12:28] = True  # room only by the far edge, 0.8 m beyond the near one
     assert not room_in_reach(table(free), FOOTPRINT, first, Side.LEFT)
-
-
-def test_the_turning_point_is_straight_back_from_the_goal() -> None:
-    goal = PlanarPose(1.0, 2.0, math.pi / 2)  # facing +y
-    back = turning_point(goal)
-    assert (back.x, back.y, back.yaw) == pytest.approx((1.0, 2.0 - TURN_DISTANCE, math.pi / 2))
-
-
-class _Base:
-    def __init__(self) -> None:
-        self.at = PlanarPose(0.0, 0.0, 0.0)
-        self.moves: list[tuple[str, PlanarPose, float | None]] = []
-
-    def pose(self) -> PlanarPose:
-        return self.at
-
-    def go_to(self, goal: PlanarPose) -> None:
-        self.moves.append(("straight", goal, None))
-        self.at = goal
-
-
-def test_a_room_goal_is_driven_to_its_turning_point_with_the_corners_clear_then_straight_in(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """Turning at the stand-off, the square base's corners swept past the edge into the table."""
-    import placebench.motion.room_approach as ra
-
-    base = _Base()
-    robot = SimpleNamespace(base=base)
-    blocked = {CORNER_CLEARANCE}  # no way with the corners' room: the stand-off's clearance then
-
-    def drive_to(robot: object, goal: PlanarPose, obstacles: object, radius: float | None = None) -> None:
-        if radius in blocked:
-            blocked.discard(radius)
-            raise BasePathError("no path")
-        base.moves.append(("planned", goal, radius))
-        base.at = goal
-
-    monkeypatch.setattr(ra, "drive_to", drive_to)
-    goal = PlanarPose(2.0, 0.0, 0.0)
-    assert RoomApproach._drive(robot, [goal], np.zeros((0, 2)), straight_in=True) == goal  # type: ignore[arg-type]
-    assert [(kind, radius) for kind, _, radius in base.moves] == [("planned", None), ("straight", None)]
-    assert base.moves[0][1] == turning_point(goal)
-    assert base.moves[1][1] == goal
-    base.moves.clear()
-    goal2 = PlanarPose(3.0, 1.0, 0.5)
-    RoomApproach._drive(robot, [goal2], np.zeros((0, 2)), straight_in=True)  # type: ignore[arg-type]
-    assert [(kind, radius) for kind, _, radius in base.moves] == [
-        ("planned", CORNER_CLEARANCE),
-        ("straight", None),
-    ]

@@ -4,6 +4,12 @@
 from it that leaves the arm room to work, facing the surface's centroid; the drive avoids the
 obstacles the robot has seen (A* in the seen map) and is skipped when already close enough; the
 head then looks at the surface.
+
+How the base gets there is the robot's execution, not the thesis's choice of goal: it drives to
+the goal's :func:`turning_point`, :data:`TURN_DISTANCE` short of it, keeping
+:data:`CORNER_CLEARANCE` from what it has seen, and then straight in (:func:`drive_in`). Turning
+at the stand-off itself, the square base's corners swept past the surface's edge and struck what
+stood under it.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose
-from placebench.motion.base_planner import drive_along, plan_base_path
+from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
 from placebench.perception.surface import Surface
 
 if TYPE_CHECKING:
@@ -29,6 +35,15 @@ if TYPE_CHECKING:
 STANDOFF = 0.45
 #: Closer than this to the goal (and heading within 5 deg), the drive is skipped, metres.
 SKIP_DISTANCE = 0.05
+#: How far from a stand-off goal (straight back from it) the base turns, metres. At the
+#: stand-off (0.45 m from the edge) the square base's corners (0.47 m from its centre) sweep
+#: past the edge when it turns, and the base struck the table's legs (``clutter`` level 12, the
+#: ``clutter-aware`` stack: 13 of 16 collisions). So it turns this far out and drives straight in.
+TURN_DISTANCE = 0.15
+#: Clearance kept from what was seen on the way to a turning point, metres: the base's corners,
+#: 0.47 m from its centre, and a margin (the default path clearance, 0.40 m, is for reaching a
+#: stand-off goal; a base turning on the way at 0.40 m struck what it passed).
+CORNER_CLEARANCE = 0.5
 
 
 @dataclass(frozen=True)
@@ -122,6 +137,60 @@ def drive_to(
     drive_along(robot.base, path)
 
 
+def turning_point(pose: PlanarPose, distance: float = TURN_DISTANCE) -> PlanarPose:
+    """``pose`` moved ``distance`` straight back (against its heading), the heading kept."""
+    return PlanarPose(
+        pose.x - distance * math.cos(pose.yaw), pose.y - distance * math.sin(pose.yaw), pose.yaw
+    )
+
+
+def drive_in(
+    robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64], direct: bool = False
+) -> None:
+    """Drives to ``goal``'s :func:`turning_point`, then the last :data:`TURN_DISTANCE` straight in.
+
+    The way to the turning point keeps :data:`CORNER_CLEARANCE` from ``obstacles`` where it can,
+    else the stand-off's clearance (:func:`drive_to`'s default).
+
+    Args:
+        robot: The robot.
+        goal: The base goal (a stand-off goal, facing the surface).
+        obstacles: Seen obstacle points (x, y), shape (K, 2).
+        direct: Where no way to the turning point exists, plan straight to ``goal`` (turning
+            on the way) instead of raising.
+
+    Raises:
+        BasePathError: If no way was found.
+    """
+    back = turning_point(goal)
+    try:
+        try:
+            drive_to(robot, back, obstacles, CORNER_CLEARANCE)
+        except BasePathError:  # no way with that much room: the stand-off's
+            drive_to(robot, back, obstacles)
+    except BasePathError:
+        if not direct:
+            raise
+        drive_to(robot, goal, obstacles)
+        return
+    robot.base.go_to(goal)
+
+
+def drive_to_stand_off(robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64]) -> bool:
+    """Drives in to ``goal`` (:func:`drive_in`, planning straight to it as a last resort).
+
+    Returns:
+        Whether the drive was skipped, the base already being there (:func:`already_at`).
+
+    Raises:
+        BasePathError: If no path exists in the seen map.
+    """
+    if already_at(robot.base.pose(), goal):
+        return True
+    drive_in(robot, goal, obstacles, direct=True)
+    return False
+
+
 def arrival(
     robot: RobotInterface, goal: PlanarPose, skipped: bool, surface: Surface, updated: Surface | None = None
 ) -> ApproachResult:
@@ -141,10 +210,7 @@ class ClosestPointApproach(Approacher):
     def run(
         self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
     ) -> ApproachResult:
-        """Plans, drives (avoiding seen obstacles) and looks at the surface (takes no views)."""
-        here = robot.base.pose()
-        goal = approach_goal(surface, here)
-        skipped = already_at(here, goal)
-        if not skipped:
-            drive_to(robot, goal, base_obstacles(context.seen))
+        """Plans, drives in (avoiding seen obstacles) and looks at the surface (takes no views)."""
+        goal = approach_goal(surface, robot.base.pose())
+        skipped = drive_to_stand_off(robot, goal, base_obstacles(context.seen))
         return arrival(robot, goal, skipped, surface)

@@ -37,7 +37,9 @@ from placebench.motion.approach import (
     already_at,
     approach_goal,
     arrival,
-    drive_to,
+    drive_in,
+    drive_to_stand_off,
+    turning_point,
 )
 from placebench.motion.base_planner import BasePathError
 from placebench.perception.free_space import clearance_map, clearance_rank, fitting_cells
@@ -58,16 +60,6 @@ TARGET_SPACING = 0.1
 #: Views taken from the closest-point goal when no room is known: the centroid, then the two
 #: ends of the outline's longest diagonal seen from there.
 LOOKS = 3
-#: How far from a stand-off goal (straight back from it) the base turns, metres. At the
-#: stand-off (0.45 m from the edge) the square base's corners (0.47 m from its centre) sweep
-#: past the edge when it turns, and the base struck the table's legs (``clutter`` level 12, the
-#: ``clutter-aware`` stack: 13 of 16 collisions). So it backs out this far before it turns away,
-#: and drives to each goal's turning point, then straight in.
-TURN_DISTANCE = 0.15
-#: Clearance kept from what was seen on the way between turning points, metres: the base's
-#: corners, 0.47 m from its centre, and a margin (the default path clearance, 0.40 m, is for
-#: reaching a stand-off goal; a base turning on the way at 0.40 m struck what it passed).
-CORNER_CLEARANCE = 0.5
 
 
 def nearest_edge(polygon: NDArray[np.float64], xy: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
@@ -126,13 +118,6 @@ def room_goals(
     ]
 
 
-def turning_point(pose: PlanarPose, distance: float = TURN_DISTANCE) -> PlanarPose:
-    """``pose`` moved ``distance`` straight back (against its heading), the heading kept."""
-    return PlanarPose(
-        pose.x - distance * math.cos(pose.yaw), pose.y - distance * math.sin(pose.yaw), pose.yaw
-    )
-
-
 def shoulder_xy(goal: PlanarPose, side: Side | None) -> NDArray[np.float64]:
     """World (x, y) of the shoulder of the arm on ``side`` with the base at ``goal`` (None: the base)."""
     if side is None:
@@ -171,15 +156,15 @@ class RoomApproach(Approacher):
         obstacles = base_obstacles(context.seen)
         here = robot.base.pose()
         side, footprint = context.side, context.footprint
-        first = approach_goal(surface, here)
-        goal = self._drive(robot, [first], obstacles)
+        goal = first = approach_goal(surface, here)
+        drive_to_stand_off(robot, first, obstacles)
         # From afar, what stands on a crowded table hides much of its top: look again here.
         updated = self.look_again(robot, surface, rng)
         if not room_in_reach(updated, footprint, first, side):
             goals = room_goals(updated, footprint, robot.base.pose(), side)
             if goals:
                 robot.base.go_to(turning_point(robot.base.pose()))
-                goal = self._drive(robot, goals, obstacles, straight_in=True)
+                goal = self._drive(robot, goals, obstacles)
         return arrival(robot, goal, robot.base.pose().distance_to(here) < SKIP_DISTANCE, surface, updated)
 
     def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:
@@ -191,16 +176,11 @@ class RoomApproach(Approacher):
         return replace(surface, free_space=fs)
 
     @staticmethod
-    def _drive(
-        robot: RobotInterface,
-        goals: list[PlanarPose],
-        obstacles: NDArray[np.float64],
-        straight_in: bool = False,
-    ) -> PlanarPose:
-        """Drives to the first of ``goals`` with a path; returns it.
+    def _drive(robot: RobotInterface, goals: list[PlanarPose], obstacles: NDArray[np.float64]) -> PlanarPose:
+        """Drives in (:func:`~placebench.motion.approach.drive_in`) to the first of ``goals`` with a path.
 
-        With ``straight_in`` the path leads to the goal's :func:`turning_point`, and the base
-        drives the last :data:`TURN_DISTANCE` straight in, already facing the surface.
+        Returns:
+            The goal driven to.
 
         Raises:
             BasePathError: If none has a path.
@@ -211,18 +191,10 @@ class RoomApproach(Approacher):
             if already_at(here, goal):
                 return goal
             try:
-                if not straight_in:
-                    drive_to(robot, goal, obstacles)
-                else:
-                    try:
-                        drive_to(robot, turning_point(goal), obstacles, CORNER_CLEARANCE)
-                    except BasePathError:  # no way with that much room: the stand-off's
-                        drive_to(robot, turning_point(goal), obstacles)
+                drive_in(robot, goal, obstacles)
             except BasePathError as exc:
                 error = exc
                 continue
-            if straight_in:
-                robot.base.go_to(goal)
             return goal
         assert error is not None
         raise error
