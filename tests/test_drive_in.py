@@ -37,9 +37,10 @@ class _Base:
     def pose(self) -> PlanarPose:
         return self.at
 
-    def go_to(self, goal: PlanarPose) -> None:
+    def go_to(self, goal: PlanarPose) -> SimpleNamespace:
         self.moves.append(("straight", goal, None))
         self.at = goal
+        return SimpleNamespace(reached=True)
 
 
 class _Planner:
@@ -132,3 +133,17 @@ def test_the_closest_point_approach_drives_in_and_is_skipped_when_there(
     again = ClosestPointApproach().run(robot, surface, context, np.random.default_rng(0))  # type: ignore[arg-type]
     assert again.skipped
     assert base.moves == []
+
+
+def test_a_goal_the_stand_off_clearance_rules_out_is_refused_before_the_base_moves(
+    base: _Base, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Driving in must not reach a goal that planning straight to it refuses (a chair beside it)."""
+    monkeypatch.setattr(approach, "drive_to", _Planner(base, []))
+    goal = PlanarPose(2.0, 0.0, 0.0)
+    chair = np.array([[2.0, 0.3]])  # 0.3 m beside the goal: inside the 0.4 m stand-off clearance
+    with pytest.raises(BasePathError, match=r"within 0\.4 m"):
+        drive_in(SimpleNamespace(base=base), goal, chair, direct=True)  # type: ignore[arg-type]
+    assert base.moves == []
+    drive_in(SimpleNamespace(base=base), goal, np.array([[2.0, 0.45]]))  # type: ignore[arg-type]
+    assert base.moves[-1] == ("straight", goal, None)

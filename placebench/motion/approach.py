@@ -150,7 +150,9 @@ def drive_in(
     """Drives to ``goal``'s :func:`turning_point`, then the last :data:`TURN_DISTANCE` straight in.
 
     The way to the turning point keeps :data:`CORNER_CLEARANCE` from ``obstacles`` where it can,
-    else the stand-off's clearance (:func:`drive_to`'s default).
+    else the stand-off's clearance (:func:`drive_to`'s default); the way in from it is planned
+    with the stand-off's clearance before the base moves, so a goal that clearance rules out is
+    refused as it was by a plan straight to it.
 
     Args:
         robot: The robot.
@@ -163,6 +165,7 @@ def drive_in(
         BasePathError: If no way was found.
     """
     back = turning_point(goal)
+    way_in = plan_base_path(back, goal, obstacles, robot_radius=STANDOFF - 0.05)
     try:
         try:
             drive_to(robot, back, obstacles, CORNER_CLEARANCE)
@@ -173,7 +176,7 @@ def drive_in(
             raise
         drive_to(robot, goal, obstacles)
         return
-    robot.base.go_to(goal)
+    drive_along(robot.base, way_in)
 
 
 def drive_to_stand_off(robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64]) -> bool:
