@@ -19,8 +19,9 @@ from placebench.motion.approach import (
     turning_point,
 )
 from placebench.motion.base_planner import BasePathError
-from placebench.motion.room_approach import RoomApproach
+from placebench.motion.room_approach import RoomApproach, edge_goals
 from tests.test_placing import table
+from tests.test_room_approach import FOOTPRINT
 
 
 def test_the_turning_point_is_straight_back_from_the_goal() -> None:
@@ -147,3 +148,42 @@ def test_a_goal_the_stand_off_clearance_rules_out_is_refused_before_the_base_mov
     assert base.moves == []
     drive_in(SimpleNamespace(base=base), goal, np.array([[2.0, 0.45]]))  # type: ignore[arg-type]
     assert base.moves[-1] == ("straight", goal, None)
+
+
+def test_edge_goals_face_each_edge_squarely_at_the_stand_off_nearest_first() -> None:
+    surface = table()  # 0.8 m square top: x 0.61-1.39, y -0.39-0.39
+    goals = edge_goals(surface, PlanarPose(0.0, 0.0, 0.0))
+    assert len(goals) == 4
+    lo, hi = surface.polygon.min(axis=0), surface.polygon.max(axis=0)
+    mid = (lo + hi) / 2
+    near = goals[0]  # before the edge x = lo[0], facing +x
+    assert (near.x, near.y, near.yaw) == pytest.approx((lo[0] - approach.STANDOFF, mid[1], 0.0))
+    far = goals[-1]
+    assert (far.x, far.y) == pytest.approx((hi[0] + approach.STANDOFF, mid[1]))
+    assert abs(far.yaw) == pytest.approx(math.pi)
+
+
+def test_when_the_closest_point_goal_is_ruled_out_room_drives_to_another_edge(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The thesis's goal stood within 0.4 m of other furniture (``full`` trials 34, 160)."""
+    import placebench.motion.room_approach as ra
+
+    base = _Base()
+    surface = table(np.zeros((40, 40), dtype=bool))  # no room seen yet
+    first = approach.approach_goal(surface, base.at)
+    refused: list[PlanarPose] = []
+
+    def drive_to_stand_off(robot: object, goal: PlanarPose, obstacles: object) -> bool:
+        refused.append(goal)
+        raise BasePathError("the base goal is within 0.4 m of an obstacle")
+
+    monkeypatch.setattr(ra, "drive_to_stand_off", drive_to_stand_off)
+    monkeypatch.setattr(approach, "drive_to", _Planner(base, []))
+    monkeypatch.setattr(RoomApproach, "look_again", lambda self, robot, surface, rng: surface)
+    robot = SimpleNamespace(base=base, head=SimpleNamespace(look_at=lambda target: None))
+    context = SimpleNamespace(seen=np.zeros((0, 3)), side=None, footprint=FOOTPRINT)
+    result = RoomApproach().run(robot, surface, context, np.random.default_rng(0))  # type: ignore[arg-type]
+    assert refused == [first]
+    assert result.goal == edge_goals(surface, PlanarPose(0.0, 0.0, 0.0))[0]
+    assert base.at == result.goal

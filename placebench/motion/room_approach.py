@@ -14,7 +14,10 @@ ranks them by clearance (up to :data:`~placebench.perception.free_space.CLEAR_EN
 outside the nearest edge of the outline, facing that edge squarely, shifted along it so that the
 holding arm's shoulder is in line with the cell; the first goal the base planner finds a path to
 is driven to. Where nothing fits (or with no footprint) it stays at the ``closest-point`` goal
-and the placer reports the lack of room.
+and the placer reports the lack of room. Where the ``closest-point`` goal itself has no path (it
+stands within the stand-off clearance of other furniture), it drives to a goal beside room seen
+so far, else before the middle of another edge of the outline (:func:`edge_goals`), and goes on
+from there as from the ``closest-point`` goal.
 """
 
 from __future__ import annotations
@@ -57,6 +60,8 @@ if TYPE_CHECKING:
 MAX_GOALS = 6
 #: Smallest distance between two tried targets, metres.
 TARGET_SPACING = 0.1
+#: Smallest distance between two goals before the outline's edges (:func:`edge_goals`), metres.
+EDGE_GOAL_SPACING = 0.3
 #: Views taken from the closest-point goal when no room is known: the centroid, then the two
 #: ends of the outline's longest diagonal seen from there.
 LOOKS = 3
@@ -118,6 +123,26 @@ def room_goals(
     ]
 
 
+def edge_goals(surface: Surface, here: PlanarPose) -> list[PlanarPose]:
+    """Stand-off goals squarely before the middle of each edge of the outline, the nearest first.
+
+    At most :data:`MAX_GOALS`, none within :data:`EDGE_GOAL_SPACING` of another; for when the
+    ``closest-point`` goal is ruled out and no room is known yet.
+    """
+    a = surface.polygon
+    edge = np.roll(a, -1, axis=0) - a
+    length = np.linalg.norm(edge, axis=1)
+    a, edge, length = a[length > 1e-6], edge[length > 1e-6], length[length > 1e-6]
+    normal = np.column_stack([edge[:, 1], -edge[:, 0]]) / length[:, None]  # outward (CCW outline)
+    goals = a + edge / 2 + STANDOFF * normal
+    order = np.argsort(np.linalg.norm(goals - np.array([here.x, here.y]), axis=1), kind="stable")
+    keep = thin_out(goals[order], EDGE_GOAL_SPACING, MAX_GOALS)
+    return [
+        PlanarPose(float(goals[k, 0]), float(goals[k, 1]), math.atan2(-normal[k, 1], -normal[k, 0]))
+        for k in order[keep]
+    ]
+
+
 def shoulder_xy(goal: PlanarPose, side: Side | None) -> NDArray[np.float64]:
     """World (x, y) of the shoulder of the arm on ``side`` with the base at ``goal`` (None: the base)."""
     if side is None:
@@ -151,13 +176,20 @@ class RoomApproach(Approacher):
         The arguments are :meth:`Approacher.run`'s; ``rng`` draws the extra views' sensor noise.
 
         Raises:
-            BasePathError: If no goal (nor the closest-point goal) has a path.
+            BasePathError: If neither the closest-point goal nor, where it has no path, any goal
+                beside room seen so far or before an edge of the outline has one.
         """
         obstacles = base_obstacles(context.seen)
         here = robot.base.pose()
         side, footprint = context.side, context.footprint
         goal = first = approach_goal(surface, here)
-        drive_to_stand_off(robot, first, obstacles)
+        try:
+            drive_to_stand_off(robot, first, obstacles)
+        except BasePathError:
+            # The thesis's goal is ruled out (beside other furniture, say): a goal beside room
+            # already seen, else before another edge of the outline.
+            others = room_goals(surface, footprint, here, side) + edge_goals(surface, here)
+            goal = first = self._drive(robot, others, obstacles)
         # From afar, what stands on a crowded table hides much of its top: look again here.
         updated = self.look_again(robot, surface, rng)
         if not room_in_reach(updated, footprint, first, side):
@@ -186,7 +218,7 @@ class RoomApproach(Approacher):
             BasePathError: If none has a path.
         """
         here = robot.base.pose()
-        error: BasePathError | None = None
+        error = BasePathError("no base goal to try")
         for goal in goals:
             if already_at(here, goal):
                 return goal
@@ -196,5 +228,4 @@ class RoomApproach(Approacher):
                 error = exc
                 continue
             return goal
-        assert error is not None
         raise error
