@@ -74,7 +74,7 @@ def test_the_catalog_lists_every_built_in() -> None:
             "oracle",
         ],
         "find_surface": ["ransac", "ransac-freespace"],
-        "approach": ["closest-point", "room", "room-around"],
+        "approach": ["closest-point", "room"],
         "place": ["thesis"],
         "site": ["any-reachable", "clearance"],
         "planner": ["rrt-connect", "ompl-rrtconnect"],

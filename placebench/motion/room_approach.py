@@ -194,29 +194,10 @@ class RoomApproach(Approacher):
         updated = self.look_again(robot, surface, rng)
         if not room_in_reach(updated, footprint, first, side):
             goals = room_goals(updated, footprint, robot.base.pose(), side)
-            if not goals:
-                goal, updated, goals = self.look_around(robot, goal, updated, context, obstacles, rng)
             if goals:
                 robot.base.go_to(turning_point(robot.base.pose()))
                 goal = self._drive(robot, goals, obstacles)
         return arrival(robot, goal, robot.base.pose().distance_to(here) < SKIP_DISTANCE, surface, updated)
-
-    def look_around(
-        self,
-        robot: RobotInterface,
-        goal: PlanarPose,
-        surface: Surface,
-        context: StageContext,
-        obstacles: NDArray[np.float64],
-        rng: np.random.Generator,
-    ) -> tuple[PlanarPose, Surface, list[PlanarPose]]:
-        """Where no room is seen from ``goal`` (the base is there): ``room`` looks no further.
-
-        Returns:
-            ``(goal, surface, goals)``: the stand-off goal the base is at, the surface as now
-            seen, and the goals beside room to drive to (empty: stay).
-        """
-        return goal, surface, []
 
     def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:
         """The surface with its free-space map updated from :data:`LOOKS` views from here."""

@@ -12,7 +12,6 @@ from typing import Any
 
 from placebench.motion.approach import Approacher, ClosestPointApproach
 from placebench.motion.room_approach import RoomApproach
-from placebench.motion.room_around import RoomAroundApproach
 from placebench.motion.rrt import OmplRRTConnect, Planner, RRTConnect
 from placebench.perception.multiview import MultiviewModeller, ObjectModeller
 from placebench.perception.ransac_surface import RansacFreespaceFinder, RansacSurfaceFinder
@@ -94,11 +93,6 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
                 "room",
                 RoomApproach,
                 "drive to where the object's footprint fits (clutter-aware, beyond the thesis)",
-            ),
-            (
-                "room-around",
-                RoomAroundApproach,
-                "room, looking from the surface's other sides where it sees no room",
             ),
         ),
     ),
