@@ -35,6 +35,9 @@ if TYPE_CHECKING:
 STANDOFF = 0.45
 #: Closer than this to the goal (and heading within 5 deg), the drive is skipped, metres.
 SKIP_DISTANCE = 0.05
+#: Clearance a base path keeps from every seen point, metres: less than the stand-off, so that
+#: a stand-off goal can be reached.
+PATH_CLEARANCE = STANDOFF - 0.05
 #: How far from a stand-off goal (straight back from it) the base turns, metres. At the
 #: stand-off (0.45 m from the edge) the square base's corners (0.47 m from its centre) sweep
 #: past the edge when it turns, and the base struck the table's legs (``clutter`` level 12, the
@@ -119,7 +122,7 @@ def already_at(here: PlanarPose, goal: PlanarPose) -> bool:
 
 
 def drive_to(
-    robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64], radius: float = STANDOFF - 0.05
+    robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64], radius: float = PATH_CLEARANCE
 ) -> None:
     """Plans a base path to ``goal`` around ``obstacles`` (shape (K, 2)) and drives it.
 
@@ -165,7 +168,7 @@ def drive_in(
         BasePathError: If no way was found.
     """
     back = turning_point(goal)
-    way_in = plan_base_path(back, goal, obstacles, robot_radius=STANDOFF - 0.05)
+    way_in = plan_base_path(back, goal, obstacles, robot_radius=PATH_CLEARANCE)
     try:
         try:
             drive_to(robot, back, obstacles, CORNER_CLEARANCE)
