@@ -26,6 +26,7 @@ from scipy.spatial import cKDTree
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
 from placebench.perception.surface import Surface
+from placebench.perception.views import base_obstacles
 
 if TYPE_CHECKING:
     from placebench.perception.context import StageContext
@@ -104,16 +105,6 @@ def approach_goal(surface: Surface, here: PlanarPose, standoff: float = STANDOFF
     goal_xy = closest + standoff * direction
     to_center = surface.centroid[:2] - goal_xy
     return PlanarPose(float(goal_xy[0]), float(goal_xy[1]), math.atan2(to_center[1], to_center[0]))
-
-
-def base_obstacles(seen: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The base planner's obstacles: the (x, y) of everything seen above the floor, shape (K, 2).
-
-    The target surface's own top is among them; its points are within the stand-off anyway.
-    """
-    if len(seen) == 0:
-        return np.zeros((0, 2))
-    return seen[(seen[:, 2] > 0.05) & (seen[:, 2] < 2.0)][:, :2]
 
 
 def already_at(here: PlanarPose, goal: PlanarPose) -> bool:
