@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from placebench.geometry.footprint import Footprint
+from placebench.geometry.pose import Pose
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.ransac_surface import RansacFreespaceFinder
 from placebench.perception.surface import NoRoomError
@@ -164,6 +165,41 @@ def test_a_pose_with_no_room_falls_back_on_the_next_ranked_one() -> None:
     assert {c.pose_rank for c in found} == {1}
     # Without an alternative there is nothing to place: the failure is no room, not a topple.
     assert placer.search.ranked(*args, [big], model, np.random.default_rng(0), Counter()) == []  # type: ignore[arg-type]
+
+
+class _IKOutOfReach:
+    """IK that fails for every release (and pre-place) pose resting the object on ``pose``'s face."""
+
+    def __init__(self, pose: StablePose) -> None:
+        self.normal = pose.normal
+
+    def solve(self, release: Pose, q: np.ndarray, rng: np.random.Generator) -> object:
+        from types import SimpleNamespace
+
+        up = float((release.rotation @ self.normal)[2])  # the face's normal turned into the world
+        return SimpleNamespace(success=up < 0.99, q=np.zeros(7))
+
+
+def test_a_pose_the_arm_cannot_reach_falls_back_on_the_next_ranked_one() -> None:
+    from collections import Counter
+
+    from placebench.placing.thesis_placer import ThesisPlacer
+    from tests.test_placing import box_model
+
+    model = box_model()
+    first, second = STABLE_POSE.create("bbox").compute(model, GripperModel.none())[:2]
+    placer = ThesisPlacer(site=SITE.create("any-reachable"))
+    ik = _IKOutOfReach(first)
+    args = (_World(), ik, np.zeros(7), table())
+    failures: Counter[str] = Counter()
+    found = placer.search.ranked(*args, [first, second], model, np.random.default_rng(0), failures)  # type: ignore[arg-type]
+    assert found
+    assert {c.pose_rank for c in found} == {1}
+    assert failures["ik_failed"] > 0  # the first pose's candidates, every one out of reach
+    # With no alternative, the failures are the answer.
+    alone: Counter[str] = Counter()
+    assert placer.search.ranked(*args, [first], model, np.random.default_rng(0), alone) == []  # type: ignore[arg-type]
+    assert set(alone) == {"ik_failed"}
 
 
 class _Blocked:

@@ -4,8 +4,9 @@ For each site the ``site`` selection offers, the rolls best suited to the arm fi
 ``rolls_per_site``), the release pose is solved by IK, then the pre-place pose above it, and the
 straight descent between them is checked against the planning world. One feasible roll per site
 is kept (the next site is a different choice), up to ``max_plans`` candidates and
-``max_candidates`` IK queries. Where the site selection offers nothing for a stable pose, the
-next-ranked pose is tried (``pose_fallbacks``).
+``max_candidates`` IK queries. Where a stable pose has no feasible candidate (the site selection
+offers no site, or none of its sites and rolls passes), the next-ranked pose is tried
+(``pose_fallbacks``).
 """
 
 from __future__ import annotations
@@ -163,15 +164,20 @@ class CandidateSearch:
         failures: Counter[str],
         opened: PlanningWorld | None = None,
     ) -> list[Candidate]:
-        """The candidates of the first of ``poses`` (best first) the site selection offers a site for.
+        """The candidates of the first of ``poses`` (best first) that has any.
 
-        A pose whose footprint has no room anywhere in reach gets no site, and the next-ranked pose
-        is tried; once sites are offered, their candidates are the answer (even if none passes).
+        The next-ranked pose is tried where a pose's footprint has no room anywhere in reach (the
+        site selection offers no site), and where it has room but none of its candidates passes
+        (a pose the arm cannot reach: the support face toward the wrist wants the gripper under
+        the surface). ``failures`` counts every pose's failed candidates.
         """
-        found: list[Candidate] = []
         for rank, pose in enumerate(poses):
+            before = sum(failures.values())
             found = self.candidates(world, ik, q_now, surface, pose, model, rng, failures, opened)
-            if found or failures:  # sites were offered: this pose had room
+            if found:
                 return [replace(c, pose_rank=rank) for c in found]
-            logger.debug("no site for stable pose %d of %d", rank, len(poses))
-        return found
+            if sum(failures.values()) > before:
+                logger.debug("no candidate of stable pose %d of %d passes", rank, len(poses))
+            else:
+                logger.debug("no site for stable pose %d of %d", rank, len(poses))
+        return []

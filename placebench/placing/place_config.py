@@ -31,8 +31,9 @@ class PlaceConfig:
             by it; a way out that keeps less but touches nothing is the fallback), metres.
         lift: Height to lift the gripper after the retreat, metres.
         max_candidates: IK queries at most (sites x rolls), before giving up.
-        pose_fallbacks: Alternative stable poses tried, in rank order, while the site selection
-            offers no site at all for the pose before (none with room for its footprint).
+        pose_fallbacks: Alternative stable poses tried, in rank order, while the pose before has
+            no feasible candidate: no site at all (none with room for its footprint) or no site
+            and roll that passes IK and the descent check.
         rolls_per_site: Roll angles tried at one site before moving on to the next (the rolls
             are ordered by how well the arm suits them: where the best few fail, the rest do).
         max_plans: Planner queries at most.
