@@ -6,6 +6,9 @@ buckets: physics (``mj_step``), depth capture (rendering or ray casting and the 
 point processing (self-filter, filters, transforms, voxels, RANSAC, clustering, free space),
 planning (IK, RRT, collision checks), scene generation (MjSpec, compiling, settling is physics),
 and the rest (Python bookkeeping of the simulation loop, the judge, rows). Prints one JSON line.
+The numeric libraries run one thread each, as in a trial's own process (``runner/threads.py``):
+with a BLAS thread per core and two trials running beside it, cProfile charged the point
+transforms 7x their cost (1.96 s against 0.28 s over 3 ``basic`` trials).
 
 Usage: MUJOCO_GL=egl python benchmarks/profile_trials.py [--trials 3] [--suites basic,clutter]
        [--depth auto|render|raycast]
@@ -22,10 +25,14 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from placebench.config import load_suite
-from placebench.pipeline.algorithms import Algorithms
-from placebench.runner.trial import run_trial
-from placebench.runner.trial_spec import TrialSpec
+from placebench.runner.threads import single_thread_environment  # before NumPy loads
+
+single_thread_environment()  # one BLAS thread, as in a trial's own process
+
+from placebench.config import load_suite  # noqa: E402
+from placebench.pipeline.algorithms import Algorithms  # noqa: E402
+from placebench.runner.trial import run_trial  # noqa: E402
+from placebench.runner.trial_spec import TrialSpec  # noqa: E402
 
 #: Buckets, tried in order: a function's own time goes to the first whose pattern its name holds.
 BUCKETS = (

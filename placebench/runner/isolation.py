@@ -31,6 +31,7 @@ from typing import Any
 
 from placebench.outcomes import FailureReason, Stage
 from placebench.runner.orphan_guard import die_with_parent
+from placebench.runner.threads import single_thread_environment
 from placebench.runner.trial import run_trial
 from placebench.runner.trial_spec import TrialSpec, error_row
 
@@ -40,14 +41,6 @@ logger = logging.getLogger(__name__)
 PRELOAD = ["placebench.runner.orphan_guard", "placebench.runner.trial", "placebench.pipeline.pipeline"]
 #: Seconds between checks for an abort while a trial runs.
 POLL = 0.1
-#: One thread per trial for the numeric libraries: K trials in parallel on K cores must not start
-#: K x cores BLAS/OpenMP threads and fight over the cores (Ray sets the same for its tasks).
-SINGLE_THREAD = {
-    "OMP_NUM_THREADS": "1",
-    "OPENBLAS_NUM_THREADS": "1",
-    "MKL_NUM_THREADS": "1",
-    "NUMEXPR_NUM_THREADS": "1",
-}
 
 
 @dataclass(frozen=True)
@@ -115,8 +108,7 @@ def _context() -> Any:
     global _CONTEXT
     if _CONTEXT is None:
         methods = mp.get_all_start_methods()
-        for key, value in SINGLE_THREAD.items():  # inherited by the fork server, read at its import
-            os.environ.setdefault(key, value)
+        single_thread_environment()  # inherited by the fork server, read at its import
         if "forkserver" in methods:
             server = mp.get_context("forkserver")
             server.set_forkserver_preload(PRELOAD)
