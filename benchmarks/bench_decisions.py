@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
@@ -116,7 +117,7 @@ def main() -> None:
             "only_" + other: c.only_b,
             "mcnemar_p": round(c.p_value, 4),
         }
-        print(f"{other} vs thesis: {figures[f'{other}_vs_thesis']}", flush=True)
+        print(f"{other} vs thesis: {figures[f'{other}_vs_thesis']}", file=sys.stderr, flush=True)
     print(json.dumps(figures))
 
 

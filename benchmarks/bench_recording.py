@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -78,7 +79,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for suite in args.suites.split(","):
             result[suite] = bench_suite(suite, args.trials, Path(tmp))
-            print(f"{suite}: {result[suite]}", flush=True)
+            print(f"{suite}: {result[suite]}", file=sys.stderr, flush=True)
     print(json.dumps(result))
 
 

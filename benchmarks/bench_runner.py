@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -139,7 +140,7 @@ def main() -> None:
             figures[suite][f"{depths[-1]}_vs_{depths[0]}_throughput_2w"] = round(
                 new["trials_per_min_2w"] / peer["trials_per_min_2w"], 3
             )
-        print(f"{suite}: {figures[suite]}", flush=True)
+        print(f"{suite}: {figures[suite]}", file=sys.stderr, flush=True)
     print(json.dumps(figures))
 
 
