@@ -239,3 +239,11 @@ def test_the_page_renders_in_headless_chromium(nights: list[Path], tmp_path: Pat
     assert (image < 128).mean() > 0.01
     console = [line for line in run.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
     assert console == []
+
+
+def test_rate_bars_draw_groups_placed_never_and_every_time() -> None:
+    """A group at 0/3 or 10/10 had error bars of -6e-17, which matplotlib refused: the report crashed."""
+    from placebench.report.figures import rate_bars
+
+    table = pd.DataFrame({"object": ["a"] * 3 + ["b"] * 10, "placing": [False] * 3 + [True] * 10})
+    assert rate_bars(table, "object", "placing", "placing by object").startswith(b"\x89PNG")

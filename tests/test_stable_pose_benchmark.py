@@ -27,6 +27,16 @@ def test_wilson_interval() -> None:
         wilson(6, 5)
 
 
+def test_the_wilson_interval_holds_its_own_rate_at_none_and_at_every_success() -> None:
+    """Rounding put the bounds 6e-17 inside 0 and 1 (``wilson(0, 3)``, ``wilson(10, 10)``)."""
+    for n in range(1, 301):
+        for k in range(n + 1):
+            r = wilson(k, n)
+            assert 0.0 <= r.ci_low <= r.rate <= r.ci_high <= 1.0, (k, n)
+        assert wilson(0, n).ci_low == 0.0
+        assert wilson(n, n).ci_high == 1.0
+
+
 def test_judge_tells_stable_from_unstable_faces() -> None:
     box = named_physical("sugar_box")  # 38 x 89 x 175 mm
     rng = np.random.default_rng(0)

@@ -38,4 +38,8 @@ def wilson(successes: int, trials: int, z: float = Z95) -> Rate:
     denom = 1.0 + z * z / trials
     center = (p + z * z / (2 * trials)) / denom
     half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
-    return Rate(successes, trials, p, max(0.0, center - half), min(1.0, center + half))
+    # At 0 and at every success the bound is exactly 0 or 1; computed, it rounds to 6e-17 above 0
+    # or below 1, an interval that leaves out its own rate (the report's error bars refused it).
+    low = 0.0 if successes == 0 else max(0.0, center - half)
+    high = 1.0 if successes == trials else min(1.0, center + half)
+    return Rate(successes, trials, p, low, high)
