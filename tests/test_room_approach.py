@@ -80,3 +80,56 @@ def test_room_within_reach_of_the_closest_point_goal_keeps_the_thesis_approach()
     free = np.zeros((40, 40), dtype=bool)
     free[30:, 12:28] = True  # room only by the far edge, 0.8 m beyond the near one
     assert not room_in_reach(table(free), FOOTPRINT, first, Side.LEFT)
+
+
+#: A 30 cm square object grown by the 2 cm finger margin: fits nowhere on the patches below.
+LARGE = Footprint(np.array([[-0.15, -0.15], [0.15, -0.15], [0.15, 0.15], [-0.15, 0.15]]), 0.02)
+
+
+def test_room_plan_drives_for_the_next_ranked_pose_where_the_chosen_one_fits_nowhere() -> None:
+    from placebench.motion.approach import approach_goal
+    from placebench.motion.room_approach import room_plan
+
+    free = np.zeros((40, 40), dtype=bool)
+    free[30:, 12:28] = True  # room only by the far edge, for the small footprint alone
+    surface = table(free)
+    first = approach_goal(surface, HERE)
+    assert room_goals(surface, LARGE, HERE, Side.LEFT) == []
+    assert room_plan(surface, [LARGE], first, HERE, Side.LEFT) == []  # the chosen pose alone: stay
+    goals = room_plan(surface, [LARGE, FOOTPRINT], first, HERE, Side.LEFT)
+    assert goals == room_goals(surface, FOOTPRINT, HERE, Side.LEFT)
+    assert goals[0].x > 1.4 + STANDOFF - 0.05  # beyond the far edge
+
+
+def test_room_plan_stays_where_a_pose_fits_in_reach_before_driving_for_a_lower_one() -> None:
+    from placebench.motion.approach import approach_goal
+    from placebench.motion.room_approach import room_plan
+
+    surface = table()  # clear: the small footprint fits right here
+    first = approach_goal(surface, HERE)
+    assert room_plan(surface, [FOOTPRINT, LARGE], first, HERE, Side.LEFT) == []
+    free = np.ones((40, 40), dtype=bool)
+    free[:20] = False  # the near half is full: the chosen pose fits only far away
+    assert room_plan(table(free), [FOOTPRINT], first, HERE, Side.LEFT)  # drive for the chosen pose
+
+
+def test_the_pipeline_hands_the_approach_the_footprints_of_the_poses_the_placer_tries() -> None:
+    from placebench.pipeline.algorithms import Algorithms
+    from placebench.pipeline.catalog import STABLE_POSE
+    from placebench.pipeline.pipeline import Pipeline, first_context
+    from placebench.stable_pose.footprint import stage_footprint
+    from placebench.stable_pose.gripper_model import GripperModel
+    from tests.test_placing import box_model
+
+    model = box_model()  # 6 x 10 x 16 cm
+    poses = STABLE_POSE.create("bbox").compute(model, GripperModel.none())  # every face
+    assert len(poses) > 3
+    placer = Pipeline(Algorithms(approach="room", site="clearance")).place
+    assert placer.pose_fallbacks == 2
+    context = first_context(Side.LEFT, model, poses, placer.pose_fallbacks)
+    expected = [stage_footprint(model, p) for p in poses[:3]]
+    assert len(context.footprints) == 3
+    for got, want in zip(context.footprints, expected, strict=True):
+        assert np.allclose(got.polygon, want.polygon)
+        assert got.margin == want.margin
+    assert first_context(Side.LEFT, model, poses, 0).alternatives == ()

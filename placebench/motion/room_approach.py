@@ -13,7 +13,11 @@ ranks them by clearance (up to :data:`~placebench.perception.free_space.CLEAR_EN
 (in 10 cm bands), then by how short the drive is. The base goal for a cell is at the stand-off
 outside the nearest edge of the outline, facing that edge squarely, shifted along it so that the
 holding arm's shoulder is in line with the cell; the first goal the base planner finds a path to
-is driven to. Where nothing fits (or with no footprint) it stays at the ``closest-point`` goal
+is driven to. Where the chosen pose's footprint fits nowhere within reach of an edge, the same is
+done, in rank order, for the footprints of the next-ranked poses the placer may fall back on
+(:attr:`StageContext.alternatives <placebench.perception.context.StageContext.alternatives>`):
+the first that fits in reach from here keeps the robot here, the first that fits elsewhere
+chooses the goals (:func:`room_plan`). Where none fits it stays at the ``closest-point`` goal
 and the placer reports the lack of room. Where the ``closest-point`` goal itself has no path (it
 stands within the stand-off clearance of other furniture), it drives to a goal beside room seen
 so far, else before the middle of another edge of the outline (:func:`edge_goals`), and goes on
@@ -23,6 +27,7 @@ from there as from the ``closest-point`` goal.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -160,6 +165,35 @@ def room_in_reach(surface: Surface, footprint: Footprint, goal: PlanarPose, side
     return bool(len(xy)) and bool(np.any(np.linalg.norm(xy - shoulder_xy(goal, side), axis=1) < ROOM_REACH))
 
 
+def room_plan(
+    surface: Surface, footprints: Sequence[Footprint], first: PlanarPose, here: PlanarPose, side: Side | None
+) -> list[PlanarPose]:
+    """Where to drive from ``first`` for room, the footprints taken in rank order; empty: stay.
+
+    For each footprint, best-ranked first: if it fits within :data:`ROOM_REACH` of the shoulder
+    with the base at ``first`` there is nowhere to go (the placer finds it there); if it fits
+    elsewhere, its :func:`room_goals`. Empty also where none fits anywhere within reach of an edge.
+    """
+    for footprint in footprints:
+        if room_in_reach(surface, footprint, first, side):
+            return []
+        goals = room_goals(surface, footprint, here, side)
+        if goals:
+            return goals
+    return []
+
+
+def first_room_goals(
+    surface: Surface, footprints: Sequence[Footprint], here: PlanarPose, side: Side | None
+) -> list[PlanarPose]:
+    """The :func:`room_goals` of the best-ranked footprint that has any (empty where none has)."""
+    for footprint in footprints:
+        goals = room_goals(surface, footprint, here, side)
+        if goals:
+            return goals
+    return []
+
+
 class RoomApproach(Approacher):
     """Drive to a stand-off from the part of the surface with room (see the module docstring)."""
 
@@ -181,22 +215,21 @@ class RoomApproach(Approacher):
         """
         obstacles = base_obstacles(context.seen)
         here = robot.base.pose()
-        side, footprint = context.side, context.footprint
+        side, footprints = context.side, context.footprints
         goal = first = approach_goal(surface, here)
         try:
             drive_to_stand_off(robot, first, obstacles)
         except BasePathError:
             # The thesis's goal is ruled out (beside other furniture, say): a goal beside room
             # already seen, else before another edge of the outline.
-            others = room_goals(surface, footprint, here, side) + edge_goals(surface, here)
+            others = first_room_goals(surface, footprints, here, side) + edge_goals(surface, here)
             goal = first = self._drive(robot, others, obstacles)
         # From afar, what stands on a crowded table hides much of its top: look again here.
         updated = self.look_again(robot, surface, rng)
-        if not room_in_reach(updated, footprint, first, side):
-            goals = room_goals(updated, footprint, robot.base.pose(), side)
-            if goals:
-                robot.base.go_to(turning_point(robot.base.pose()))
-                goal = self._drive(robot, goals, obstacles)
+        goals = room_plan(updated, footprints, first, robot.base.pose(), side)
+        if goals:
+            robot.base.go_to(turning_point(robot.base.pose()))
+            goal = self._drive(robot, goals, obstacles)
         return arrival(robot, goal, robot.base.pose().distance_to(here) < SKIP_DISTANCE, surface, updated)
 
     def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:

@@ -21,11 +21,22 @@ class StageContext:
             finger margin (support frame, metres).
         seen: Every point the robot has seen of the room so far (world frame, shape (N, 3)):
             empty before the surface search, its cloud after it.
+        alternatives: The footprints, likewise grown, of the next-ranked stable poses the place
+            stage may fall back on (:attr:`Placer.pose_fallbacks
+            <placebench.placing.placer.Placer.pose_fallbacks>`), best first: a stage choosing
+            where the object will go (``approach=room``) may look for room for these where the
+            chosen pose has none.
     """
 
     side: Side
     footprint: Footprint
     seen: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    alternatives: tuple[Footprint, ...] = ()
+
+    @property
+    def footprints(self) -> tuple[Footprint, ...]:
+        """The chosen pose's footprint, then the alternatives', in rank order."""
+        return (self.footprint, *self.alternatives)
 
     def with_seen(self, seen: NDArray[np.float64]) -> StageContext:
         """This context with ``seen`` as the room's points."""

@@ -148,6 +148,20 @@ def _log_end(record: StageRecord, product: Any) -> None:
         logger.warning("%s failed after %s: %s: %s", record.stage.value, took, reason, record.message)
 
 
+def first_context(side: Side, model: ObjectModel, poses: list[StablePose], fallbacks: int) -> StageContext:
+    """The context the surface search starts from: the best pose's footprint, then ``fallbacks`` more.
+
+    Args:
+        side: The holding side.
+        model: The modelled object (tool frame).
+        poses: The ranked stable poses (at least one).
+        fallbacks: How many lower-ranked poses the placer may fall back on
+            (:attr:`Placer.pose_fallbacks <placebench.placing.placer.Placer.pose_fallbacks>`).
+    """
+    alternatives = tuple(stage_footprint(model, p) for p in poses[1 : 1 + fallbacks])
+    return StageContext(side, stage_footprint(model, poses[0]), alternatives=alternatives)
+
+
 class Pipeline:
     """The thesis's program (``place2``): Modules 0-5 with the chosen plug-ins.
 
@@ -255,7 +269,7 @@ class Pipeline:
             return result()
         products["poses"] = tuple(poses)
         # Stage 3.
-        context = StageContext(side, stage_footprint(scan.model, poses[0]))
+        context = first_context(side, scan.model, poses, self.place.pose_fallbacks)
         search = stage(
             Stage.FIND_SURFACE,
             a.find_surface,

@@ -69,6 +69,16 @@ class Placer(abc.ABC):
 
     name: ClassVar[str] = ""
 
+    @property
+    def pose_fallbacks(self) -> int:
+        """How many of the ``alternatives`` handed to :meth:`run` it may fall back on, best first.
+
+        The pipeline hands their footprints to the earlier stages
+        (:attr:`StageContext.alternatives <placebench.perception.context.StageContext.alternatives>`),
+        so an approach looks for room only for poses the placer will try. None by default.
+        """
+        return 0
+
     @abc.abstractmethod
     def run(
         self,

@@ -92,6 +92,11 @@ class ThesisPlacer(Placer):
         #: The candidate search (Algorithm 11) with this placer's site selection and parameters.
         self.search = CandidateSearch(self.config, self.site, self.planner.config.resolution)
 
+    @property
+    def pose_fallbacks(self) -> int:
+        """``config.pose_fallbacks``: see :attr:`Placer.pose_fallbacks`."""
+        return self.config.pose_fallbacks
+
     def _world(
         self,
         robot: RobotInterface,
