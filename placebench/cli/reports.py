@@ -1,4 +1,4 @@
-"""``placebench report`` and ``nightly``: HTML reports, trends and regression gates."""
+"""``placebench report``, ``nightly`` and ``diff``: HTML reports, trends, regression gates, paired runs."""
 
 from __future__ import annotations
 
@@ -64,6 +64,28 @@ def _nightly(args: argparse.Namespace) -> int:
     return 1 if count and fail else 0
 
 
+def _diff(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from placebench.atomic_io import atomic_write
+    from placebench.report.run_diff import ALPHA, diff_runs, format_diff
+
+    diff = diff_runs(args.a, args.b, args.metric, args.by, (args.group_a, args.group_b))
+    print(format_diff(diff))
+    if args.json:
+        atomic_write(Path(args.json), (json.dumps(diff.as_dict(), indent=1, default=str) + "\n").encode())
+        print(f"wrote {args.json}")
+    if args.fail_if_worse and diff.worse:
+        c = diff.overall
+        print(
+            f"placebench: B is worse than A: {c.difference:+.1%} {diff.metric} "
+            f"({c.only_a} lost, {c.only_b} gained, McNemar p = {c.p_value:.3g} < {ALPHA})",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds report and nightly to the ``placebench`` command's subparsers."""
     rep = sub.add_parser("report", help="write a self-contained HTML report of result directories")
@@ -78,3 +100,19 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     nightly.add_argument("--executor", default="local", help="where trials run: local or ray")
     nightly.add_argument("--address", default=None, help="Ray cluster address (auto, HOST:PORT)")
     nightly.set_defaults(func=_nightly)
+    diff = sub.add_parser(
+        "diff", help="pair two runs of the same trials: gained, lost, paired difference, McNemar"
+    )
+    diff.add_argument("a", help="run A's directory (the baseline)")
+    diff.add_argument("b", help="run B's directory (same suite, settings and master seed)")
+    diff.add_argument("--metric", default="placing", help="per-trial success column (default placing)")
+    diff.add_argument("--by", default=None, help="also break down by a trials column, e.g. object_class")
+    diff.add_argument("--group-a", type=int, default=0, help="run A's algorithm group (compare runs)")
+    diff.add_argument("--group-b", type=int, default=0, help="run B's algorithm group")
+    diff.add_argument("--json", default=None, metavar="PATH", help="also write the diff as JSON")
+    diff.add_argument(
+        "--fail-if-worse",
+        action="store_true",
+        help="exit 1 if B does worse than A with exact McNemar p < 0.05 (a paired regression gate)",
+    )
+    diff.set_defaults(func=_diff)
