@@ -227,3 +227,44 @@ def test_a_release_whose_opened_fingers_would_touch_is_left_out() -> None:
     assert found == []
     assert blocked[FINGERS_BLOCKED] > 0
     assert set(blocked) == {FINGERS_BLOCKED}
+
+
+def test_where_no_pose_has_room_the_least_crowded_reachable_cells_are_offered() -> None:
+    model, pose = cube(0.08)  # 8 cm, 12 cm with the finger margin
+    free = np.zeros((40, 40), dtype=bool)
+    free[10:15, 10:15] = True  # a 10 cm patch: room for no footprint
+    free[25:29, 25:29] = True  # an 8 cm patch
+    surface = table(free)
+    selector = Clearance()
+    assert selector.select(surface, pose, model, SHOULDER) == []
+    sites = selector.crowded(surface, pose, model, SHOULDER)
+    assert sites
+    assert all(s.crowded for s in sites)
+    assert all(s.rolls is None for s in sites)  # any roll: none fits
+    best = surface.free_space.origin + 12.5 * CELL  # the 10 cm patch's middle cell: 3 cells clear
+    assert np.allclose(sites[0].position[:2], best)
+    assert sites[0].score >= max(s.score for s in sites)
+    assert SITE.create("any-reachable").crowded(surface, pose, model, SHOULDER) == []  # the thesis's gives up
+
+
+def test_the_placer_tries_the_least_crowded_places_only_after_every_pose_lacks_room() -> None:
+    from collections import Counter
+
+    from placebench.placing.thesis_placer import ThesisPlacer
+    from tests.test_placing import box_model
+
+    model = box_model()  # 6 x 10 x 16 cm
+    poses = STABLE_POSE.create("bbox").compute(model, GripperModel.none())
+    placer = ThesisPlacer(site=SITE.create("clearance"))
+    args = (_World(), _IK(), np.zeros(7))
+    rng = np.random.default_rng(0)
+    roomy = table(_corridor(8))  # room for the small face
+    found = placer.search.ranked(*args, roomy, poses, model, rng, Counter())  # type: ignore[arg-type]
+    assert found
+    assert not any(c.site.crowded for c in found)
+    cramped = table(_corridor(3))  # 6 cm: room for no face with its margin
+    assert placer.search.ranked(*args, cramped, poses, model, rng, Counter()) == []  # type: ignore[arg-type]
+    crowded = placer.search.ranked(*args, cramped, poses, model, rng, Counter(), None, True)  # type: ignore[arg-type]
+    assert crowded
+    assert all(c.site.crowded for c in crowded)
+    assert {c.pose_rank for c in crowded} == {0}  # the best pose first, as ever

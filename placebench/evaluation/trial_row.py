@@ -83,6 +83,7 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "resting_on": "what the object rests on, comma-separated",
         "descent_blocked": "whether the descent stopped early on contact",
         "pose_rank": "rank of the stable pose used (0 the best)",
+        "crowded_site": "whether the site was one of the least crowded, offered where no pose had room",
         "candidates": "placement candidates tried",
         "sim_total": "simulated seconds of the trial",
         "time_total": "wall seconds of the trial",

@@ -82,6 +82,8 @@ def _place(result: PlaceResult) -> dict[str, Any]:
     }
     if result.site is not None:
         facts["site"] = _vec(result.site.position)
+        if result.site.crowded:
+            facts["crowded_site"] = True
     if result.roll is not None:
         facts["roll_deg"] = round(math.degrees(result.roll), 1)
     if result.tool_pose is not None:

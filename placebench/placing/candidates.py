@@ -107,17 +107,20 @@ class CandidateSearch:
         rng: np.random.Generator,
         failures: Counter[str],
         opened: PlanningWorld | None = None,
+        crowded: bool = False,
     ) -> list[Candidate]:
         """Feasible candidates in order (IK for release and pre-place, straight descent free).
 
         With ``opened`` (the planning world with the fingers opened to let go, nothing held), a
         release where the opened fingers would touch something is left out too, counted as
-        :data:`FINGERS_BLOCKED`.
+        :data:`FINGERS_BLOCKED`. With ``crowded``, the sites are the selection's
+        :meth:`~placebench.placing.site_selection.SiteSelector.crowded` ones.
         """
         cfg = self.config
         shoulder = world.shoulder_position(q_now)
         lift = release_lift(cfg, pose, GripperModel.for_gap(world.finger_gap))
-        sites = self.site.select(surface, pose, model, shoulder)
+        choose = self.site.crowded if crowded else self.site.select
+        sites = choose(surface, pose, model, shoulder)
         found: list[Candidate] = []
         tried = 0
         for site in sites:
@@ -163,17 +166,19 @@ class CandidateSearch:
         rng: np.random.Generator,
         failures: Counter[str],
         opened: PlanningWorld | None = None,
+        crowded: bool = False,
     ) -> list[Candidate]:
         """The candidates of the first of ``poses`` (best first) that has any.
 
         The next-ranked pose is tried where a pose's footprint has no room anywhere in reach (the
         site selection offers no site), and where it has room but none of its candidates passes
         (a pose the arm cannot reach: the support face toward the wrist wants the gripper under
-        the surface). ``failures`` counts every pose's failed candidates.
+        the surface). ``failures`` counts every pose's failed candidates. With ``crowded``, each
+        pose's sites are its selection's crowded ones (where no pose had a site).
         """
         for rank, pose in enumerate(poses):
             before = sum(failures.values())
-            found = self.candidates(world, ik, q_now, surface, pose, model, rng, failures, opened)
+            found = self.candidates(world, ik, q_now, surface, pose, model, rng, failures, opened, crowded)
             if found:
                 return [replace(c, pose_rank=rank) for c in found]
             if sum(failures.values()) > before:

@@ -10,6 +10,13 @@ within reach) are ranked by clearance (the distance from the cell to the nearest
 1 cm steps, counted up to :data:`CLEAR_ENOUGH`: more room than that buys nothing, while a longer
 reach costs accuracy), then by closeness to the arm's preferred reach, then by the number of rolls
 that fit; each site carries the rolls that fit there, so the placer tries no other.
+
+Where the footprint fits nowhere in reach in any of the stable poses the placer may use, rather
+than give up (the thesis's ``any-reachable`` sets the object down on such tables and often
+succeeds: the margin, the 2 cm cells and the unseen shadows behind the clutter all count against
+room), it offers the reachable free cells of most clearance (:meth:`Clearance.crowded`), every
+roll, marked ``crowded``; the placer's checks of the arm, the descent and the opened fingers
+against what was seen still apply.
 """
 
 from __future__ import annotations
@@ -85,3 +92,27 @@ class Clearance(SiteSelector):
             rolls = tuple(r for r, f in zip(self.rolls, fits[:, ij[k, 0], ij[k, 1]], strict=True) if f)
             sites.append(PlacementSite(p, up.copy(), float(clear[k]), rolls))
         return sites
+
+    def crowded(
+        self, surface: Surface, pose: StablePose, model: ObjectModel, shoulder: NDArray[np.float64]
+    ) -> list[PlacementSite]:
+        """The reachable free cells of most clearance, then nearest the preferred reach (any roll)."""
+        fs = surface.free_space
+        ij = np.argwhere(fs.free)
+        if len(ij) == 0:
+            return []
+        xy = fs.origin + (ij + 0.5) * fs.resolution
+        reach = np.linalg.norm(xy - shoulder[:2], axis=1)
+        ok = reach < MAX_SITE_REACH
+        ij, xy, reach = ij[ok], xy[ok], reach[ok]
+        if len(ij) == 0:
+            return []
+        clear = clearance_map(fs.free, fs.resolution)[ij[:, 0], ij[:, 1]]
+        order = np.lexsort((np.round(np.abs(reach - PREFERRED_REACH), 2), -np.round(clear, 3)))
+        xy, clear = xy[order], clear[order]
+        keep = thin_out(xy, SITE_SPACING, MAX_SITES)
+        up = surface.plane.normal
+        return [
+            PlacementSite(p, up.copy(), float(c), None, crowded=True)
+            for p, c in zip(surface_point(surface, xy[keep]), clear[keep], strict=True)
+        ]

@@ -40,12 +40,14 @@ class PlacementSite:
         normal: The surface normal there (up), shape (3,).
         score: Selection score (higher is tried first).
         rolls: Roll angles about the normal to try here, radians (None: the placer's default).
+        crowded: Whether it is offered for want of room (:meth:`SiteSelector.crowded`).
     """
 
     position: NDArray[np.float64]
     normal: NDArray[np.float64]
     score: float
     rolls: tuple[float, ...] | None = None
+    crowded: bool = False
 
 
 class SiteSelector(abc.ABC):
@@ -71,6 +73,17 @@ class SiteSelector(abc.ABC):
             model: The modelled object (tool frame).
             shoulder: World position of the placing arm's shoulder, shape (3,).
         """
+
+    def crowded(
+        self, surface: Surface, pose: StablePose, model: ObjectModel, shoulder: NDArray[np.float64]
+    ) -> list[PlacementSite]:
+        """Sites to try where :meth:`select` offered none for any stable pose, best first.
+
+        The arguments are :meth:`select`'s. A selection that refuses crowded places
+        (``empty_reason`` ``no_room``) may offer its least crowded ones here rather than give up;
+        by default it offers none, and the lack of room is the trial's failure.
+        """
+        return []
 
 
 def surface_point(surface: Surface, xy: NDArray[np.float64]) -> NDArray[np.float64]:

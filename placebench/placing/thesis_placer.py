@@ -141,16 +141,28 @@ class ThesisPlacer(Placer):
         opened = self._world(robot, side, surface, obstacles, None, gap=opened_gap)
         found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures, opened)
         tried = int(sum(failures.values())) + len(found)
+        empty = (
+            f"{self.site.name}: no reachable site on the surface"
+            + (" has room for the object" if self.site.empty_reason is FailureReason.NO_ROOM else "")
+            + (f" in any of its {len(poses)} best stable poses" if len(poses) > 1 else "")
+        )
+        if not found and tried == 0:
+            # No pose has a site: the selection's least crowded places, if it offers any.
+            found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures, opened, True)
+            tried = int(sum(failures.values())) + len(found)
+            if found:
+                logger.info("%s; trying its least crowded places", empty)
+            elif tried:
+                return PlaceResult.not_released(
+                    tried,
+                    dict(failures),
+                    self.site.empty_reason,
+                    f"{empty}, and no candidate at its least crowded places passed IK and the descent "
+                    f"check ({dict(failures)})",
+                )
         if not found:
             if tried == 0:
-                return PlaceResult.not_released(
-                    0,
-                    {},
-                    self.site.empty_reason,
-                    f"{self.site.name}: no reachable site on the surface"
-                    + (" has room for the object" if self.site.empty_reason is FailureReason.NO_ROOM else "")
-                    + (f" in any of its {len(poses)} best stable poses" if len(poses) > 1 else ""),
-                )
+                return PlaceResult.not_released(0, {}, self.site.empty_reason, empty)
             reason = (
                 FailureReason.PLAN_FAILED
                 if failures[FailureReason.PLAN_FAILED.value]

@@ -202,6 +202,7 @@ def _verdict(
             "resting_on": ",".join(verdict.resting_on),
             "descent_blocked": place.descent_blocked,
             "pose_rank": place.pose_rank,
+            "crowded_site": place.site.crowded if place.site is not None else None,
             "candidates": place.candidates,
         }
     )
