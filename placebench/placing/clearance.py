@@ -43,6 +43,22 @@ from placebench.stable_pose.footprint import FINGER_MARGIN, object_footprint
 from placebench.stable_pose.stable_pose import StablePose
 
 
+def _reachable(
+    surface: Surface, cells: NDArray[np.bool_], shoulder: NDArray[np.float64]
+) -> tuple[NDArray[np.int_], NDArray[np.float64], NDArray[np.float64]]:
+    """The cells of ``cells`` whose centre is within :data:`MAX_SITE_REACH` of the shoulder.
+
+    Returns:
+        Their indices, shape (K, 2), centres (K, 2) and distances from the shoulder (K,), metres.
+    """
+    fs = surface.free_space
+    ij = np.argwhere(cells)
+    xy = fs.origin + (ij + 0.5) * fs.resolution
+    reach = np.linalg.norm(xy - shoulder[:2], axis=1)
+    ok = reach < MAX_SITE_REACH
+    return ij[ok], xy[ok], reach[ok]
+
+
 class Clearance(SiteSelector):
     """Clutter- and edge-aware site selection (see the module docstring).
 
@@ -68,15 +84,11 @@ class Clearance(SiteSelector):
         except DegenerateGeometryError:
             return []
         fits = fitting_cells(fs.free, fs.resolution, footprint, self.rolls)
-        any_fit = fits.any(axis=0)
+        any_fit = np.asarray(fits.any(axis=0), dtype=bool)
         if not any_fit.any():
             return []
         clearance = clearance_map(fs.free, fs.resolution)
-        ij = np.argwhere(any_fit)
-        xy = fs.origin + (ij + 0.5) * fs.resolution
-        reach = np.linalg.norm(xy - shoulder[:2], axis=1)
-        ok = reach < MAX_SITE_REACH
-        ij, xy, reach = ij[ok], xy[ok], reach[ok]
+        ij, xy, reach = _reachable(surface, any_fit, shoulder)
         if len(ij) == 0:
             return []
         clear = clearance[ij[:, 0], ij[:, 1]]
@@ -98,13 +110,7 @@ class Clearance(SiteSelector):
     ) -> list[PlacementSite]:
         """The reachable free cells of most clearance, then nearest the preferred reach (any roll)."""
         fs = surface.free_space
-        ij = np.argwhere(fs.free)
-        if len(ij) == 0:
-            return []
-        xy = fs.origin + (ij + 0.5) * fs.resolution
-        reach = np.linalg.norm(xy - shoulder[:2], axis=1)
-        ok = reach < MAX_SITE_REACH
-        ij, xy, reach = ij[ok], xy[ok], reach[ok]
+        ij, xy, reach = _reachable(surface, fs.free, shoulder)
         if len(ij) == 0:
             return []
         clear = clearance_map(fs.free, fs.resolution)[ij[:, 0], ij[:, 1]]
