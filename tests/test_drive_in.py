@@ -182,7 +182,7 @@ def test_when_the_closest_point_goal_is_ruled_out_room_drives_to_another_edge(
     monkeypatch.setattr(approach, "drive_to", _Planner(base, []))
     monkeypatch.setattr(RoomApproach, "look_again", lambda self, robot, surface, rng: surface)
     robot = SimpleNamespace(base=base, head=SimpleNamespace(look_at=lambda target: None))
-    context = SimpleNamespace(seen=np.zeros((0, 3)), side=None, footprint=FOOTPRINT)
+    context = SimpleNamespace(seen=np.zeros((0, 3)), side=None, footprint=FOOTPRINT, footprints=(FOOTPRINT,))
     result = RoomApproach().run(robot, surface, context, np.random.default_rng(0))  # type: ignore[arg-type]
     assert refused == [first]
     assert result.goal == edge_goals(surface, PlanarPose(0.0, 0.0, 0.0))[0]
