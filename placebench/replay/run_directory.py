@@ -74,13 +74,17 @@ class RunDirectory:
         return dict(data)
 
     @cached_property
+    def settings(self) -> dict[str, Any]:
+        """The run's resolved suite as the TOML table ``run.json`` keeps (``config``)."""
+        try:
+            return tomllib.loads(self.identity["config"])
+        except (tomllib.TOMLDecodeError, TypeError) as exc:
+            raise RunDirectoryError(f"{self.path / 'run.json'} (config): malformed TOML: {exc}") from None
+
+    @cached_property
     def suite(self) -> SuiteConfig:
         """The run's resolved suite (as its trials ran)."""
-        where = f"{self.path / 'run.json'} (config)"
-        try:
-            return parse_suite(tomllib.loads(self.identity["config"]), self.identity["suite"], where)
-        except tomllib.TOMLDecodeError as exc:
-            raise RunDirectoryError(f"{where}: malformed TOML: {exc}") from None
+        return parse_suite(self.settings, self.identity["suite"], f"{self.path / 'run.json'} (config)")
 
     @cached_property
     def groups(self) -> list[Algorithms]:

@@ -14,8 +14,7 @@ The runs must hold the same trials: the same suite, benchmark version and resolv
 
 from __future__ import annotations
 
-import tomllib
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -94,23 +93,15 @@ class RunDiff:
             "b": self.b,
             "metric": self.metric,
             "by": self.by,
-            "comparisons": [
-                {"group": str(value), **{k: getattr(c, k) for k in PairedComparison.__dataclass_fields__}}
-                for value, c in self.comparisons
-            ],
-            "gained": [vars(t) for t in self.gained],
-            "lost": [vars(t) for t in self.lost],
+            "comparisons": [{"group": str(value), **asdict(c)} for value, c in self.comparisons],
+            "gained": [asdict(t) for t in self.gained],
+            "lost": [asdict(t) for t in self.lost],
         }
 
 
 def _settings(run: RunDirectory) -> dict[str, Any]:
     """The run's resolved suite settings that decide its trials."""
-    where = run.path / "run.json"
-    try:
-        config = tomllib.loads(run.identity["config"])
-    except (tomllib.TOMLDecodeError, TypeError) as exc:
-        raise ConfigError(f"{where} (config): not readable TOML: {exc}") from None
-    return {k: v for k, v in config.items() if k not in IGNORED_SETTINGS}
+    return {k: v for k, v in run.settings.items() if k not in IGNORED_SETTINGS}
 
 
 def _differences(a: Any, b: Any, key: str = "") -> list[str]:
