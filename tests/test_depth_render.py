@@ -128,6 +128,42 @@ def test_no_shadow_map_renders_the_same_depth_and_labels(
             s.close()
 
 
+@needs_gl
+def test_one_texel_textures_render_the_same_depth_and_labels(
+    cluttered: tuple[mujoco.MjModel, mujoco.MjData],
+) -> None:
+    """The sensor's context with one texel per texture (the default) against the full textures."""
+    model, data = cluttered
+    sizes = (model.tex_width.copy(), model.tex_height.copy())
+    assert model.ntex >= 2  # the skybox and the floor's grid
+    assert int(sizes[0].max()) >= 300
+    cam = DepthCamera(model, noise=KinectNoise(enabled=False), backend=DepthBackend.RENDER)
+    sessions = [depth_render.RenderSession(model), depth_render.RenderSession(model, full_textures=True)]
+    np.testing.assert_array_equal(model.tex_width, sizes[0])  # the model's sizes are left as they were
+    np.testing.assert_array_equal(model.tex_height, sizes[1])
+    renderers = [
+        depth_render.DepthRenderer(s, cam.width, cam.height, cam.camera_id, VISIBLE_GROUPS, cam.cutoff)
+        for s in sessions
+    ]
+    pan = model.joint("head_pan_joint").qposadr[0]
+    start = data.qpos.copy()
+    try:
+        for angle in (-0.6, 0.0, 0.5):
+            data.qpos[pan] = angle
+            mujoco.mj_forward(model, data)
+            depths = [r.depth(data) for r in renderers]
+            labels = [r.labels(data) for r in renderers]
+            assert (depths[0] > 0).sum() > 100_000
+            np.testing.assert_array_equal(depths[0], depths[1])
+            assert (labels[0] >= 0).sum() > 100_000
+            np.testing.assert_array_equal(labels[0], labels[1])
+    finally:
+        for s in sessions:
+            s.close()
+        data.qpos[:] = start
+        mujoco.mj_forward(model, data)
+
+
 def test_incidence_from_depth_matches_a_tilted_plane() -> None:
     """A plane tilted 45 deg from the optical axis: |cos| = 0.707 at the centre ray."""
     h, w = 41, 61

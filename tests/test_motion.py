@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -37,6 +38,28 @@ def test_planning_world_matches_the_robot(driver: RobotDriver, world: PlanningWo
     low = q.copy()
     low[1] = 1.3  # shoulder lift down into the table
     assert world.in_collision(low) or world.in_collision(q + np.array([0, 1.2, 0, 0.5, 0, 0, 0]))
+
+
+def _model_bytes(model) -> bytes:  # type: ignore[no-untyped-def]
+    import mujoco
+
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return buffer.tobytes()
+
+
+def test_planning_worlds_share_a_template_they_never_change(driver: RobotDriver) -> None:
+    """Worlds are made from one frozen robot per arm: a world for other joint values in between
+    leaves the next world for the first values the same, byte for byte."""
+    states = driver.sensors.joint_states()
+    moved = dataclasses.replace(states, positions=states.positions + 0.3)
+    first = PlanningWorld(states, Side.RIGHT, [TABLE, SHELF])
+    other = PlanningWorld(moved, Side.RIGHT, [TABLE])
+    again = PlanningWorld(states, Side.RIGHT, [TABLE, SHELF])
+    assert _model_bytes(first.model) == _model_bytes(again.model)
+    assert _model_bytes(first.model) != _model_bytes(other.model)
+    torso = first.model.body("torso_lift_link").id  # its slide joint is baked into its height
+    assert other.model.body_pos[torso][2] == pytest.approx(first.model.body_pos[torso][2] + 0.3, abs=1e-9)
 
 
 def test_ik_round_trips_on_reachable_targets(world: PlanningWorld, rng: np.random.Generator) -> None:

@@ -42,3 +42,21 @@ def test_the_robot_vanishes_from_its_own_view(driver: RobotDriver) -> None:
     keep = self_filter_mask(robot, pts, DEFAULT_PADDING)
     assert not keep[on_robot].any()
     assert keep[~on_robot].mean() > 0.99  # the floor stays
+
+
+def test_within_is_the_signed_distance_verdict_point_for_point(driver: RobotDriver) -> None:
+    """The self-filter's shortcut against its definition, on points on, near and off the robot."""
+    robot = RobotSelfModel()
+    robot.update(driver.sensors.joint_states())
+    m, d = driver.sim.model, driver.sim.data
+    rng = np.random.default_rng(7)
+    centers = d.geom_xpos[robot.geoms]
+    near = centers[rng.integers(len(centers), size=40_000)] + rng.normal(scale=0.08, size=(40_000, 3))
+    far = rng.uniform(-2.0, 2.0, size=(5_000, 3)) + d.xpos[m.body("base_footprint").id]
+    points = np.vstack([near, far])
+    for padding in (0.0, DEFAULT_PADDING, 0.03):
+        expected = robot.signed_distance(points) < padding
+        assert 1_000 < expected.sum() < len(points) - 1_000
+        np.testing.assert_array_equal(robot.within(points, padding), expected)
+    kept = robot.signed_distance(points) >= DEFAULT_PADDING
+    np.testing.assert_array_equal(self_filter_mask(robot, points), kept)

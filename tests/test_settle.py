@@ -72,6 +72,26 @@ def test_rule_matches_its_definition(speed: float, omega: float) -> None:
         assert not monitor.settled()
 
 
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), bodies=st.integers(1, 4), samples=st.integers(1, 30))
+def test_motion_is_the_largest_change_of_any_sample_bit_for_bit(seed: int, bodies: int, samples: int) -> None:
+    """The vectorized window against its definition, one sample at a time (identical floats)."""
+    rng = np.random.default_rng(seed)
+    monitor = SettleMonitor(list(range(bodies)), SettleTolerance(window=10.0))
+    poses = []
+    for i in range(samples):
+        xpos = rng.normal(scale=0.01, size=(bodies, 3))
+        xquat = rng.normal(size=(bodies, 4))
+        xquat /= np.linalg.norm(xquat, axis=1, keepdims=True)
+        poses.append((xpos, xquat))
+        monitor.record(SimpleNamespace(time=0.01 * i, xpos=xpos, xquat=xquat))
+    p_last, q_last = poses[-1]
+    max_t = max(float(np.max(np.linalg.norm(p - p_last, axis=1))) for p, _ in poses)
+    dots = [np.clip(np.abs(np.sum(q * q_last, axis=1)), 0.0, 1.0) for _, q in poses]
+    max_r = max(float(np.max(2.0 * np.arccos(d))) for d in dots)
+    assert monitor.motion() == (max_t, max_r)
+
+
 def _drop_box_scene(height: float) -> Simulation:
     spec = load_scene_spec()
     body = spec.worldbody.add_body(name="box", pos=[2.0, 0.0, height])

@@ -14,7 +14,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.robot.names import BASE_BODY
-from placebench.sim.contacts import bodies_touching
 from placebench.sim.controller import Controller
 from placebench.sim.simulation import Simulation
 
@@ -32,6 +31,12 @@ class TrialMonitor(Controller):
         root = model.body(BASE_BODY).id
         self._robot = np.asarray(model.body_rootid == root)
         self._held = model.body(held_body).id
+        body = np.asarray(model.geom_bodyid)
+        # Per geom, shape (ngeom,): on the robot; on a scene body it may strike (not the world,
+        # whose floor the base stands on, not the robot, not the held object).
+        self._robot_geom = self._robot[body]
+        self._scene_geom = ~self._robot_geom & (body != 0) & (body != self._held)
+        self._names: dict[int, str] = {}
         self.collisions: Counter[str] = Counter()
         self._times: list[float] = []
         self._pos: list[NDArray[np.float64]] = []
@@ -44,13 +49,21 @@ class TrialMonitor(Controller):
         self._times.append(float(d.time))
         self._pos.append(d.xpos[self._held].copy())
         self._quat.append(d.xquat[self._held].copy())
-        if not self.watch_collisions or d.ncon == 0:
+        n = d.ncon
+        if not self.watch_collisions or n == 0:
+            return
+        geoms = d.contact.geom[:n]  # shape (n, 2)
+        robot, scene = self._robot_geom[geoms], self._scene_geom[geoms]
+        first, second = robot[:, 0] & scene[:, 1], robot[:, 1] & scene[:, 0]
+        if not (first.any() or second.any()):  # most ticks
             return
         m = self._model
-        other = bodies_touching(m, d, self._robot)
-        hit = other[(other > 0) & (other != self._held)]  # body 0 is the world (the floor)
-        for body in np.unique(hit):
-            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(body)) or f"body{body}"
+        hit = np.concatenate([m.geom_bodyid[geoms[first, 1]], m.geom_bodyid[geoms[second, 0]]])
+        for body in np.unique(hit).tolist():
+            name = self._names.get(body)
+            if name is None:
+                name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or f"body{body}"
+                self._names[body] = name
             self.collisions[name] += 1
 
     def poses_between(

@@ -9,6 +9,7 @@ to the palm. Frames: the world (odometry) frame, as the sensed clouds.
 
 from __future__ import annotations
 
+import functools
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -78,44 +79,25 @@ class PlanningWorld:
     ) -> None:
         self.side = side
         self.names = ArmNames.of(side)
-        spec = mujoco.MjSpec.from_file(str(pr2_xml()))
         values = dict(zip(states.names, states.positions, strict=True))
         #: The moving arm's finger gap (from its finger joints), metres.
         self.finger_gap = float(sum(values.get(j, 0.0) for j in self.names.finger_joints))
-        # Freeze every joint but the arm's: bake its value into its body's pose.
-        for joint in list(spec.joints):
-            if joint.name in self.names.joints:
-                continue
+        template, frozen = _frozen_robot(side)
+        spec = template.copy()
+        # Bake each frozen joint's value into its body's pose, in the model's joint order.
+        for joint in frozen:
+            body = spec.body(joint.body)
             q = float(values.get(joint.name, 0.0))
-            body = joint.parent
-            axis = np.asarray(joint.axis, dtype=float)
-            if joint.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            if joint.slide:
                 rot = np.zeros(9)
                 mujoco.mju_quat2Mat(rot, np.asarray(body.quat, dtype=float))
-                body.pos = (np.asarray(body.pos) + rot.reshape(3, 3) @ (axis * q)).tolist()
-            elif joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+                body.pos = (np.asarray(body.pos) + rot.reshape(3, 3) @ (joint.axis * q)).tolist()
+            else:
                 dq = np.zeros(4)
-                mujoco.mju_axisAngle2Quat(dq, axis, q)
+                mujoco.mju_axisAngle2Quat(dq, joint.axis, q)
                 out = np.zeros(4)
                 mujoco.mju_mulQuat(out, np.asarray(body.quat, dtype=float), dq)
                 body.quat = out.tolist()
-            spec.delete(joint)
-        # Frozen links are welded to the world, which disables MuJoCo's parent-child contact filter
-        # for them: restore it with explicit exclusions.
-        for body in spec.bodies:
-            parent = body.parent
-            if parent is not None and parent.name and parent.name != "world" and body.name:
-                spec.add_exclude(bodyname1=parent.name, bodyname2=body.name)
-        for eq in list(spec.equalities):
-            spec.delete(eq)
-        for act in list(spec.actuators):
-            spec.delete(act)
-        for tendon in list(spec.tendons):
-            spec.delete(tendon)
-        for sensor in list(spec.sensors):
-            spec.delete(sensor)
-        for key in list(spec.keys):
-            spec.delete(key)
         for i, ob in enumerate(obstacles):
             spec.worldbody.add_geom(
                 name=f"obstacle{i}",
@@ -216,3 +198,52 @@ def _bisection_order(n: int) -> list[int]:
 def joint_step_for(cartesian: float) -> float:
     """A joint-space step (rad) that moves no arm point farther than ``cartesian`` metres."""
     return cartesian / ARM_REACH
+
+
+@dataclass(frozen=True)
+class _FrozenJoint:
+    """A robot joint the planning model freezes: its value goes into its body's pose."""
+
+    name: str
+    body: str
+    slide: bool
+    axis: NDArray[np.float64]
+
+
+@functools.cache
+def _frozen_robot(side: Side) -> tuple[mujoco.MjSpec, tuple[_FrozenJoint, ...]]:
+    """The robot's MJCF with every joint but ``side``'s arm removed (made once per process).
+
+    Also without equalities, actuators, tendons, sensors and keyframes, and with the parent-child
+    contact exclusions that welding the frozen links to the world would lose. Returns the spec
+    (copy it before changing it) and the frozen joints, in the model's order, whose values each
+    planning world bakes into their bodies' poses (hinge and slide joints; the PR2 has no other
+    kind below its fixed base).
+    """
+    names = ArmNames.of(side)
+    spec = mujoco.MjSpec.from_file(str(pr2_xml()))
+    frozen = []
+    for joint in list(spec.joints):
+        if joint.name in names.joints:
+            continue
+        if joint.type not in (mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE):
+            raise ValueError(f"joint {joint.name!r} of the robot model is neither a hinge nor a slide")
+        frozen.append(
+            _FrozenJoint(
+                joint.name,
+                joint.parent.name,
+                joint.type == mujoco.mjtJoint.mjJNT_SLIDE,
+                np.asarray(joint.axis, dtype=float),
+            )
+        )
+        spec.delete(joint)
+    # Frozen links are welded to the world, which disables MuJoCo's parent-child contact filter
+    # for them: restore it with explicit exclusions.
+    for body in spec.bodies:
+        parent = body.parent
+        if parent is not None and parent.name and parent.name != "world" and body.name:
+            spec.add_exclude(bodyname1=parent.name, bodyname2=body.name)
+    for kind in (spec.equalities, spec.actuators, spec.tendons, spec.sensors, spec.keys):
+        for element in list(kind):
+            spec.delete(element)
+    return spec, tuple(frozen)

@@ -64,6 +64,43 @@ class RobotSelfModel:
         """World positions of the robot's own geoms ``geoms`` at the current joints, shape (G, 3)."""
         return self.data.geom_xpos[np.asarray(geoms, dtype=int)].copy()
 
+    def _candidates(
+        self, points: NDArray[np.float64], used: NDArray[np.int_], reach: float
+    ) -> NDArray[np.int_]:
+        """Indices of the points inside the box around every used geom's sphere grown by ``reach``."""
+        m, d = self.model, self.data
+        grown = m.geom_rbound[used][:, None] + reach
+        lo = (d.geom_xpos[used] - grown).min(axis=0)
+        hi = (d.geom_xpos[used] + grown).max(axis=0)
+        return np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+
+    def _near(self, points: NDArray[np.float64], g: int, reach: float) -> NDArray[np.int_]:
+        """Indices of the points within geom ``g``'s bounding sphere grown by ``reach``."""
+        center = self.data.geom_xpos[g]
+        bound = float(self.model.geom_rbound[g]) + reach
+        return np.flatnonzero(np.sum((points - center) ** 2, axis=1) < bound**2)
+
+    def _distance(self, points: NDArray[np.float64], g: int) -> NDArray[np.float64]:
+        """Signed distance of each point to geom ``g``, shape (N,), metres (negative inside)."""
+        m, d = self.model, self.data
+        local = (points - d.geom_xpos[g]) @ d.geom_xmat[g].reshape(3, 3)
+        size = m.geom_size[g]
+        kind = m.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_BOX:
+            q = np.abs(local) - size
+            return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+        if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            return np.linalg.norm(local, axis=1) - size[0]
+        if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            z = np.clip(local[:, 2], -size[1], size[1])
+            return np.linalg.norm(local - np.stack([0 * z, 0 * z, z], 1), axis=1) - size[0]
+        if kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            radial = np.hypot(local[:, 0], local[:, 1]) - size[0]
+            axial = np.abs(local[:, 2]) - size[1]
+            outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+            return outside + np.minimum(np.maximum(radial, axial), 0.0)
+        return np.linalg.norm(local, axis=1) - float(m.geom_rbound[g])  # any other shape: its sphere
+
     def signed_distance(self, points: ArrayLike, geoms: ArrayLike | None = None) -> NDArray[np.float64]:
         """Smallest signed distance of each point to the robot's collision geometry, metres.
 
@@ -72,47 +109,60 @@ class RobotSelfModel:
             geoms: The collision geoms to measure against; all of them if None.
 
         Returns:
-            Distances, shape (N,): negative inside a geom.
+            Distances, shape (N,): negative inside a geom; inf farther than
+            :data:`SIGNED_DISTANCE_REACH` beyond every geom's bounding sphere.
         """
         all_pts = np.asarray(points, dtype=float).reshape(-1, 3)
         out = np.full(len(all_pts), np.inf)
-        m, d = self.model, self.data
         used = self.geoms if geoms is None else np.asarray(geoms, dtype=int)
         if used.size == 0:
             return out
         # Only points inside the box around every geom's bounding sphere can be near the robot.
-        reach = m.geom_rbound[used][:, None] + SIGNED_DISTANCE_REACH
-        lo = (d.geom_xpos[used] - reach).min(axis=0)
-        hi = (d.geom_xpos[used] + reach).max(axis=0)
-        candidates = np.flatnonzero(np.all((all_pts >= lo) & (all_pts <= hi), axis=1))
+        candidates = self._candidates(all_pts, used, SIGNED_DISTANCE_REACH)
         pts = all_pts[candidates]
         best = np.full(len(pts), np.inf)
         for g in used:
-            center = d.geom_xpos[g]
-            rbound = float(m.geom_rbound[g])
-            near = np.flatnonzero(np.sum((pts - center) ** 2, axis=1) < (rbound + SIGNED_DISTANCE_REACH) ** 2)
+            near = self._near(pts, int(g), SIGNED_DISTANCE_REACH)
+            if near.size:
+                best[near] = np.minimum(best[near], self._distance(pts[near], int(g)))
+        out[candidates] = best
+        return out
+
+    def within(self, points: ArrayLike, padding: float) -> NDArray[np.bool_]:
+        """Which points lie closer than ``padding`` to the robot's collision geometry.
+
+        The same verdict as ``signed_distance(points) < padding``, at a fraction of the cost: a
+        geom measures only the points inside its bounding sphere grown by ``padding`` (plus 1 um,
+        so that no rounding at the sphere can flip a verdict), and a point found within one geom
+        is not measured against the rest.
+
+        Args:
+            points: World points, shape (N, 3).
+            padding: Distance from the robot's surface, metres (>= 0).
+
+        Returns:
+            Shape (N,).
+        """
+        all_pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        out = np.zeros(len(all_pts), dtype=bool)
+        if self.geoms.size == 0:
+            return out
+        reach = padding + 1e-6
+        open_ = self._candidates(all_pts, self.geoms, reach)  # points not yet found within
+        if open_.size == 0:
+            return out
+        # Geoms nearest the points first: they settle most points, which the rest then skip.
+        centre = all_pts[open_].mean(axis=0)
+        order = np.argsort(np.linalg.norm(self.data.geom_xpos[self.geoms] - centre, axis=1), kind="stable")
+        for g in self.geoms[order]:
+            if open_.size == 0:
+                break
+            near = self._near(all_pts[open_], int(g), reach)
             if near.size == 0:
                 continue
-            local = (pts[near] - center) @ d.geom_xmat[g].reshape(3, 3)
-            size = m.geom_size[g]
-            kind = m.geom_type[g]
-            if kind == mujoco.mjtGeom.mjGEOM_BOX:
-                q = np.abs(local) - size
-                dist = np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
-            elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-                dist = np.linalg.norm(local, axis=1) - size[0]
-            elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
-                z = np.clip(local[:, 2], -size[1], size[1])
-                dist = np.linalg.norm(local - np.stack([0 * z, 0 * z, z], 1), axis=1) - size[0]
-            elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
-                radial = np.hypot(local[:, 0], local[:, 1]) - size[0]
-                axial = np.abs(local[:, 2]) - size[1]
-                outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
-                dist = outside + np.minimum(np.maximum(radial, axial), 0.0)
-            else:  # any other shape: its bounding sphere
-                dist = np.linalg.norm(local, axis=1) - rbound
-            best[near] = np.minimum(best[near], dist)
-        out[candidates] = best
+            hit = near[self._distance(all_pts[open_[near]], int(g)) < padding]
+            out[open_[hit]] = True
+            open_ = np.delete(open_, hit)
         return out
 
 
@@ -120,4 +170,4 @@ def self_filter_mask(
     robot: RobotSelfModel, points: ArrayLike, padding: float = DEFAULT_PADDING
 ) -> NDArray[np.bool_]:
     """Which points are not on the robot (kept = True), for a robot model already updated."""
-    return robot.signed_distance(points) >= padding
+    return ~robot.within(points, padding)

@@ -90,9 +90,16 @@ class RenderSession:
         shadow_size: Edge of the context's shadow map, pixels. The sensor draws unlit segment
             passes, which never read it, so the default is 0 (none; the same depth and labels,
             tested), where the model's 4096 allocates a 64 MB map per trial.
+        full_textures: Whether the context holds the model's textures at their own size. The
+            segment passes never sample a texture, so by default each is one texel: uploading
+            the scene's skybox (6 x 512 x 512) and floor grid with their mipmaps took 0.2-0.25 s
+            of the 0.22-0.27 s a context cost in Mesa's software renderer, and the depth and
+            labels are the same bit for bit (tested).
     """
 
-    def __init__(self, model: mujoco.MjModel, samples: int = 0, shadow_size: int = 0) -> None:
+    def __init__(
+        self, model: mujoco.MjModel, samples: int = 0, shadow_size: int = 0, full_textures: bool = False
+    ) -> None:
         self.model = model
         width, height = int(model.vis.global_.offwidth), int(model.vis.global_.offheight)
         self._gl: Any = mujoco.GLContext(width, height)
@@ -101,11 +108,15 @@ class RenderSession:
         # context only.
         quality = model.vis.quality
         own = (int(quality.offsamples), int(quality.shadowsize))
+        texture_size = (model.tex_width.copy(), model.tex_height.copy())
         quality.offsamples, quality.shadowsize = samples, shadow_size
+        if not full_textures:
+            model.tex_width[:], model.tex_height[:] = 1, 1
         try:
             self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
         finally:
             quality.offsamples, quality.shadowsize = own
+            model.tex_width[:], model.tex_height[:] = texture_size
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self.context)
         self.context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
         extent = float(model.stat.extent)
@@ -163,7 +174,9 @@ class DepthRenderer:
         if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
             raise ValueError(f"a {width} x {height} image exceeds the model's offscreen buffer")
         self._session = session
-        self._scene = mujoco.MjvScene(model, maxgeom=10000)
+        # Room for every model geom twice over: the segment pass draws no decor. (10,000 geoms
+        # took 15 ms to allocate; :meth:`_draw` refuses a scene that ran out of room.)
+        self._scene = mujoco.MjvScene(model, maxgeom=max(1000, 2 * int(model.ngeom)))
         self._option = mujoco.MjvOption()
         self._option.geomgroup[:] = groups
         self._camera = mujoco.MjvCamera()
@@ -189,6 +202,8 @@ class DepthRenderer:
             mujoco.mjtCatBit.mjCAT_ALL.value,
             self._scene,
         )
+        if self._scene.ngeom >= self._scene.maxgeom:
+            raise RuntimeError(f"the depth render's scene holds only {self._scene.maxgeom} geoms")
         mujoco.mjr_render(self._rect, self._scene, s.context)
 
     def depth(self, data: mujoco.MjData) -> NDArray[np.float64]:
