@@ -29,6 +29,10 @@ class Change:
         ci_low: Lower end of the difference's 95 % interval (current - baseline).
         ci_high: Upper end.
         regression: Whether it is a significant drop.
+        paired_trials: Trials compared one by one (the runs hold the same trials,
+            :mod:`placebench.report.paired_gate`); 0 where the two rates were compared as
+            independent samples (Newcombe's interval).
+        p_value: The exact McNemar p-value of a paired comparison (None otherwise).
     """
 
     suite: str
@@ -39,13 +43,20 @@ class Change:
     ci_low: float
     ci_high: float
     regression: bool
+    paired_trials: int = 0
+    p_value: float | None = None
 
     def describe(self) -> str:
         """One line of text."""
+        test = (
+            f", paired on {self.paired_trials} trials, McNemar p = {self.p_value:.2g}"
+            if self.paired_trials and self.p_value is not None
+            else ""
+        )
         return (
             f"{self.suite} [{self.algorithms}] {self.metric}: {self.baseline:.1%} -> {self.current:.1%} "
             f"(difference {self.current - self.baseline:+.1%}, "
-            f"95% CI [{self.ci_low:+.1%}, {self.ci_high:+.1%}])"
+            f"95% CI [{self.ci_low:+.1%}, {self.ci_high:+.1%}]{test})"
         )
 
 
