@@ -14,11 +14,9 @@ that fit; each site carries the rolls that fit there, so the placer tries no oth
 Where the footprint fits nowhere in reach in any of the stable poses the placer may use, rather
 than give up (the thesis's ``any-reachable`` sets the object down on such tables and often
 succeeds: the margin, the 2 cm cells and the unseen shadows behind the clutter all count against
-room), it offers the reachable free cells of most clearance (:meth:`Clearance.crowded`), marked
-``crowded``; the placer's checks of the arm, the descent and the opened fingers against what was
-seen still apply. Clutter may be brushed there, but the edge is kept: a crowded site is a cell
-where the object's own shadow (no finger margin) lies on the surface's region at one roll at
-least, and it carries those rolls only.
+room), it offers the reachable free cells of most clearance (:meth:`Clearance.crowded`), every
+roll, marked ``crowded``; the placer's checks of the arm, the descent and the opened fingers
+against what was seen still apply.
 """
 
 from __future__ import annotations
@@ -110,27 +108,17 @@ class Clearance(SiteSelector):
     def crowded(
         self, surface: Surface, pose: StablePose, model: ObjectModel, shoulder: NDArray[np.float64]
     ) -> list[PlacementSite]:
-        """The reachable free cells of most clearance, then nearest the preferred reach.
-
-        Only cells where the object's bare shadow stays on the surface's region at one roll at
-        least, each with the rolls that keep it on.
-        """
+        """The reachable free cells of most clearance, then nearest the preferred reach (any roll)."""
         fs = surface.free_space
-        try:
-            shadow = object_footprint(model, pose, 0.0)
-        except DegenerateGeometryError:
-            return []
-        on_top = fitting_cells(fs.region, fs.resolution, shadow, self.rolls)
-        ij, xy, reach = _reachable(surface, fs.free & on_top.any(axis=0), shoulder)
+        ij, xy, reach = _reachable(surface, fs.free, shoulder)
         if len(ij) == 0:
             return []
         clear = clearance_map(fs.free, fs.resolution)[ij[:, 0], ij[:, 1]]
         order = np.lexsort((np.round(np.abs(reach - PREFERRED_REACH), 2), -np.round(clear, 3)))
-        ij, xy, clear = ij[order], xy[order], clear[order]
+        xy, clear = xy[order], clear[order]
         keep = thin_out(xy, SITE_SPACING, MAX_SITES)
         up = surface.plane.normal
-        sites = []
-        for k, p in zip(keep, surface_point(surface, xy[keep]), strict=True):
-            rolls = tuple(r for r, f in zip(self.rolls, on_top[:, ij[k, 0], ij[k, 1]], strict=True) if f)
-            sites.append(PlacementSite(p, up.copy(), float(clear[k]), rolls, crowded=True))
-        return sites
+        return [
+            PlacementSite(p, up.copy(), float(c), None, crowded=True)
+            for p, c in zip(surface_point(surface, xy[keep]), clear[keep], strict=True)
+        ]
