@@ -27,6 +27,7 @@ from placebench.stable_pose.oracle import OracleStablePose
 from placebench.stable_pose.quasi_static import QuasiStaticStablePose
 from placebench.stable_pose.ransac_plane import RansacPlaneStablePose
 from placebench.stable_pose.stable_pose import StablePoseAlgorithm
+from placebench.stable_pose.steady import SteadyStablePose
 from placebench.stable_pose.thesis import ThesisMarginStablePose, ThesisStablePose
 from placebench.stable_pose.tipping import TippingStablePose
 
@@ -50,6 +51,11 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
                 "thesis-drop",
                 DropReleaseStablePose,
                 "thesis patches, then faces released as a short drop where the fingers would touch",
+            ),
+            (
+                "thesis-steady",
+                SteadyStablePose,
+                "thesis patches, largest first, those that would roll (tipping barrier < 1 mm) last",
             ),
             (
                 "tipping",
