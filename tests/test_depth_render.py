@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import mujoco
 import numpy as np
 import pytest
@@ -76,9 +78,19 @@ def test_one_sample_per_pixel_renders_the_multisampled_depth_bit_for_bit(
     """The sensor's single-sample context (the default) against the model's own 4 samples."""
     model, data = cluttered
     assert model.vis.quality.offsamples == 4
-    cam = DepthCamera(model, noise=KinectNoise(enabled=False), backend=DepthBackend.RENDER)
     sessions = [depth_render.RenderSession(model), depth_render.RenderSession(model, samples=4)]
     assert model.vis.quality.offsamples == 4  # the model's setting is left as it was
+    for (one, _), (four, _) in _turning_the_head(model, data, sessions):
+        assert (one > 0).sum() > 100_000
+        np.testing.assert_array_equal(one, four)
+
+
+def _turning_the_head(
+    model: mujoco.MjModel, data: mujoco.MjData, sessions: list[depth_render.RenderSession]
+) -> Iterator[list[tuple[np.ndarray, np.ndarray]]]:
+    """For three head pans, each session's (depth, labels) of the head Kinect's view; then the
+    sessions are closed and the state restored."""
+    cam = DepthCamera(model, noise=KinectNoise(enabled=False), backend=DepthBackend.RENDER)
     renderers = [
         depth_render.DepthRenderer(s, cam.width, cam.height, cam.camera_id, VISIBLE_GROUPS, cam.cutoff)
         for s in sessions
@@ -89,9 +101,7 @@ def test_one_sample_per_pixel_renders_the_multisampled_depth_bit_for_bit(
         for angle in (-0.6, 0.0, 0.5):
             data.qpos[pan] = angle
             mujoco.mj_forward(model, data)
-            one, four = (r.depth(data) for r in renderers)
-            assert (one > 0).sum() > 100_000
-            np.testing.assert_array_equal(one, four)
+            yield [(r.depth(data), r.labels(data)) for r in renderers]
     finally:
         for s in sessions:
             s.close()
@@ -137,31 +147,14 @@ def test_one_texel_textures_render_the_same_depth_and_labels(
     sizes = (model.tex_width.copy(), model.tex_height.copy())
     assert model.ntex >= 2  # the skybox and the floor's grid
     assert int(sizes[0].max()) >= 300
-    cam = DepthCamera(model, noise=KinectNoise(enabled=False), backend=DepthBackend.RENDER)
     sessions = [depth_render.RenderSession(model), depth_render.RenderSession(model, full_textures=True)]
     np.testing.assert_array_equal(model.tex_width, sizes[0])  # the model's sizes are left as they were
     np.testing.assert_array_equal(model.tex_height, sizes[1])
-    renderers = [
-        depth_render.DepthRenderer(s, cam.width, cam.height, cam.camera_id, VISIBLE_GROUPS, cam.cutoff)
-        for s in sessions
-    ]
-    pan = model.joint("head_pan_joint").qposadr[0]
-    start = data.qpos.copy()
-    try:
-        for angle in (-0.6, 0.0, 0.5):
-            data.qpos[pan] = angle
-            mujoco.mj_forward(model, data)
-            depths = [r.depth(data) for r in renderers]
-            labels = [r.labels(data) for r in renderers]
-            assert (depths[0] > 0).sum() > 100_000
-            np.testing.assert_array_equal(depths[0], depths[1])
-            assert (labels[0] >= 0).sum() > 100_000
-            np.testing.assert_array_equal(labels[0], labels[1])
-    finally:
-        for s in sessions:
-            s.close()
-        data.qpos[:] = start
-        mujoco.mj_forward(model, data)
+    for (depth, labels), (full_depth, full_labels) in _turning_the_head(model, data, sessions):
+        assert (depth > 0).sum() > 100_000
+        np.testing.assert_array_equal(depth, full_depth)
+        assert (labels >= 0).sum() > 100_000
+        np.testing.assert_array_equal(labels, full_labels)
 
 
 def test_incidence_from_depth_matches_a_tilted_plane() -> None:
