@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from placebench.evaluation.acceptance import summarize
-from placebench.report.html_report import write_report
+from placebench.report.html_report import RunData, load_run, write_report
 from placebench.report.paired_gate import paired_changes, run_changes
 from placebench.report.regression import regressions
 
@@ -53,8 +53,8 @@ def run_dir(path: Path, placed: np.ndarray, master_seed: int = 0, seeds: np.ndar
     return path
 
 
-def _loaded(path: Path) -> tuple[Path, dict, pd.DataFrame]:  # type: ignore[type-arg]
-    return path, json.loads((path / "summary.json").read_text()), pd.read_parquet(path / "trials.parquet")
+def _loaded(path: Path) -> RunData:
+    return load_run(path)  # as the report reads a result directory
 
 
 def _twelve_lost(tmp_path: Path, **current: object) -> tuple[Path, Path]:
@@ -67,8 +67,8 @@ def _twelve_lost(tmp_path: Path, **current: object) -> tuple[Path, Path]:
 
 def test_the_same_trials_are_compared_one_by_one(tmp_path: Path) -> None:
     a, b = _twelve_lost(tmp_path)
-    (_, sa, _), (_, sb, _) = _loaded(a), _loaded(b)
-    assert regressions(sa, sb) == []  # as independent rates, -6 points is within the noise
+    # As independent rates, -6 points is within the noise.
+    assert regressions(_loaded(a).summary, _loaded(b).summary) == []
     found = {c.metric: c for c in run_changes(_loaded(a), _loaded(b))}
     placing = found["placing"]
     assert placing.regression  # 12 discordant trials, all lost: exact McNemar p = 2 / 2**12
@@ -80,7 +80,7 @@ def test_the_same_trials_are_compared_one_by_one(tmp_path: Path) -> None:
     assert not found["surface_detection"].regression  # no trial changed
     _, changes = write_report([a, b], tmp_path / "report")
     assert [c.metric for c in changes if c.regression] == ["placing", "placing_simple"]
-    assert "paired, 200 trials" in (tmp_path / "report" / "index.html").read_text()
+    assert "paired on 200 trials" in (tmp_path / "report" / "index.html").read_text()
 
 
 def test_runs_of_other_trials_are_compared_as_independent_rates(tmp_path: Path) -> None:
@@ -95,5 +95,5 @@ def test_a_shared_trial_with_another_seed_unpairs_the_runs(tmp_path: Path) -> No
     seeds = np.arange(200) * 7
     seeds[5] += 1
     a, b = _twelve_lost(tmp_path, seeds=seeds)
-    assert paired_changes(_loaded(a)[2], _loaded(b)[2], "basic") is None
+    assert paired_changes(_loaded(a).table, _loaded(b).table, "basic") is None
     assert not any(c.paired_trials for c in run_changes(_loaded(a), _loaded(b)))

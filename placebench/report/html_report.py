@@ -232,7 +232,7 @@ def _changes_html(found: list[Change]) -> str:
     rows = "".join(
         f"<tr class='{'notmet' if c.regression else ''}'><td class='l'>{html.escape(c.algorithms)}</td>"
         f"<td class='l'>{html.escape(c.metric)}</td><td>{_pct(c.baseline)}</td><td>{_pct(c.current)}</td>"
-        f"<td>[{c.ci_low:+.1%}, {c.ci_high:+.1%}]</td><td class='l'>{_test(c)}</td>"
+        f"<td>[{c.ci_low:+.1%}, {c.ci_high:+.1%}]</td><td class='l'>{html.escape(c.test)}</td>"
         f"<td class='{'reg' if c.regression else ''}' data-regression=\"{html.escape(c.metric)}\">"
         f"{'REGRESSION' if c.regression else 'ok'}</td></tr>"
         for c in found
@@ -241,13 +241,6 @@ def _changes_html(found: list[Change]) -> str:
         "<table><tr><th class='l'>algorithms</th><th class='l'>metric</th><th>baseline</th><th>current</th>"
         f"<th>difference 95% CI</th><th class='l'>test</th><th>verdict</th></tr>{rows}</table>"
     )
-
-
-def _test(c: Change) -> str:
-    """Which comparison decided the verdict."""
-    if c.paired_trials and c.p_value is not None:
-        return f"paired, {c.paired_trials} trials, McNemar p = {c.p_value:.2g}"
-    return "independent rates (Newcombe)"
 
 
 def _versions(run: RunData) -> str:
@@ -274,11 +267,7 @@ def _suite_section(
 ) -> tuple[list[str], list[Change]]:
     """A suite's part of the page: the current run in full, every earlier run's acceptance table."""
     current = history[-1]
-    suite_changes = (
-        run_changes((base.path, base.summary, base.table), (current.path, current.summary, current.table))
-        if base is not None
-        else []
-    )
+    suite_changes = run_changes(base, current) if base is not None else []
     t = current.table
     body = [f"<h2>suite {html.escape(current.suite)}: {html.escape(current.label)} (current)</h2>"]
     why = {"given": "given with --baseline", "previous": "the run before the current one"}.get(chosen, "")

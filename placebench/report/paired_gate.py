@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import pandas as pd
 
@@ -25,6 +25,22 @@ from placebench.report.regression import Change, changes, check_same_depth_backe
 from placebench.report.run_diff import ALPHA, NotPairedError, check_paired
 
 logger = logging.getLogger(__name__)
+
+
+class Run(Protocol):
+    """A result directory as the report reads it (``html_report.RunData``)."""
+
+    @property
+    def path(self) -> Path:
+        """The directory."""
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """Its ``summary.json``."""
+
+    @property
+    def table(self) -> pd.DataFrame:
+        """Its ``trials.parquet``."""
 
 
 def _keyed(table: pd.DataFrame) -> pd.Series:
@@ -73,6 +89,8 @@ def paired_changes(baseline: pd.DataFrame, current: pd.DataFrame, suite: str) ->
         for m in METRICS:
             if m.column not in a or m.column not in b:
                 continue
+            if m.object_class and "object_class" not in b:
+                continue  # no trial got as far as its scene
             rows = shared
             if m.object_class:
                 rows = shared[(b.loc[shared, "object_class"] == m.object_class).to_numpy()]
@@ -85,24 +103,17 @@ def paired_changes(baseline: pd.DataFrame, current: pd.DataFrame, suite: str) ->
     return out
 
 
-def run_changes(
-    baseline: tuple[Path, dict[str, Any], pd.DataFrame], current: tuple[Path, dict[str, Any], pd.DataFrame]
-) -> list[Change]:
+def run_changes(baseline: Run, current: Run) -> list[Change]:
     """The current run's changes against the baseline: paired where they hold the same trials.
-
-    Args:
-        baseline: The baseline's directory, summary and trials table.
-        current: The current run's.
 
     Raises:
         VersionMismatchError: If the runs are of different benchmark versions or depth backends.
     """
-    (base_path, base_summary, base_table), (path, summary, table) = baseline, current
     checks = ((check_same_version, "benchmark_version"), (check_same_depth_backend, "depth_backend"))
     for check, key in checks:
-        check({"baseline": base_summary.get(key), "current": summary.get(key)})
-    if pairable(base_path, path):
-        found = paired_changes(base_table, table, str(summary["suite"]))
+        check({"baseline": baseline.summary.get(key), "current": current.summary.get(key)})
+    if pairable(baseline.path, current.path):
+        found = paired_changes(baseline.table, current.table, str(current.summary["suite"]))
         if found is not None:
             return found
-    return changes(base_summary, summary)
+    return changes(baseline.summary, current.summary)

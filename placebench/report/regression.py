@@ -46,17 +46,19 @@ class Change:
     paired_trials: int = 0
     p_value: float | None = None
 
+    @property
+    def test(self) -> str:
+        """Which comparison decided the verdict, as text."""
+        if self.paired_trials and self.p_value is not None:
+            return f"paired on {self.paired_trials} trials, McNemar p = {self.p_value:.2g}"
+        return "independent rates (Newcombe)"
+
     def describe(self) -> str:
         """One line of text."""
-        test = (
-            f", paired on {self.paired_trials} trials, McNemar p = {self.p_value:.2g}"
-            if self.paired_trials and self.p_value is not None
-            else ""
-        )
         return (
             f"{self.suite} [{self.algorithms}] {self.metric}: {self.baseline:.1%} -> {self.current:.1%} "
             f"(difference {self.current - self.baseline:+.1%}, "
-            f"95% CI [{self.ci_low:+.1%}, {self.ci_high:+.1%}]{test})"
+            f"95% CI [{self.ci_low:+.1%}, {self.ci_high:+.1%}], {self.test})"
         )
 
 
