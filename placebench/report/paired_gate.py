@@ -74,7 +74,7 @@ def paired_changes(baseline: pd.DataFrame, current: pd.DataFrame, suite: str) ->
     Returns:
         The changes; None where a shared trial's seed differs (then the runs are not paired).
     """
-    if not algorithm_columns(baseline) or not algorithm_columns(current):
+    if baseline.empty or current.empty or not algorithm_columns(baseline) or not algorithm_columns(current):
         return []
     base, cur = baseline.assign(_key=_keyed(baseline)), current.assign(_key=_keyed(current))
     out: list[Change] = []
