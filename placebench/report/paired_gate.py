@@ -22,7 +22,7 @@ from placebench.evaluation.acceptance import METRICS, algorithm_columns
 from placebench.replay.run_directory import RunDirectory, RunDirectoryError
 from placebench.report.compare import paired
 from placebench.report.regression import Change, changes, check_same_depth_backend, check_same_version
-from placebench.report.run_diff import ALPHA, NotPairedError, check_paired
+from placebench.report.run_diff import ALPHA, NotPairedError, check_paired, first_other_seed
 
 logger = logging.getLogger(__name__)
 
@@ -84,7 +84,7 @@ def paired_changes(baseline: pd.DataFrame, current: pd.DataFrame, suite: str) ->
             continue
         a, b = earlier.set_index("trial"), frame.set_index("trial")
         shared = a.index.intersection(b.index)
-        if (a.loc[shared, "seed"].astype(str) != b.loc[shared, "seed"].astype(str)).any():
+        if first_other_seed(a, b, shared) is not None:
             return None
         for m in METRICS:
             if m.column not in a or m.column not in b:

@@ -135,6 +135,12 @@ def check_paired(a: RunDirectory, b: RunDirectory) -> None:
         )
 
 
+def first_other_seed(a: pd.DataFrame, b: pd.DataFrame, shared: pd.Index) -> int | None:
+    """The first of the ``shared`` trials (both tables indexed by trial) whose seed differs."""
+    other = (a.loc[shared, "seed"].astype(str) != b.loc[shared, "seed"].astype(str)).to_numpy()
+    return int(shared[other][0]) if other.any() else None
+
+
 def _table(run: RunDirectory, group: int, metric: str, by: str | None) -> pd.DataFrame:
     """The run's finished rows of ``group``, by trial."""
     groups = len(run.identity["groups"])
@@ -182,9 +188,8 @@ def diff_runs(
     shared = ta.index.intersection(tb.index)
     if len(shared) == 0:
         raise NotPairedError(f"{a.path} and {b.path} have no finished trial in common")
-    seeds = ta.loc[shared, "seed"].astype(str) != tb.loc[shared, "seed"].astype(str)
-    if seeds.any():
-        first = int(shared[seeds.to_numpy()][0])
+    first = first_other_seed(ta, tb, shared)
+    if first is not None:
         raise NotPairedError(
             f"{a.path} and {b.path} do not hold the same trials: trial {first}'s seed differs "
             f"({ta.loc[first, 'seed']} against {tb.loc[first, 'seed']})"
