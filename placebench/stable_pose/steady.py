@@ -16,8 +16,8 @@ from __future__ import annotations
 from placebench.perception.object_model import ObjectModel
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose
-from placebench.stable_pose.thesis import MAX_CANDIDATES, MAX_PATCHES, RELAXATION, ThesisStablePose
-from placebench.stable_pose.tipping import MIN_BARRIER, tipping_barrier
+from placebench.stable_pose.thesis import MAX_CANDIDATES, RELAXATION, ThesisStablePose
+from placebench.stable_pose.tipping import MIN_BARRIER, with_barriers
 
 
 class SteadyStablePose(ThesisStablePose):
@@ -43,13 +43,7 @@ class SteadyStablePose(ThesisStablePose):
         At most as many as the thesis returns (``MAX_CANDIDATES``), taken from every feasible
         patch, so a steady fourth patch comes before three that roll.
         """
-        scored = [
-            (pose, tipping_barrier(model.hull.vertices, pose))
-            for pose in self.candidates(model, gripper, limit=MAX_PATCHES)
-        ]
-        steady = [(p, b) for p, b in scored if b >= self.min_barrier]
-        rolling = [(p, b) for p, b in scored if b < self.min_barrier]
-        return [
-            StablePose(p.normal, p.offset, p.polygon, p.com, barrier, p.support_in_tool)
-            for p, barrier in (steady + rolling)[:MAX_CANDIDATES]
-        ]
+        scored = with_barriers(self, model, gripper)
+        steady = [p for p in scored if p.score >= self.min_barrier]
+        rolling = [p for p in scored if p.score < self.min_barrier]
+        return (steady + rolling)[:MAX_CANDIDATES]

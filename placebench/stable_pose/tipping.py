@@ -125,12 +125,17 @@ class TippingStablePose(ThesisStablePose):
 
     def _ranked(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
         """Every feasible patch (at most :data:`MAX_PATCHES`), largest barrier first."""
-        ranked = []
-        for order, pose in enumerate(self.candidates(model, gripper, limit=MAX_PATCHES)):
-            barrier = tipping_barrier(model.hull.vertices, pose)
-            ranked.append((-barrier, order, pose, barrier))
-        ranked.sort(key=lambda r: (r[0], r[1]))
-        return [
-            StablePose(p.normal, p.offset, p.polygon, p.com, barrier, p.support_in_tool)
-            for _, _, p, barrier in ranked
-        ]
+        scored = with_barriers(self, model, gripper)
+        return sorted(scored, key=lambda p: -p.score)  # stable: the thesis's order among equals
+
+
+def with_barriers(algorithm: ThesisStablePose, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+    """The thesis's feasible patches (at most :data:`MAX_PATCHES`), in its order.
+
+    Each is scored by its :func:`tipping_barrier` on the modelled hull, metres.
+    """
+    vertices = model.hull.vertices
+    return [
+        StablePose(p.normal, p.offset, p.polygon, p.com, tipping_barrier(vertices, p), p.support_in_tool)
+        for p in algorithm.candidates(model, gripper, limit=MAX_PATCHES)
+    ]
