@@ -39,6 +39,10 @@ class PlaceConfig:
         max_plans: Planner queries at most.
         ik_restarts: Random IK restarts per candidate.
         speed_scale: Fraction of the joint velocity limits for transfers.
+        transfer_tolerance: Largest joint error, radians, at which a transfer that ended at rest
+            short of the pre-place pose still goes on to the descent. A held load sags the wrist
+            by about 0.01-0.02 rad, above the driver's 0.5 deg for "reached"; the pre-place pose
+            is a waypoint 10 cm above the release, and the descent starts from where the arm is.
         descent_speed: Fraction of the joint velocity limits for the descent and retreat.
         views: Head views of the surface's surroundings taken from where the base stands (the
             centroid, then the ends of the outline's longest diagonal): what they see is the
@@ -79,3 +83,4 @@ class PlaceConfig:
     object_margin: float = 0.03
     release_wait: float = 0.3
     contact_imbalance: float = 6.0
+    transfer_tolerance: float = 0.03

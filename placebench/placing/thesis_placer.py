@@ -215,7 +215,7 @@ class ThesisPlacer(Placer):
         transfer = robot.follow_path(side, path, cfg.speed_scale)
         if not gripper.state().in_contact:
             return failed(FailureReason.DROPPED_IN_TRANSIT, "the gripper lost the object on the way")
-        if not transfer.reached:
+        if not transfer.ended_within(cfg.transfer_tolerance):
             return failed(
                 FailureReason.EXECUTION_FAILED,
                 f"the arm did not reach the pre-place pose (error {transfer.final_error:.3f} rad)",

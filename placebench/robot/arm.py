@@ -36,6 +36,10 @@ class TrackingResult:
     final_error: float
     duration: float
 
+    def ended_within(self, tolerance: float) -> bool:
+        """Whether the arm reached the last waypoint or came to rest within ``tolerance`` rad of it."""
+        return self.reached or self.final_error <= tolerance
+
 
 class ArmTrajectoryController(Controller):
     """Feeds a trajectory's interpolated positions, led by its velocity, to the arm's position servos."""

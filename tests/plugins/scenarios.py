@@ -196,3 +196,12 @@ class WalkingPlacer(ThesisPlacer):
         handed = {"robot": robot, "context": context, "surface": surface, "pose": pose, "model": model}
         REACHED["place"] = reachable({**handed, "alternatives": alternatives})
         return super().run(robot, context, surface, pose, model, rng, alternatives)
+
+
+class StrictTransfer(ThesisPlacer):
+    """The thesis's placer as it was before ``transfer_tolerance``: a sagging arm fails the transfer."""
+
+    name = "strict-transfer"
+
+    def __init__(self, site: SiteSelector | None = None, planner: Planner | None = None) -> None:
+        super().__init__(site, planner, PlaceConfig(transfer_tolerance=0.0))
