@@ -56,6 +56,12 @@ class PlaceConfig:
         release_wait: Seconds to wait with the fingers open before retreating.
         contact_imbalance: Change of the difference between the pads' normal forces that means
             the object touched, newtons.
+        block_height: Height above the release at which a stopped descent is checked again,
+            metres: the release is 4 mm above the modelled face, and the model's face is within a
+            centimetre or two of the object's.
+        descent_rechecks: Times a descent stopped higher than ``block_height`` waits for the
+            grip to settle and goes on down (a load swinging from the transfer unbalances the
+            pads as a touch does); 0: the thesis's single descent.
     """
 
     rolls: int = DEFAULT_ROLLS
@@ -84,3 +90,5 @@ class PlaceConfig:
     release_wait: float = 0.3
     contact_imbalance: float = 6.0
     transfer_tolerance: float = 0.03
+    block_height: float = 0.02
+    descent_rechecks: int = 2

@@ -233,6 +233,28 @@ class ThesisPlacer(Placer):
             max_step=cfg.max_waypoint_step,
         )
         blocked = guarded_descent(robot, side, np.stack(descent), cfg.descent_speed, cfg.contact_imbalance)
+        for _ in range(cfg.descent_rechecks if blocked else 0):
+            # Stopped well above the release: a load still swinging from the transfer unbalances
+            # the pads as a touch would. Let the grip settle, then go on down from here.
+            here = robot.arm(side).tool_pose()
+            above = float((here.position - candidate.release.position) @ candidate.site.normal)
+            logger.debug("the descent stopped %.3f m above the release", above)
+            if above <= cfg.block_height:
+                break
+            robot.wait(cfg.release_wait)
+            rest = straight_path(
+                ik,
+                robot.arm(side).joints.clip(robot.arm(side).joint_positions()),
+                replace(candidate.release, position=here.position),
+                (candidate.release.position - here.position,),
+                max(1, cfg.descent_steps),
+                rng,
+                skip_failed=True,
+                end=candidate.q_release,
+                max_step=cfg.max_waypoint_step,
+            )
+            if not guarded_descent(robot, side, np.stack(rest), cfg.descent_speed, cfg.contact_imbalance):
+                break
         robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
         gripper.open(min(gripper.gap() + cfg.release_opening, GRIPPER_GAP_RANGE[1]), timeout=1.0)
         release_time = robot.time

@@ -205,3 +205,12 @@ class StrictTransfer(ThesisPlacer):
 
     def __init__(self, site: SiteSelector | None = None, planner: Planner | None = None) -> None:
         super().__init__(site, planner, PlaceConfig(transfer_tolerance=0.0))
+
+
+class SingleDescent(ThesisPlacer):
+    """The thesis's placer before ``descent_rechecks``: one guarded descent, released where it stops."""
+
+    name = "single-descent"
+
+    def __init__(self, site: SiteSelector | None = None, planner: Planner | None = None) -> None:
+        super().__init__(site, planner, PlaceConfig(descent_rechecks=0))

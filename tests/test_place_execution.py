@@ -1,0 +1,71 @@
+"""The placer's execution around the thesis's algorithms: the transfer and the guarded descent.
+
+- A held load sags the wrist by 0.01-0.02 rad, above the driver's 0.5 deg for "reached". The
+  placer used to fail such a trial as ``execution_failed``; it now goes on where the arm came to
+  rest within ``PlaceConfig.transfer_tolerance``.
+- A load still swinging from the transfer unbalances the pads as a touch does, and the descent
+  stopped there, up to 15 cm above the surface, to release the object from that height. A descent
+  stopped more than ``PlaceConfig.block_height`` above the release now lets the grip settle and
+  goes on down (``descent_rechecks``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from placebench.config import load_suite
+from placebench.constants import DRIVER
+from placebench.outcomes import FailureReason
+from placebench.pipeline.stacks import load_stack
+from placebench.placing.place_config import PlaceConfig
+from placebench.robot.arm import TrackingResult
+from placebench.runner.trial import run_trial
+from placebench.runner.trial_spec import SUCCESS, TrialSpec
+
+
+def test_a_reached_goal_or_a_rest_within_the_tolerance_goes_on() -> None:
+    assert TrackingResult(True, 0.02, 0.0, 1.0).ended_within(0.0)
+    assert TrackingResult(False, 0.05, 0.014, 1.0).ended_within(0.03)
+    assert not TrackingResult(False, 0.05, 0.014, 1.0).ended_within(0.0)
+    assert not TrackingResult(False, 0.7, 0.65, 1.0).ended_within(0.03)  # blocked on the way
+
+
+def test_the_tolerance_is_above_the_drivers_reach_and_below_a_blocked_arm() -> None:
+    tolerance = PlaceConfig().transfer_tolerance
+    assert DRIVER.joint_position < tolerance <= math.radians(2.0)
+
+
+def _best_trial(suite: str, index: int, *choices: str) -> dict[str, object]:
+    cfg = load_suite(suite, ["clutter.levels=[12]"] if suite == "clutter" else [])
+    algorithms = load_stack("best").algorithms(tuple(choices))
+    return run_trial(TrialSpec(cfg, index, 0, algorithms, stack="best")).row
+
+
+@pytest.mark.slow
+def test_a_bleach_bottle_that_sagged_014_rad_is_now_placed() -> None:
+    """Trial 72 of ``clutter`` level 12 (``best``): the transfer ended 0.014 rad short."""
+    strict = _best_trial("clutter", 72, "place=tests.plugins.scenarios:StrictTransfer")
+    assert strict["failure_reason"] == FailureReason.EXECUTION_FAILED.value
+    assert "error 0.014 rad" in str(strict["message"])
+    now = _best_trial("clutter", 72)
+    assert now["object"] == "bleach_cleanser"
+    assert now["outcome"] == SUCCESS, now["message"]
+
+
+def test_a_stopped_descent_is_checked_again_only_above_the_block_height() -> None:
+    cfg = PlaceConfig()
+    assert cfg.descent_rechecks >= 1
+    assert cfg.release_height < cfg.block_height <= 0.03
+
+
+@pytest.mark.slow
+def test_a_sugar_box_whose_descent_stopped_in_the_air_is_now_set_down() -> None:
+    """Trial 125 of ``basic`` (``best``): the descent stopped 8 cm above the surface."""
+    single = _best_trial("basic", 125, "place=tests.plugins.scenarios:SingleDescent")
+    assert single["descent_blocked"] is True
+    assert single["failure_reason"] == FailureReason.WRONG_POSE.value
+    now = _best_trial("basic", 125)
+    assert now["object"] == "sugar_box"
+    assert now["outcome"] == SUCCESS, now["message"]
