@@ -4,14 +4,16 @@
   placer used to fail such a trial as ``execution_failed``; it now goes on where the arm came to
   rest within ``PlaceConfig.transfer_tolerance``.
 - A load still swinging from the transfer unbalances the pads as a touch does, and the descent
-  stopped there, up to 15 cm above the surface, to release the object from that height. A descent
-  stopped more than ``PlaceConfig.block_height`` above the release now lets the grip settle and
-  goes on down (``descent_rechecks``).
+  stopped there, up to 35 cm above the release, to let the object go from that height. A descent
+  stopped more than ``PlaceConfig.block_height`` above the release now holds still: where the
+  pads stay unbalanced it was a touch, and the object is let go there as before; where the swing
+  died away it goes on down (``descent_rechecks``).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import pytest
 
@@ -37,7 +39,7 @@ def test_the_tolerance_is_above_the_drivers_reach_and_below_a_blocked_arm() -> N
     assert DRIVER.joint_position < tolerance <= math.radians(2.0)
 
 
-def _best_trial(suite: str, index: int, *choices: str) -> dict[str, object]:
+def _best_trial(suite: str, index: int, *choices: str) -> dict[str, Any]:
     cfg = load_suite(suite, ["clutter.levels=[12]"] if suite == "clutter" else [])
     algorithms = load_stack("best").algorithms(tuple(choices))
     return run_trial(TrialSpec(cfg, index, 0, algorithms, stack="best")).row
@@ -69,3 +71,14 @@ def test_a_sugar_box_whose_descent_stopped_in_the_air_is_now_set_down() -> None:
     now = _best_trial("basic", 125)
     assert now["object"] == "sugar_box"
     assert now["outcome"] == SUCCESS, now["message"]
+
+
+@pytest.mark.slow
+def test_a_touch_high_above_the_release_is_let_go_there_as_before() -> None:
+    """Trial 89 of ``surfaces`` (``best``): the hammer's head meets the cabinet's top early."""
+    single = _best_trial("surfaces", 89, "place=tests.plugins.scenarios:SingleDescent")
+    now = _best_trial("surfaces", 89)
+    assert single["outcome"] == now["outcome"] == SUCCESS, now["message"]
+    assert single["descent_blocked"] is now["descent_blocked"] is True
+    for axis in "xyz":
+        assert now[f"final_pos_{axis}"] == single[f"final_pos_{axis}"]

@@ -1,4 +1,5 @@
-"""The placer's world model: fine voxels where the object goes down, the opened fingers' world."""
+"""The placer's world model: fine voxels where the object goes down, the opened fingers' world,
+the board seen over a shelf's surface."""
 
 from __future__ import annotations
 
@@ -6,7 +7,14 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from placebench.placing.world_model import NEAR_SURFACE_HEIGHT, near_surface, planning_world
+from placebench.placing.world_model import (
+    NEAR_SURFACE_HEIGHT,
+    ROOF_POINTS,
+    ROOF_THICKNESS,
+    near_surface,
+    planning_world,
+    roof,
+)
 from placebench.robot.names import ArmNames, Side
 from tests.test_motion import _home_states
 from tests.test_placing import HEIGHT, table
@@ -74,3 +82,43 @@ def test_the_opened_fingers_world_has_the_gap_it_is_given() -> None:
     assert [w.finger_gap for w in worlds.values()] == [0.03, 0.08]
     # The finger links stand 5 cm further apart.
     assert abs(_finger_separation(worlds[0.08]) - _finger_separation(worlds[0.03]) - 0.05) < 1e-6
+
+
+def _board(height: float, x: tuple[float, float], n: int = 400) -> np.ndarray:
+    """Points on a board's top face ``height`` above the table, over ``x`` (y across the table)."""
+    rng = np.random.default_rng(0)
+    return np.column_stack(
+        [rng.uniform(*x, n), rng.uniform(-0.35, 0.35, n), np.full(n, HEIGHT + height)]
+    )
+
+
+def test_a_board_seen_in_part_over_the_surface_spans_its_whole_outline() -> None:
+    surface = table()  # x from 0.61 to 1.39
+    board = roof(_board(0.42, (1.1, 1.39)), surface)  # only its far part was seen
+    assert board is not None
+    lo, hi = board.bounds
+    np.testing.assert_allclose(lo[:2], surface.polygon.min(axis=0))
+    np.testing.assert_allclose(hi[:2], surface.polygon.max(axis=0))
+    np.testing.assert_allclose([lo[2], hi[2]], [HEIGHT + 0.42 - ROOF_THICKNESS, HEIGHT + 0.42])
+
+
+def test_no_board_from_clutter_a_few_points_or_what_lies_beyond_the_outline() -> None:
+    surface = table()
+    assert roof(np.zeros((0, 3)), surface) is None
+    assert roof(_board(NEAR_SURFACE_HEIGHT - 0.05, (0.7, 1.3)), surface) is None  # tall clutter
+    assert roof(_board(0.42, (0.7, 1.3), n=ROOF_POINTS - 1), surface) is None
+    assert roof(_board(0.42, (1.5, 2.0)), surface) is None  # another shelf beyond the edge
+
+
+def _obstacle_meshes(world: object) -> int:
+    m = world.model  # type: ignore[attr-defined]
+    return sum(1 for g in range(m.ngeom) if m.geom_type[g] == 7)
+
+
+def test_the_board_is_in_the_planning_world_only_when_asked() -> None:
+    surface = table()
+    seen = _board(0.42, (1.1, 1.39))
+    robot = _robot()
+    plain = planning_world(robot, Side.RIGHT, surface, seen, None, 0.03)  # type: ignore[arg-type]
+    roofed = planning_world(robot, Side.RIGHT, surface, seen, None, 0.03, roofed=True)  # type: ignore[arg-type]
+    assert _obstacle_meshes(roofed) == _obstacle_meshes(plain) + 1

@@ -53,6 +53,9 @@ class PlaceConfig:
             ``obstacle_voxel``). 3 cm cells on a world grid block up to 3 cm beside what stands
             there: on a crowded table, every site the free-space map offered (2 cm cells).
         object_margin: Points this close to the modelled held object are its own, metres.
+        roof: Take a board seen over the surface (a shelf's upper board) as spanning the
+            surface's whole outline (:func:`~placebench.placing.world_model.roof`): the head
+            sees only its far part, and the arm struck the part it did not see.
         release_wait: Seconds to wait with the fingers open before retreating.
         contact_imbalance: Change of the difference between the pads' normal forces that means
             the object touched, newtons.
@@ -87,6 +90,7 @@ class PlaceConfig:
     obstacle_voxel: float = 0.03
     near_surface_voxel: float | None = 0.015
     object_margin: float = 0.03
+    roof: bool = True
     release_wait: float = 0.3
     contact_imbalance: float = 6.0
     transfer_tolerance: float = 0.03

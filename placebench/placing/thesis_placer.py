@@ -111,7 +111,9 @@ class ThesisPlacer(Placer):
         release = placed.release if placed is not None else None
         cfg = self.config
         voxel, fine = cfg.obstacle_voxel, cfg.near_surface_voxel
-        return planning_world(robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap)
+        return planning_world(
+            robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap, cfg.roof
+        )
 
     def run(
         self,
@@ -232,30 +234,7 @@ class ThesisPlacer(Placer):
             end=candidate.q_release,
             max_step=cfg.max_waypoint_step,
         )
-        blocked = guarded_descent(robot, side, np.stack(descent), cfg.descent_speed, cfg.contact_imbalance)
-        for _ in range(cfg.descent_rechecks if blocked else 0):
-            # Stopped well above the release: a load still swinging from the transfer unbalances
-            # the pads as a touch would. Let the grip settle, then go on down from here.
-            here = robot.arm(side).tool_pose()
-            above = float((here.position - candidate.release.position) @ candidate.site.normal)
-            logger.debug("the descent stopped %.3f m above the release", above)
-            if above <= cfg.block_height:
-                break
-            robot.wait(cfg.release_wait)
-            rest = straight_path(
-                ik,
-                robot.arm(side).joints.clip(robot.arm(side).joint_positions()),
-                replace(candidate.release, position=here.position),
-                (candidate.release.position - here.position,),
-                max(1, cfg.descent_steps),
-                rng,
-                skip_failed=True,
-                end=candidate.q_release,
-                max_step=cfg.max_waypoint_step,
-            )
-            if not guarded_descent(robot, side, np.stack(rest), cfg.descent_speed, cfg.contact_imbalance):
-                break
-        robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
+        blocked = self._descend(ex, candidate, np.stack(descent))
         gripper.open(min(gripper.gap() + cfg.release_opening, GRIPPER_GAP_RANGE[1]), timeout=1.0)
         release_time = robot.time
         robot.wait(cfg.release_wait)
@@ -273,6 +252,51 @@ class ThesisPlacer(Placer):
             blocked,
             candidate.pose_rank,
         )
+
+    def _descend(self, ex: _Execution, candidate: Candidate, descent: NDArray[np.float64]) -> bool:
+        """The guarded descent along ``descent``, then ``release_wait`` for the arm to come to rest.
+
+        A load still swinging from the transfer unbalances the pads as a touch does. Where the
+        descent stopped more than ``block_height`` above the release, the arm holds still for
+        ``release_wait``: a touch keeps the pads unbalanced, and the object is let go there (as
+        without the check); a swing dies away, and the descent goes on down from where the arm is
+        (at most ``descent_rechecks`` times).
+
+        Returns:
+            Whether the last descent stopped on a touch.
+        """
+        cfg = self.config
+        robot, side, ik, rng = ex.robot, ex.side, ex.ik, ex.rng
+        gripper, arm = robot.gripper(side), robot.arm(side)
+        before = np.asarray(gripper.pad_forces())
+        blocked = guarded_descent(robot, side, descent, cfg.descent_speed, cfg.contact_imbalance)
+        for _ in range(cfg.descent_rechecks if blocked else 0):
+            here = arm.tool_pose()
+            above = float((here.position - candidate.release.position) @ candidate.site.normal)
+            if above <= cfg.block_height:
+                break
+            robot.wait(cfg.release_wait)
+            now = np.asarray(gripper.pad_forces())
+            if abs((now[0] - now[1]) - (before[0] - before[1])) > cfg.contact_imbalance:
+                logger.debug("the descent stopped %.3f m above the release on a touch", above)
+                return True  # at rest already
+            logger.debug("the descent stopped %.3f m above the release on a swing: on down", above)
+            rest = straight_path(
+                ik,
+                arm.joints.clip(arm.joint_positions()),
+                replace(candidate.release, position=here.position),
+                (candidate.release.position - here.position,),
+                max(1, cfg.descent_steps),
+                rng,
+                skip_failed=True,
+                end=candidate.q_release,
+                max_step=cfg.max_waypoint_step,
+            )
+            blocked = guarded_descent(robot, side, np.stack(rest), cfg.descent_speed, cfg.contact_imbalance)
+            if not blocked:
+                break
+        robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
+        return blocked
 
     def _retreat(self, ex: _Execution, candidate: Candidate) -> None:
         """Backs out along the approach axis, lifts, and moves the arm aside (best effort).

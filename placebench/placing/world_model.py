@@ -14,6 +14,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+from placebench.geometry.hull import points_in_polygon
 from placebench.geometry.pose import Pose
 from placebench.motion.planning_world import PlanningWorld, voxel_obstacles
 from placebench.perception.object_model import ObjectModel
@@ -76,6 +77,47 @@ def near_surface(points: NDArray[np.float64], surface: Surface) -> NDArray[np.bo
     return np.asarray(inside & (height > -NEAR_SURFACE_REACH) & (height < NEAR_SURFACE_HEIGHT))
 
 
+#: Seen points over a surface, within its outline, from this high above its plane to
+#: :data:`ROOF_REACH` belong to a board over it (a shelf's or a cabinet's), metres.
+ROOF_CLEARANCE = NEAR_SURFACE_HEIGHT
+ROOF_REACH = 1.0
+#: Fewest such points that show a board.
+ROOF_POINTS = 50
+#: How far below its lowest seen face a board over the surface is taken to reach, metres (the
+#: scenes' boards are 2 cm thick).
+ROOF_THICKNESS = 0.03
+
+
+def roof(points: NDArray[np.float64], surface: Surface) -> trimesh.Trimesh | None:
+    """The board over the surface, if the robot sees one, as a slab over the whole outline.
+
+    Looking down into a shelf's compartment, the head sees the far part of the board above it;
+    the near part, under which the arm reaches in, is out of view, and the arm struck it. The
+    boards of a shelf or a cabinet span the same outline: the slab spans the surface's outline,
+    from the lowest seen face over it (the 5th percentile of the points' heights) down
+    :data:`ROOF_THICKNESS`.
+
+    Args:
+        points: Seen points, world frame, shape (N, 3).
+        surface: The surface.
+
+    Returns:
+        The slab (convex), or None where fewer than :data:`ROOF_POINTS` points are over it.
+    """
+    if len(points) < ROOF_POINTS:
+        return None
+    height = surface.plane.distances(points)
+    over = (height > ROOF_CLEARANCE) & (height < ROOF_REACH)
+    if np.count_nonzero(over) < ROOF_POINTS:
+        return None
+    inside = points_in_polygon(points[over, :2], surface.polygon)
+    if np.count_nonzero(inside) < ROOF_POINTS:
+        return None
+    face = surface.height + float(np.percentile(height[over][inside], 5))
+    top = np.column_stack([surface.polygon, np.full(len(surface.polygon), face)])
+    return trimesh.Trimesh(np.vstack([top, top - np.array([0.0, 0.0, ROOF_THICKNESS])])).convex_hull
+
+
 def planning_world(
     robot: RobotInterface,
     side: Side,
@@ -87,6 +129,7 @@ def planning_world(
     pad: float = 0.0,
     fine_voxel: float | None = None,
     gap: float | None = None,
+    roofed: bool = False,
 ) -> PlanningWorld:
     """The planning world: surface slab, voxel obstacles, attached (or placed) object.
 
@@ -105,6 +148,8 @@ def planning_world(
             between the clutter), metres (None: ``voxel`` everywhere).
         gap: The planning arm's finger gap in this world, metres (None: as the joint states
             say); the fingers opened to let go are checked with the gap they open to.
+        roofed: Add the board seen over the surface as a slab over its whole outline
+            (:func:`roof`).
     """
     if fine_voxel is None:
         voxels = voxel_obstacles(obstacles, voxel)
@@ -113,6 +158,10 @@ def planning_world(
         voxels = voxel_obstacles(obstacles[~near], voxel) + voxel_obstacles(obstacles[near], fine_voxel)
     boxes = [replace(b, half_extents=b.half_extents + pad) for b in voxels]
     meshes = [surface.collision_mesh()]
+    if roofed:
+        board = roof(obstacles, surface)
+        if board is not None:
+            meshes.append(board)
     if placed is not None and attached is not None:
         verts = placed.transform_points(np.asarray(attached.collision_mesh.vertices))
         meshes.append(trimesh.Trimesh(verts).convex_hull)
