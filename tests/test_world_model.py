@@ -87,9 +87,7 @@ def test_the_opened_fingers_world_has_the_gap_it_is_given() -> None:
 def _board(height: float, x: tuple[float, float], n: int = 400) -> np.ndarray:
     """Points on a board's top face ``height`` above the table, over ``x`` (y across the table)."""
     rng = np.random.default_rng(0)
-    return np.column_stack(
-        [rng.uniform(*x, n), rng.uniform(-0.35, 0.35, n), np.full(n, HEIGHT + height)]
-    )
+    return np.column_stack([rng.uniform(*x, n), rng.uniform(-0.35, 0.35, n), np.full(n, HEIGHT + height)])
 
 
 def test_a_board_seen_in_part_over_the_surface_spans_its_whole_outline() -> None:
