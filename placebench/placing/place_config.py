@@ -62,9 +62,10 @@ class PlaceConfig:
         block_height: Height above the release at which a stopped descent is checked again,
             metres: the release is 4 mm above the modelled face, and the model's face is within a
             centimetre or two of the object's.
-        descent_rechecks: Times a descent stopped higher than ``block_height`` waits for the
-            grip to settle and goes on down (a load swinging from the transfer unbalances the
-            pads as a touch does); 0: the thesis's single descent.
+        descent_rechecks: Times a descent stopped higher than ``block_height`` holds still for
+            ``release_wait`` and, where the pads' imbalance died away (a load swinging from the
+            transfer unbalances them as a touch does), goes on down; 0: the thesis's single
+            descent.
     """
 
     rolls: int = DEFAULT_ROLLS
