@@ -64,7 +64,7 @@ def test_a_stopped_descent_is_checked_again_only_above_the_block_height() -> Non
 
 @pytest.mark.slow
 def test_a_sugar_box_whose_descent_stopped_in_the_air_is_now_set_down() -> None:
-    """Trial 125 of ``basic`` (``best``): the descent stopped 8 cm above the surface."""
+    """Trial 125 of ``basic`` (``best``): the descent, a joint-space swing, stopped 36 cm up."""
     single = _best_trial("basic", 125, "place=tests.plugins.scenarios:SingleDescent")
     assert single["descent_blocked"] is True
     assert single["failure_reason"] == FailureReason.WRONG_POSE.value
