@@ -155,7 +155,13 @@ def test_the_back_out_is_never_a_move_known_to_touch(
     worlds = {placer.config.retreat_clearance: _World(padded), 0.0: _World(unpadded)}
 
     def world(
-        robot: object, side: object, surface: object, obstacles: object, attached: object, **kw: object
+        robot: object,
+        side: object,
+        surface: object,
+        obstacles: object,
+        board: object,
+        attached: object,
+        **kw: object,
     ) -> object:
         return worlds[kw.get("pad", 0.0)] if "pad" in kw else _World(True)  # type: ignore[index]
 
@@ -165,7 +171,15 @@ def test_the_back_out_is_never_a_move_known_to_touch(
     normal = np.array([0.0, 0.0, 1.0])
     candidate = SimpleNamespace(site=SimpleNamespace(normal=normal))
     ex = SimpleNamespace(
-        robot=robot, side=None, surface=None, obstacles=None, ik=None, rng=None, model=None, q_carry=None
+        robot=robot,
+        side=None,
+        surface=None,
+        obstacles=None,
+        board=None,
+        ik=None,
+        rng=None,
+        model=None,
+        q_carry=None,
     )
     placer._retreat(ex, candidate)  # type: ignore[arg-type]
     assert len(robot.moves) == moved

@@ -113,10 +113,10 @@ def _obstacle_meshes(world: object) -> int:
     return sum(1 for g in range(m.ngeom) if m.geom_type[g] == 7)
 
 
-def test_the_board_is_in_the_planning_world_only_when_asked() -> None:
+def test_the_board_is_in_the_planning_world_when_given() -> None:
     surface = table()
     seen = _board(0.42, (1.1, 1.39))
     robot = _robot()
     plain = planning_world(robot, Side.RIGHT, surface, seen, None, 0.03)  # type: ignore[arg-type]
-    roofed = planning_world(robot, Side.RIGHT, surface, seen, None, 0.03, roofed=True)  # type: ignore[arg-type]
+    roofed = planning_world(robot, Side.RIGHT, surface, seen, None, 0.03, board=roof(seen, surface))  # type: ignore[arg-type]
     assert _obstacle_meshes(roofed) == _obstacle_meshes(plain) + 1

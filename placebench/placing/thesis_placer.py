@@ -27,6 +27,7 @@ from itertools import pairwise
 from typing import TYPE_CHECKING
 
 import numpy as np
+import trimesh
 from numpy.typing import NDArray
 
 from placebench.motion.ik import ArmIK
@@ -42,7 +43,7 @@ from placebench.placing.candidates import Candidate, CandidateSearch
 from placebench.placing.place_config import PlaceConfig
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.placing.site_selection import AnyReachable, SiteSelector
-from placebench.placing.world_model import planning_world, sensed_view
+from placebench.placing.world_model import planning_world, roof, sensed_view
 from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
 from placebench.stable_pose.stable_pose import StablePose
@@ -64,6 +65,7 @@ class _Execution:
     model: ObjectModel
     q_carry: NDArray[np.float64]
     obstacles: NDArray[np.float64]
+    board: trimesh.Trimesh | None
     ik: ArmIK
     rng: np.random.Generator
 
@@ -103,6 +105,7 @@ class ThesisPlacer(Placer):
         side: Side,
         surface: Surface,
         obstacles: NDArray[np.float64],
+        board: trimesh.Trimesh | None,
         attached: ObjectModel | None,
         placed: Candidate | None = None,
         pad: float = 0.0,
@@ -112,7 +115,7 @@ class ThesisPlacer(Placer):
         cfg = self.config
         voxel, fine = cfg.obstacle_voxel, cfg.near_surface_voxel
         return planning_world(
-            robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap, cfg.roof
+            robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap, board
         )
 
     def run(
@@ -134,13 +137,14 @@ class ThesisPlacer(Placer):
         obstacles = obstacle_points(view, surface.plane)
         # What the robot sees from here updates the surface's free-space map before sites are chosen.
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
-        world = self._world(robot, side, surface, obstacles, model)
+        board = roof(obstacles, surface) if cfg.roof else None
+        world = self._world(robot, side, surface, obstacles, board, model)
         ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
         failures: Counter[str] = Counter()
         poses = (pose, *alternatives[: cfg.pose_fallbacks])
         # The fingers open to let go: at the release they must not open into what stands there.
         opened_gap = min(world.finger_gap + cfg.release_opening, GRIPPER_GAP_RANGE[1])
-        opened = self._world(robot, side, surface, obstacles, None, gap=opened_gap)
+        opened = self._world(robot, side, surface, obstacles, board, None, gap=opened_gap)
         found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures, opened)
         tried = int(sum(failures.values())) + len(found)
         empty = (
@@ -188,7 +192,7 @@ class ThesisPlacer(Placer):
             if not plan.success:
                 failures[FailureReason.PLAN_FAILED.value] += 1
                 continue
-            ex = _Execution(robot, side, surface, model, q_carry, obstacles, ik, rng)
+            ex = _Execution(robot, side, surface, model, q_carry, obstacles, board, ik, rng)
             return self._execute(ex, candidate, plan.path, tried, failures)
         return PlaceResult.not_released(
             tried,
@@ -206,7 +210,7 @@ class ThesisPlacer(Placer):
         failures: Counter[str],
     ) -> PlaceResult:
         cfg = self.config
-        robot, side, ik, rng = ex.robot, ex.side, ex.ik, ex.rng
+        robot, side = ex.robot, ex.side
         gripper = robot.gripper(side)
 
         def failed(reason: FailureReason, message: str) -> PlaceResult:
@@ -223,18 +227,7 @@ class ThesisPlacer(Placer):
                 f"the arm did not reach the pre-place pose (error {transfer.final_error:.3f} rad)",
             )
         top = candidate.release.position + cfg.pre_place_height * candidate.site.normal
-        descent = straight_path(
-            ik,
-            candidate.q_pre,
-            replace(candidate.release, position=top),
-            (candidate.release.position - top,),
-            max(1, cfg.descent_steps),
-            rng,
-            skip_failed=True,
-            end=candidate.q_release,
-            max_step=cfg.max_waypoint_step,
-        )
-        blocked = self._descend(ex, candidate, np.stack(descent))
+        blocked = self._descend(ex, candidate, self._down_to_release(ex, candidate, candidate.q_pre, top))
         gripper.open(min(gripper.gap() + cfg.release_opening, GRIPPER_GAP_RANGE[1]), timeout=1.0)
         release_time = robot.time
         robot.wait(cfg.release_wait)
@@ -253,6 +246,25 @@ class ThesisPlacer(Placer):
             candidate.pose_rank,
         )
 
+    def _down_to_release(
+        self, ex: _Execution, candidate: Candidate, q0: NDArray[np.float64], start: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Joint waypoints of the straight move from ``start`` (joints ``q0``) down to the release."""
+        cfg = self.config
+        return np.stack(
+            straight_path(
+                ex.ik,
+                q0,
+                replace(candidate.release, position=start),
+                (candidate.release.position - start,),
+                max(1, cfg.descent_steps),
+                ex.rng,
+                skip_failed=True,
+                end=candidate.q_release,
+                max_step=cfg.max_waypoint_step,
+            )
+        )
+
     def _descend(self, ex: _Execution, candidate: Candidate, descent: NDArray[np.float64]) -> bool:
         """The guarded descent along ``descent``, then ``release_wait`` for the arm to come to rest.
 
@@ -266,7 +278,7 @@ class ThesisPlacer(Placer):
             Whether the last descent stopped on a touch.
         """
         cfg = self.config
-        robot, side, ik, rng = ex.robot, ex.side, ex.ik, ex.rng
+        robot, side = ex.robot, ex.side
         gripper, arm = robot.gripper(side), robot.arm(side)
         before = np.asarray(gripper.pad_forces())
         blocked = guarded_descent(robot, side, descent, cfg.descent_speed, cfg.contact_imbalance)
@@ -281,18 +293,8 @@ class ThesisPlacer(Placer):
                 logger.debug("the descent stopped %.3f m above the release on a touch", above)
                 return True  # at rest already
             logger.debug("the descent stopped %.3f m above the release on a swing: on down", above)
-            rest = straight_path(
-                ik,
-                arm.joints.clip(arm.joint_positions()),
-                replace(candidate.release, position=here.position),
-                (candidate.release.position - here.position,),
-                max(1, cfg.descent_steps),
-                rng,
-                skip_failed=True,
-                end=candidate.q_release,
-                max_step=cfg.max_waypoint_step,
-            )
-            blocked = guarded_descent(robot, side, np.stack(rest), cfg.descent_speed, cfg.contact_imbalance)
+            rest = self._down_to_release(ex, candidate, arm.joints.clip(arm.joint_positions()), here.position)
+            blocked = guarded_descent(robot, side, rest, cfg.descent_speed, cfg.contact_imbalance)
             if not blocked:
                 break
         robot.wait(cfg.release_wait)  # let the arm come to rest before letting go
@@ -324,7 +326,7 @@ class ThesisPlacer(Placer):
         chosen = None
         # The fingers still surround the object just placed: check the way out against the rest.
         for pad in (cfg.retreat_clearance, 0.0):
-            around = self._world(robot, side, surface, obstacles, None, pad=pad)
+            around = self._world(robot, side, surface, obstacles, ex.board, None, pad=pad)
             free = (p for p in paths if all(around.segment_free(a, b, resolution) for a, b in pairwise(p)))
             chosen = next(free, None)
             if chosen is not None:
@@ -333,7 +335,7 @@ class ThesisPlacer(Placer):
             robot.follow_path(side, chosen, cfg.descent_speed)
         else:
             logger.debug("every straight way out touches something seen: none is taken")
-        world = self._world(robot, side, surface, obstacles, ex.model, placed=candidate)
+        world = self._world(robot, side, surface, obstacles, ex.board, ex.model, placed=candidate)
         plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), ex.q_carry, rng)
         if plan.success:
             robot.follow_path(side, plan.path, cfg.speed_scale)

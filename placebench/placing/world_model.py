@@ -129,7 +129,7 @@ def planning_world(
     pad: float = 0.0,
     fine_voxel: float | None = None,
     gap: float | None = None,
-    roofed: bool = False,
+    board: trimesh.Trimesh | None = None,
 ) -> PlanningWorld:
     """The planning world: surface slab, voxel obstacles, attached (or placed) object.
 
@@ -148,8 +148,7 @@ def planning_world(
             between the clutter), metres (None: ``voxel`` everywhere).
         gap: The planning arm's finger gap in this world, metres (None: as the joint states
             say); the fingers opened to let go are checked with the gap they open to.
-        roofed: Add the board seen over the surface as a slab over its whole outline
-            (:func:`roof`).
+        board: The board over the surface (:func:`roof`), an obstacle too (None: none).
     """
     if fine_voxel is None:
         voxels = voxel_obstacles(obstacles, voxel)
@@ -158,10 +157,8 @@ def planning_world(
         voxels = voxel_obstacles(obstacles[~near], voxel) + voxel_obstacles(obstacles[near], fine_voxel)
     boxes = [replace(b, half_extents=b.half_extents + pad) for b in voxels]
     meshes = [surface.collision_mesh()]
-    if roofed:
-        board = roof(obstacles, surface)
-        if board is not None:
-            meshes.append(board)
+    if board is not None:
+        meshes.append(board)
     if placed is not None and attached is not None:
         verts = placed.transform_points(np.asarray(attached.collision_mesh.vertices))
         meshes.append(trimesh.Trimesh(verts).convex_hull)
