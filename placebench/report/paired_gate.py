@@ -21,7 +21,7 @@ import pandas as pd
 from placebench.evaluation.acceptance import METRICS, algorithm_columns
 from placebench.replay.run_directory import RunDirectory, RunDirectoryError
 from placebench.report.compare import paired
-from placebench.report.regression import Change, changes, check_same_depth_backend, check_same_version
+from placebench.report.regression import Change, changes, check_comparable
 from placebench.report.run_diff import ALPHA, NotPairedError, check_paired, first_other_seed
 
 logger = logging.getLogger(__name__)
@@ -109,9 +109,7 @@ def run_changes(baseline: Run, current: Run) -> list[Change]:
     Raises:
         VersionMismatchError: If the runs are of different benchmark versions or depth backends.
     """
-    checks = ((check_same_version, "benchmark_version"), (check_same_depth_backend, "depth_backend"))
-    for check, key in checks:
-        check({"baseline": baseline.summary.get(key), "current": current.summary.get(key)})
+    check_comparable(baseline.summary, current.summary)
     if pairable(baseline.path, current.path):
         found = paired_changes(baseline.table, current.table, str(current.summary["suite"]))
         if found is not None:

@@ -118,12 +118,11 @@ def check_same_depth_backend(backends: dict[str, Any]) -> None:
         )
 
 
-def changes(baseline: dict[str, Any], current: dict[str, Any]) -> list[Change]:
-    """Every metric present in both summaries, with its change.
+def check_comparable(baseline: dict[str, Any], current: dict[str, Any]) -> None:
+    """Checks that two summaries' runs may be compared at all.
 
     Raises:
-        VersionMismatchError: If the two summaries are of different benchmark versions or depth
-            backends.
+        VersionMismatchError: If they are of different benchmark versions or depth backends.
     """
     check_same_version(
         {"baseline": baseline.get("benchmark_version"), "current": current.get("benchmark_version")}
@@ -131,6 +130,16 @@ def changes(baseline: dict[str, Any], current: dict[str, Any]) -> list[Change]:
     check_same_depth_backend(
         {"baseline": baseline.get("depth_backend"), "current": current.get("depth_backend")}
     )
+
+
+def changes(baseline: dict[str, Any], current: dict[str, Any]) -> list[Change]:
+    """Every metric present in both summaries, with its change.
+
+    Raises:
+        VersionMismatchError: If the two summaries are of different benchmark versions or depth
+            backends (:func:`check_comparable`).
+    """
+    check_comparable(baseline, current)
     out = []
     base = _groups(baseline)
     for key, metrics in _groups(current).items():
