@@ -11,7 +11,7 @@
    must stay within 1 point and 0.3 mm of the ray cast.
 
 Usage: MUJOCO_GL=egl python benchmarks/bench_perception.py [--repeats 5] [--objects all|none|a,b]
-       [--backends raycast,render] [--clearance 0.005]
+       [--backends raycast,render] [--clearance 0.005] [--scan-speed 0.3]
 Prints one JSON line as its last line.
 """
 
@@ -134,6 +134,12 @@ def main() -> None:
         default=MultiviewConfig().clearance,
         help="the scan's clearance check, metres (0: every view, as before the check)",
     )
+    parser.add_argument(
+        "--scan-speed",
+        type=float,
+        default=MultiviewConfig().speed_scale,
+        help="fraction of the arm's joint velocity limits used between the scan's views",
+    )
     args = parser.parse_args()
 
     scene = generate_scene(load_suite("clutter"), 4)
@@ -164,7 +170,7 @@ def main() -> None:
         else (sorted(named_objects()) if args.objects == "all" else args.objects.split(","))
     )
     backends = [DepthBackend.parse(b) for b in args.backends.split(",")]
-    config = MultiviewConfig(clearance=args.clearance)
+    config = MultiviewConfig(clearance=args.clearance, speed_scale=args.scan_speed)
     fidelity = {b.value: _fidelity([scan_object(n, b, 0, config) for n in names]) for b in backends}
 
     result = {
@@ -175,6 +181,7 @@ def main() -> None:
         "median_abs_depth_difference_away_from_edges_m": agreement,
         "targets": {"coverage_min": COVERAGE_TARGET, "chamfer_max_mm": CHAMFER_TARGET * 1000},
         "scan_clearance_m": args.clearance,
+        "scan_speed_scale": args.scan_speed,
         "fidelity": fidelity,
     }
     print(json.dumps(result))

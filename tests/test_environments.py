@@ -28,10 +28,9 @@ from placebench.runner.suite_runner import RunOptions, run_suite
 from placebench.runner.trial import run_trial
 from placebench.runner.trial_spec import ArtifactPolicy, TrialSpec
 
-#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0 and 1 are placed, 11 is not (the
-#: first failure of seed 0 since the head reaches every view of the surface search: a chips can
-#: that rolls after release).
-DEMO_TRIALS = (0, 1, 11)
+#: Trials of ``basic`` (seed 0) recorded as demonstrations: 0 and 1 are placed, 5 is not (the
+#: first failure of seed 0 since the arm's moves are ramped: a tuna can that rolls after release).
+DEMO_TRIALS = (0, 1, 5)
 
 
 @pytest.fixture(scope="module")
@@ -202,18 +201,17 @@ def test_place_env_runs_vectorized() -> None:
 
 def test_the_decision_environments_thesis_action_is_the_runners_verdict() -> None:
     suite = load_suite("basic")
-    # Trial 7 is placed at the site the placer picks once it has looked at the surface again,
-    # not the first site observed; trial 11 is released and rolls (unstable_after_release).
-    rows = {t: run_trial(TrialSpec(suite, t, suite.seed)).row for t in (7, 11)}  # what a worker runs
+    # Trial 0 is placed; trial 7 is released and rolls (unstable_after_release).
+    rows = {t: run_trial(TrialSpec(suite, t, suite.seed)).row for t in (0, 7)}  # what a worker runs
     table = pd.DataFrame.from_dict(rows, orient="index")
     assert table["placing"].tolist() == [True, False]
     env = gym.make("placebench/PlaceDecision-v0", suite="basic")
-    for trial in (7, 11):
+    for trial in (0, 7):
         obs, info = env.reset(seed=trial)
         assert info["ready"]
         assert env.observation_space.contains(obs)
         assert env.action_space.contains(thesis_action())
-        assert obs["pose_mask"].sum() >= 1  # trial 11: one pose the gripper spares
+        assert obs["pose_mask"].sum() >= 1
         assert obs["site_mask"].sum() >= 1
         assert 0 < obs["free_space"].mean() < 1
         _, reward, terminated, _, info = env.step(thesis_action())

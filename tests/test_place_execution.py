@@ -8,15 +8,24 @@
   stopped more than ``PlaceConfig.block_height`` above the release now holds still: where the
   pads stay unbalanced it was a touch, and the object is let go there as before; where the swing
   died away it goes on down (``descent_rechecks``).
+
+Since every move is ramped from and to rest (``robot.trajectory.SPEED_RAMP``) loads hardly swing,
+and in 400 ``basic`` and ``surfaces`` trials no recheck changed an outcome; the two tests of the
+rechecks below drive the arm as it was driven before (moves unramped, the scan at 0.3 of the
+velocity limits: the fixture ``unramped``), which makes their trials what they were.
 """
 
 from __future__ import annotations
 
 import math
+from functools import partial
 from typing import Any
 
 import pytest
 
+import placebench.perception.multiview as multiview
+import placebench.robot.arm as arm_module
+import placebench.robot.interface as interface_module
 from placebench.config import load_suite
 from placebench.constants import DRIVER
 from placebench.outcomes import FailureReason
@@ -37,6 +46,14 @@ def test_a_reached_goal_or_a_rest_within_the_tolerance_goes_on() -> None:
 def test_the_tolerance_is_above_the_drivers_reach_and_below_a_blocked_arm() -> None:
     tolerance = PlaceConfig().transfer_tolerance
     assert DRIVER.joint_position < tolerance <= math.radians(2.0)
+
+
+@pytest.fixture
+def unramped(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The driver as before the ramps: moves jump to speed, the scan runs at 0.3 of the limits."""
+    monkeypatch.setattr(arm_module, "SPEED_RAMP", 0.0)
+    monkeypatch.setattr(interface_module, "SPEED_RAMP", 0.0)
+    monkeypatch.setattr(multiview, "MultiviewConfig", partial(multiview.MultiviewConfig, speed_scale=0.3))
 
 
 def _best_trial(suite: str, index: int, *choices: str) -> dict[str, Any]:
@@ -63,6 +80,7 @@ def test_a_stopped_descent_is_checked_again_only_above_the_block_height() -> Non
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("unramped")
 def test_a_sugar_box_whose_descent_stopped_in_the_air_is_now_set_down() -> None:
     """Trial 125 of ``basic`` (``best``): the descent, a joint-space swing, stopped 36 cm up."""
     single = _best_trial("basic", 125, "place=tests.plugins.scenarios:SingleDescent")
@@ -74,6 +92,7 @@ def test_a_sugar_box_whose_descent_stopped_in_the_air_is_now_set_down() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("unramped")
 def test_a_touch_high_above_the_release_is_let_go_there_as_before() -> None:
     """Trial 89 of ``surfaces`` (``best``): the hammer's head meets the cabinet's top early."""
     single = _best_trial("surfaces", 89, "place=tests.plugins.scenarios:SingleDescent")

@@ -65,9 +65,9 @@ def test_a_recorded_trial_replays_to_its_final_pose_within_a_millimetre(run_dir:
         final = np.array([row[f"final_pos_{a}"] for a in "xyz"])
         recording.apply(model, data, -1)
         assert np.linalg.norm(data.xpos[body] - final) < 1e-3
-        # float32 samples: the last sample before the final one is as close as the physics allows.
-        recording.apply(model, data, recording.frames - 2)
-        assert np.linalg.norm(data.xpos[body] - final) < 1e-3
+        if row["outcome"] == "success":  # placed, so at rest: the sample before is as close
+            recording.apply(model, data, recording.frames - 2)  # as float32 allows (an object
+            assert np.linalg.norm(data.xpos[body] - final) < 1e-3  # left in the hand may swing)
         # The object is at its start in the first frame: it moved on the way.
         recording.apply(model, data, 0)
         assert np.linalg.norm(data.xpos[body] - final) > 0.2

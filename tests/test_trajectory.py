@@ -73,3 +73,36 @@ def test_state_is_sample_and_velocity_bit_for_bit() -> None:
         position, velocity = traj.state(t)
         np.testing.assert_array_equal(position, traj.sample(t))
         np.testing.assert_array_equal(velocity, traj.velocity(t))
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    waypoints=arrays(float, (4, 3), elements=st.floats(-3.0, 3.0)),
+    scale=st.floats(0.1, 1.0),
+    ramp=st.floats(0.01, 2.0),
+)
+def test_a_ramped_trajectory_follows_the_same_path_from_rest_to_rest(
+    waypoints: np.ndarray, scale: float, ramp: float
+) -> None:
+    vmax = np.array([1.0, 2.0, 0.5])
+    plain = JointTrajectory.through(waypoints, vmax, scale)
+    ramped = JointTrajectory.through(waypoints, vmax, scale, ramp=ramp)
+    r = min(ramp, plain.duration)
+    assert ramped.duration == pytest.approx(plain.duration + r)
+    # Every waypoint is a sample, so the path between them is the plain polyline.
+    for q in waypoints:
+        assert np.min(np.max(np.abs(ramped.positions - q), axis=1)) < 1e-9
+    np.testing.assert_array_equal(ramped.positions[[0, -1]], waypoints[[0, -1]])
+    speeds = np.abs(np.diff(ramped.positions, axis=0)) / np.diff(ramped.times)[:, None]
+    assert np.all(speeds <= vmax * scale + 1e-9)  # never faster than the plain timing
+    # From rest, to rest: the first and last segments move at a small fraction of the limits.
+    if plain.duration > 0.05:
+        assert np.all(speeds[0] <= vmax * scale * 0.2 + 1e-9)
+        assert np.all(speeds[-1] <= vmax * scale * 0.2 + 1e-9)
+
+
+def test_ramp_is_checked_and_zero_keeps_the_plain_timing() -> None:
+    q = np.array([[0.0, 0.0], [1.0, 0.5]])
+    np.testing.assert_array_equal(JointTrajectory.through(q, [1.0, 1.0], 0.5, ramp=0.0).times, [0.0, 2.0])
+    with pytest.raises(InvalidTrajectoryError, match="ramp"):
+        JointTrajectory.through(q, [1.0, 1.0], 0.5, ramp=-0.1)

@@ -59,7 +59,10 @@ class MultiviewConfig:
         crop: Edge of the box kept around the gripper, metres.
         view_voxel: Voxel size per view (keeps about 2 % of a view's points), metres.
         merged_voxel: Voxel size of the merged model, metres.
-        speed_scale: Fraction of the joint velocity limits used between views.
+        speed_scale: Fraction of the joint velocity limits used between views: the PR2's full
+            speed, each move ramped from and to rest (:data:`~placebench.robot.trajectory.SPEED_RAMP`).
+            It was 0.3, with moves that jumped to speed: 7 of a trial's 40 simulated seconds
+            longer, and no better placed (README, issue 23).
         clearance: Smallest distance the object seen so far must keep from the robot's body
             (the holding gripper excepted) along each move to a view, metres; a view whose move
             comes closer is skipped (:mod:`~placebench.perception.scan_clearance`). Below the
@@ -73,7 +76,7 @@ class MultiviewConfig:
     crop: float = 0.40
     view_voxel: float = 0.003
     merged_voxel: float = 0.003
-    speed_scale: float = 0.3
+    speed_scale: float = 1.0
     clearance: float = 0.005
     show_position: tuple[float, float, float] = field(
         default=(float(SHOW_POSITION[0]), float(SHOW_POSITION[1]), float(SHOW_POSITION[2]))

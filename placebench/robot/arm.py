@@ -14,7 +14,7 @@ from placebench.exceptions import InvalidTrajectoryError
 from placebench.geometry.pose import Pose
 from placebench.robot.joint_group import JointGroup
 from placebench.robot.names import ArmNames, Side
-from placebench.robot.trajectory import JointTrajectory
+from placebench.robot.trajectory import SPEED_RAMP, JointTrajectory
 from placebench.sim.controller import Controller
 from placebench.sim.mjcf import element_id
 from placebench.sim.simulation import Simulation
@@ -179,10 +179,15 @@ class Arm:
         return TrackingResult(reached(), self.controller.max_error, final, self._sim.time - t0)
 
     def move_to(self, q: ArrayLike, speed_scale: float = 0.5, wait: bool = True) -> TrackingResult:
-        """Moves in a straight joint-space line to ``q`` at a fraction of the velocity limits."""
+        """Moves in a straight joint-space line to ``q`` at a fraction of the velocity limits.
+
+        The move comes up to speed from rest and back down over :data:`SPEED_RAMP` seconds.
+        """
         target = np.asarray(q, dtype=float).reshape(-1)
         # The measured position may sit a hair past a limit (soft limits under load): start from
         # its projection into the limits.
         start = self.joints.clip(self.joint_positions())
-        traj = JointTrajectory.through(np.stack([start, target]), self.joints.velocity_limits, speed_scale)
+        traj = JointTrajectory.through(
+            np.stack([start, target]), self.joints.velocity_limits, speed_scale, ramp=SPEED_RAMP
+        )
         return self.follow(traj, wait=wait)

@@ -24,7 +24,7 @@ from placebench.robot.kinect import DepthCamera, DepthFrame, DepthMode
 from placebench.robot.names import Side
 from placebench.robot.sensors import JointStates
 from placebench.robot.stage_views import ArmView, BaseView, GripperView, HeadView, TorsoView
-from placebench.robot.trajectory import JointTrajectory
+from placebench.robot.trajectory import SPEED_RAMP, JointTrajectory
 from placebench.sim.simulation import Simulation
 
 #: Default image size of each depth mode: Module 1 scans close up at the Kinect's full
@@ -138,10 +138,14 @@ class RobotInterface:
         arm = self._driver.arm(side)
         waypoints = np.array(path, dtype=float).reshape(-1, len(arm.joints))
         waypoints[0] = arm.joints.clip(arm.joint_positions())
-        return JointTrajectory.through(waypoints, arm.joints.velocity_limits, speed_scale)
+        return JointTrajectory.through(waypoints, arm.joints.velocity_limits, speed_scale, ramp=SPEED_RAMP)
 
     def follow_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> TrackingResult:
-        """Times a joint path (shape (N, 7)) within the velocity limits and follows it."""
+        """Times a joint path (shape (N, 7)) within the velocity limits and follows it.
+
+        The path starts from rest and ends at rest, coming up to speed and back down over
+        :data:`~placebench.robot.trajectory.SPEED_RAMP` seconds.
+        """
         return self._driver.arm(side).follow(self._timed(side, path, speed_scale))
 
     def start_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> float:

@@ -10,6 +10,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from placebench.exceptions import InvalidTrajectoryError
 
+#: Seconds the arm driver takes to come up to speed from rest, and back down to rest, on every
+#: move (:meth:`JointTrajectory.through`'s ``ramp``). A trajectory timed by the velocity limits
+#: alone starts and stops with a jump in speed, and the servo's kick shifts a held object in the
+#: fingers: at 0.6 of the limits, five of 200 ``basic`` objects sat lower in the hand than
+#: modelled and the fingers touched the table (README, issue 23).
+SPEED_RAMP = 0.3
+
 
 @dataclass(frozen=True)
 class JointTrajectory:
@@ -79,7 +86,7 @@ class JointTrajectory:
 
     @staticmethod
     def through(
-        waypoints: ArrayLike, velocity_limits: ArrayLike, speed_scale: float = 0.5
+        waypoints: ArrayLike, velocity_limits: ArrayLike, speed_scale: float = 0.5, ramp: float = 0.0
     ) -> JointTrajectory:
         """Times a path through waypoints so no joint exceeds its velocity limit.
 
@@ -89,6 +96,9 @@ class JointTrajectory:
             waypoints: Joint positions, shape (N, J), N >= 1.
             velocity_limits: Per-joint speed limits, shape (J,), in rad/s (or m/s).
             speed_scale: Fraction of the limits to use, in (0, 1].
+            ramp: Seconds over which the speed along the path rises from rest at the start, and
+                falls to rest at the end (0: it jumps, as the timing alone gives). The path is
+                the same polyline; the trajectory takes ``ramp`` seconds longer.
 
         Returns:
             The timed trajectory.
@@ -104,4 +114,43 @@ class JointTrajectory:
         seg = np.max(np.abs(np.diff(q, axis=0)) / (vmax * speed_scale), axis=1, initial=0.0)
         seg = np.maximum(seg, 1e-3)
         times = np.concatenate([[0.0], np.cumsum(seg)])
-        return JointTrajectory(times, q)
+        if ramp < 0 or not np.isfinite(ramp):
+            raise InvalidTrajectoryError(f"ramp must be >= 0 s, got {ramp}")
+        if ramp == 0 or len(q) < 2:
+            return JointTrajectory(times, q)
+        return _ramped(JointTrajectory(times, q), ramp)
+
+
+#: Samples per ramp of a ramped trajectory (besides the waypoints the ramp passes).
+RAMP_SAMPLES = 8
+
+
+def _ramped(nominal: JointTrajectory, ramp: float) -> JointTrajectory:
+    """``nominal`` with its progress ``tau(t)`` ramped from and to rest over ``ramp`` seconds.
+
+    The rate ``dtau/dt`` rises linearly from 0 to 1 over the first ``r = min(ramp, T)`` seconds
+    and falls back to 0 over the last ``r`` (``T`` the nominal duration), so the trajectory takes
+    ``T + r``. It is sampled at ``RAMP_SAMPLES`` times per ramp and at every nominal waypoint, so
+    its polyline is the nominal one.
+    """
+    total = nominal.duration
+    r = min(ramp, total)
+    end = total + r
+
+    def tau(t: NDArray[np.float64]) -> NDArray[np.float64]:
+        t = np.clip(t, 0.0, end)
+        rise = t * t / (2.0 * r)
+        cruise = t - r / 2.0
+        fall = total - (end - t) ** 2 / (2.0 * r)
+        return np.where(t < r, rise, np.where(t > end - r, fall, cruise))
+
+    def time_of(p: NDArray[np.float64]) -> NDArray[np.float64]:  # the inverse of tau
+        head = np.sqrt(2.0 * r * np.clip(p, 0.0, None))
+        tail = end - np.sqrt(2.0 * r * np.clip(total - p, 0.0, None))
+        return np.where(p < r / 2.0, head, np.where(p > total - r / 2.0, tail, p + r / 2.0))
+
+    grid = np.linspace(0.0, r, RAMP_SAMPLES + 1)
+    t = np.unique(np.concatenate([grid, end - grid, time_of(nominal.times)]))
+    t = t[np.concatenate([[True], np.diff(t) > 1e-9])]
+    t[0], t[-1] = 0.0, end
+    return JointTrajectory(t, np.stack([nominal.sample(float(p)) for p in tau(t)]))
