@@ -13,8 +13,8 @@ from placebench.exceptions import InvalidTrajectoryError
 #: Seconds the arm driver takes to come up to speed from rest, and back down to rest, on every
 #: move (:meth:`JointTrajectory.through`'s ``ramp``). A trajectory timed by the velocity limits
 #: alone starts and stops with a jump in speed, and the servo's kick shifts a held object in the
-#: fingers: at 0.6 of the limits, five of 200 ``basic`` objects sat lower in the hand than
-#: modelled and the fingers touched the table (README, issue 23).
+#: fingers: with the scan at 0.6 of the limits, four more of 200 ``basic`` trials ended with the
+#: fingers on the table beside an upright object (README, issue 23).
 SPEED_RAMP = 0.3
 
 
