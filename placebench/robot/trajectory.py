@@ -111,11 +111,11 @@ class JointTrajectory:
             raise InvalidTrajectoryError(
                 f"velocity_limits must be {q.shape[1]} positive values, got {vmax.tolist()}"
             )
+        if ramp < 0 or not np.isfinite(ramp):
+            raise InvalidTrajectoryError(f"ramp must be >= 0 s, got {ramp}")
         seg = np.max(np.abs(np.diff(q, axis=0)) / (vmax * speed_scale), axis=1, initial=0.0)
         seg = np.maximum(seg, 1e-3)
         times = np.concatenate([[0.0], np.cumsum(seg)])
-        if ramp < 0 or not np.isfinite(ramp):
-            raise InvalidTrajectoryError(f"ramp must be >= 0 s, got {ramp}")
         if ramp == 0 or len(q) < 2:
             return JointTrajectory(times, q)
         return _ramped(JointTrajectory(times, q), ramp)
