@@ -17,7 +17,7 @@ from placebench.geometry.point_cloud import (
     voxel_downsample,
     voxel_downsample_indices,
 )
-from placebench.geometry.ransac import fit_plane_lstsq, ransac_plane
+from placebench.geometry.ransac import Plane, centred_offset, fit_plane_lstsq, ransac_plane
 
 
 def test_ransac_finds_a_plane_among_70_percent_outliers(rng: np.random.Generator) -> None:
@@ -33,6 +33,30 @@ def test_ransac_finds_a_plane_among_70_percent_outliers(rng: np.random.Generator
     found = set(fit.inliers.tolist())
     assert len(found & set(range(n_in))) >= 0.98 * n_in
     assert len(found - set(range(n_in))) < 0.03 * n_out
+
+
+@pytest.mark.parametrize("start", [-0.012, -0.006, 0.0, 0.009])
+def test_centred_offset_moves_a_band_to_the_centre_of_its_points(start: float) -> None:
+    """A top seen at 2.5 m: 9 mm of noise in 5 mm steps, the 2 cm band started up to 1.2 cm off."""
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(0, 1, size=(3000, 2))
+    z = 0.7 + np.round(rng.normal(scale=0.009, size=len(xy)) / 0.005) * 0.005
+    pts = np.column_stack([xy, z])
+    plane = centred_offset(Plane(np.array([0.0, 0.0, 1.0]), -(0.7 + start)), pts, 0.02, 0.02)
+    np.testing.assert_allclose(plane.normal, [0, 0, 1])
+    assert -plane.offset == pytest.approx(0.7, abs=0.0015)
+
+
+def test_centred_offset_moves_at_most_max_shift_and_not_without_points() -> None:
+    pts = np.column_stack([np.zeros((50, 2)), np.full(50, 0.715)])
+    up = np.array([0.0, 0.0, 1.0])
+    assert -centred_offset(Plane(up, -0.7), pts, 0.02, 0.005).offset == pytest.approx(0.705)
+    assert -centred_offset(Plane(up, -0.7), pts, 0.02, 0.02).offset == pytest.approx(0.715)
+    far = Plane(up, -0.5)
+    assert centred_offset(far, pts, 0.01, 0.02).offset == far.offset
+    assert centred_offset(far, np.zeros((0, 3)), 0.01, 0.02).offset == far.offset
+    with pytest.raises(DegenerateGeometryError, match="threshold must be > 0"):
+        centred_offset(far, pts, 0.0, 0.02)
 
 
 def test_plane_fit_is_exact_and_orientable() -> None:

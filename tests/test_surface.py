@@ -58,6 +58,24 @@ def test_a_table_is_found_at_any_position(distance: float, bearing: float, trial
     assert verdict.matched == scene.truth.surfaces[0].body
 
 
+@pytest.mark.parametrize("trial", [0, 2])
+def test_a_far_low_table_is_found_at_its_height(trial: int) -> None:
+    """A 55 cm table 3.1 m away: its top's points spread over more than the 1 cm RANSAC band.
+
+    Before the band was centred on the top's points
+    (:func:`~placebench.geometry.ransac.centred_offset`), these two searches put the table 1.3 cm
+    below its top, beyond the judge's 1 cm (and ``surfaces`` trials 30, 32 and 185 of 200 the
+    same way).
+    """
+    far = ["surfaces.distance=[3.1, 3.1]", "surfaces.bearing=[-0.5, 0.5]"]
+    far.append("surfaces.table_height=[0.55, 0.55]")
+    scene, _, _, found = search(far, trial)
+    verdict = judge_surface(found, scene.truth)
+    assert verdict.success
+    assert verdict.height_error is not None
+    assert abs(verdict.height_error) < 0.003
+
+
 @pytest.mark.parametrize("trial", [0, 1])
 @pytest.mark.parametrize("kind", ["shelf", "cabinet", "drum"])
 def test_other_surfaces_are_found(kind: str, trial: int) -> None:

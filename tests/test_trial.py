@@ -44,6 +44,7 @@ def test_boxes_and_cans_are_placed_on_the_table(index: int, kind: str, side: str
     assert row["failure_reason"] == ""
     assert row["rotation_deg"] < 10.0
     assert row["resting_on"] == result.scene.truth.surfaces[0].body  # type: ignore[union-attr]
+    assert abs(row["surface_height_error"]) < 0.005
     assert row["benchmark_version"] == BENCHMARK_VERSION
     assert row["depth_backend"] == ("render" if gl_available() else "raycast")
     assert {f"intended_pos_{a}" for a in "xyz"} | {f"final_quat_{a}" for a in "wxyz"} <= set(row)
@@ -69,6 +70,7 @@ def test_no_surface_in_the_room() -> None:
         "surface_not_found",
     )
     assert row["surface_detection"] is True  # "none found" where none exists is a correct detection
+    assert "surface_height_error" not in row
     assert row["placing"] is False
 
 

@@ -30,11 +30,14 @@ class SurfaceVerdict:
         success: Detection success by the benchmark's definition.
         matched: Body name of the true surface found (None if none).
         false_detection: Name of the non-surface the reported surface lies on, if any.
+        height_error: The found height minus that of the true top under its centroid (the
+            nearest in height where tops overlap), metres; None where no true top lies under it.
     """
 
     success: bool
     matched: str | None
     false_detection: str | None
+    height_error: float | None = None
 
 
 def judge_surface(found: Surface | None, truth: SceneTruth) -> SurfaceVerdict:
@@ -42,13 +45,15 @@ def judge_surface(found: Surface | None, truth: SceneTruth) -> SurfaceVerdict:
     if found is None:
         return SurfaceVerdict(not truth.surfaces, None, None)
     center = found.centroid[None, :2]
-    for s in truth.surfaces:
-        if abs(found.height - s.height) <= HEIGHT_TOLERANCE and points_in_polygon(center, s.polygon)[0]:
-            return SurfaceVerdict(True, s.body, None)
+    under = [s for s in truth.surfaces if points_in_polygon(center, s.polygon)[0]]
+    error = min((found.height - s.height for s in under), key=abs, default=None)
+    for s in under:
+        if abs(found.height - s.height) <= HEIGHT_TOLERANCE:
+            return SurfaceVerdict(True, s.body, None, error)
     for f in truth.furniture:
         if not f.is_surface and math.hypot(found.centroid[0] - f.x, found.centroid[1] - f.y) < f.radius:
-            return SurfaceVerdict(False, None, f.name)
-    return SurfaceVerdict(False, None, None)
+            return SurfaceVerdict(False, None, f.name, error)
+    return SurfaceVerdict(False, None, None, error)
 
 
 def centroid_reach(shoulder_xy: np.ndarray, surface: Surface) -> float:

@@ -77,6 +77,10 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "scan_views_skipped": "scan views left out: their move would swing the object into the arm",
         "stable_pose_drift_deg": "largest rotation of the robot-free check's draws, degrees",
         "stable_pose_v1": "benchmark version 1's robot-free verdict (undisturbed set-down), for comparison",
+        "surface_height_error": (
+            "the found surface's height minus the true top's under its centroid, metres (missing "
+            "where no true top lies under it)"
+        ),
         "rotation_deg": "rotation between intended and final pose, degrees",
         "clutter_moved": "largest clutter displacement, metres",
         "collisions": "robot-scene contacts during motion, comma-separated",

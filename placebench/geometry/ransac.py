@@ -119,3 +119,44 @@ def ransac_plane(
     if len(refined) >= len(inliers):
         inliers = refined
     return PlaneFit(plane, inliers, iterations)
+
+
+def centred_offset(
+    plane: Plane, points: ArrayLike, threshold: float, max_shift: float, iterations: int = 20
+) -> Plane:
+    """The plane moved along its normal to the centre of the band of points around it.
+
+    RANSAC keeps the plane with the most points within ``threshold``; when the points' spread
+    across the plane is near ``threshold`` (depth noise and quantization at a few metres), that
+    band can sit off-centre, and every inlier with it, by up to ``threshold``. This moves the band
+    to the mean of the points within it, again until it stops moving (a mean shift with a flat
+    kernel of half-width ``threshold``), which converges on the densest band: the top's height.
+
+    Args:
+        plane: The plane.
+        points: The points of the region, shape (N, 3), metres.
+        threshold: The band's half-width, metres (the RANSAC threshold).
+        max_shift: Farthest the plane may move, metres.
+        iterations: Most mean-shift steps.
+
+    Returns:
+        The moved plane (the same normal), or ``plane`` where no point lies in the band.
+    """
+    if threshold <= 0 or max_shift < 0 or iterations < 1:
+        raise DegenerateGeometryError(
+            f"threshold must be > 0, max_shift >= 0 and iterations >= 1, got {threshold}, "
+            f"{max_shift} and {iterations}"
+        )
+    d = plane.distances(as_points(points, minimum=0))
+    d = d[np.abs(d) < max_shift + threshold]
+    shift = 0.0
+    for _ in range(iterations):
+        band = d[np.abs(d - shift) < threshold]
+        if len(band) == 0:
+            break
+        moved = float(np.clip(band.mean(), -max_shift, max_shift))
+        if abs(moved - shift) < 1e-5:
+            shift = moved
+            break
+        shift = moved
+    return Plane(plane.normal, plane.offset - shift)

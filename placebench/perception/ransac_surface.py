@@ -33,7 +33,7 @@ from placebench.geometry.footprint import Footprint
 from placebench.geometry.hull import convex_hull_2d, points_in_polygon
 from placebench.geometry.point_cloud import voxel_downsample
 from placebench.geometry.pose import PlanarPose
-from placebench.geometry.ransac import Plane, ransac_plane
+from placebench.geometry.ransac import Plane, centred_offset, ransac_plane
 from placebench.perception.free_space import free_space_map
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import (
@@ -55,6 +55,10 @@ logger = logging.getLogger(__name__)
 FRAGMENT_BELOW = 0.05
 #: Distance from the joining segment within which such a point counts, metres.
 FRAGMENT_CELL = 0.03
+#: Farthest a region's plane moves to the centre of its top's points, metres (see _centred_top).
+TOP_SHIFT = 0.02
+#: Half-width of the band of points whose mean is the top's height, metres (see _centred_top).
+TOP_BAND = 0.02
 
 
 @dataclass(frozen=True)
@@ -102,6 +106,25 @@ def _curvature(region: NDArray[np.float64]) -> float:
     design = np.column_stack([np.ones(len(xy)), xy, r2])
     coef, *_ = np.linalg.lstsq(design, region[:, 2], rcond=None)
     return float(coef[3])
+
+
+def _centred_top(
+    plane: Plane, region: NDArray[np.float64], outline: NDArray[np.float64], cloud: NDArray[np.float64]
+) -> Plane:
+    """The region's own plane (``plane``'s normal through the region's mean), centred on its top.
+
+    At 2-3 m the Kinect's noise and depth steps spread a top's points over more than the 1 cm
+    RANSAC band, and the band with the most points can sit a centimetre below the top, every inlier
+    with it (``surfaces`` trials 30, 32 and 185 at 73857e9: 1.25-1.35 cm low, so the judge matched
+    no table). :func:`~placebench.geometry.ransac.centred_offset` moves the plane to the centre of
+    the cloud's points over the region's outline within :data:`TOP_BAND`. On 28 found surfaces of
+    ``surfaces`` the height error was then at most 2.9 mm (mean absolute 1.3 mm; the inliers'
+    mean: 13.5 and 2.7 mm; a 1 cm band: 4.5 and 1.8 mm).
+    """
+    own = Plane(plane.normal, -float(plane.normal @ region.mean(axis=0)))
+    near = cloud[np.abs(own.distances(cloud)) < TOP_SHIFT + TOP_BAND] if len(cloud) else cloud
+    over = near[points_in_polygon(near[:, :2], outline)] if len(near) else near
+    return centred_offset(own, over if len(over) else region, TOP_BAND, TOP_SHIFT)
 
 
 def merge_fragments(
@@ -213,10 +236,13 @@ class RansacSurfaceFinder(SurfaceFinder):
                     continue
                 if abs(_curvature(region)) > cfg.max_curvature:
                     continue  # a rounded top (a signage drum's dome) fits a plane within 1 cm too
-                free, area = free_space_map(plane, region[:, :2], cloud, cfg.grid)
+                top = _centred_top(plane, region, outline, cloud)
+                free, area = free_space_map(top, region[:, :2], cloud, cfg.grid)
                 if area < footprint_area or free.free_area < footprint_area:
                     continue
-                found.append(Surface(plane, region_height, region, outline, region.mean(axis=0), free, area))
+                centroid = region.mean(axis=0)
+                height = float(-(top.normal[:2] @ centroid[:2] + top.offset) / top.normal[2])
+                found.append(Surface(top, height, region, outline, centroid, free, area))
         found.sort(key=lambda s: (-s.free_space.free_area, float(np.linalg.norm(s.centroid[:2]))))
         return found
 

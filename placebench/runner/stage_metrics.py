@@ -117,4 +117,6 @@ class StageJudge:
     def _found(self, search: SurfaceSearch | None) -> None:
         verdict = judge_surface(search.surface if search is not None else None, self.world.scene.truth)
         self.row["surface_detection"] = verdict.success
+        if verdict.height_error is not None:
+            self.row["surface_height_error"] = verdict.height_error
         self.surface_body = verdict.matched
