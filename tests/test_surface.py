@@ -83,25 +83,24 @@ def test_other_surfaces_are_found(kind: str, trial: int) -> None:
     assert judge_surface(found, scene.truth).success
 
 
-DOME_PATCH = pytest.mark.xfail(
-    reason="known weakness, reported: with this trial's sensor noise (benchmark version 2's "
-    "per-capture streams) a 140 cm^2, 38-point patch of the signage drum's dome fits a plane "
-    "within 2.5 deg and passes the curvature test (-0.12 1/m); trials 1-5 reject it",
-    strict=False,
-)
-
-
-@pytest.mark.parametrize("trial", [0, 1])
 @pytest.mark.parametrize(
-    "kind", ["ramp", "cone", pytest.param("signage_drum", marks=DOME_PATCH, id="signage_drum")]
+    ("trial", "count", "distance"),
+    [
+        (0, 1, "[1.5, 1.8]"),
+        (1, 1, "[1.5, 1.8]"),
+        # Two drums 2.5-3.2 m away: a ring of one's dome, flat within the 1 cm band, was taken
+        # for a surface until the flatness test fitted the top's 2 cm band (surfaces 26 and 163).
+        (0, 2, "[2.5, 3.2]"),
+    ],
 )
-def test_non_surfaces_are_rejected(kind: str, trial: int) -> None:
+@pytest.mark.parametrize("kind", ["ramp", "cone", "signage_drum"])
+def test_non_surfaces_are_rejected(kind: str, trial: int, count: int, distance: str) -> None:
     scene, _, _, found = search(
         [
             "surfaces.count=[0, 0]",
             f"surfaces.non_surfaces=['{kind}']",
-            "surfaces.non_surface_count=[1, 1]",
-            "surfaces.distance=[1.5, 1.8]",
+            f"surfaces.non_surface_count=[{count}, {count}]",
+            f"surfaces.distance={distance}",
         ],
         trial,
     )

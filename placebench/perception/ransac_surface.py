@@ -78,7 +78,8 @@ class SurfaceSearchConfig:
         cluster_tolerance: Gap that splits a plane's inliers into regions, metres.
         refinements: Look-and-search-again rounds.
         grid: Free-space map cell size, metres.
-        max_curvature: Largest |curvature| of a quadratic fit to a region, 1/m (flatness test).
+        max_curvature: Largest |curvature| of a quadratic fit to a region's top, 1/m (flatness test;
+            the top: the points within :data:`TOP_BAND` of its centred plane).
         max_fragment_gap: Widest gap between two regions of one plane that are joined into one
             surface when nothing shows through it, metres (see :func:`merge_fragments`).
     """
@@ -110,8 +111,10 @@ def _curvature(region: NDArray[np.float64]) -> float:
 
 def _centred_top(
     plane: Plane, region: NDArray[np.float64], outline: NDArray[np.float64], cloud: NDArray[np.float64]
-) -> Plane:
-    """The region's own plane (``plane``'s normal through the region's mean), centred on its top.
+) -> tuple[Plane, NDArray[np.float64]]:
+    """The region's own plane centred on its top, and the points of that top, shape (N, 3).
+
+    The plane has ``plane``'s normal and starts through the region's mean.
 
     At 2-3 m the Kinect's noise and depth steps spread a top's points over more than the 1 cm
     RANSAC band, and the band with the most points can sit a centimetre below the top, every inlier
@@ -120,11 +123,19 @@ def _centred_top(
     the cloud's points over the region's outline within :data:`TOP_BAND`. On 28 found surfaces of
     ``surfaces`` the height error was then at most 2.9 mm (mean absolute 1.3 mm; the inliers'
     mean: 13.5 and 2.7 mm; a 1 cm band: 4.5 and 1.8 mm).
+
+    The top's points are those over the outline within :data:`TOP_BAND` of the centred plane: the
+    flatness test fits them, not the inliers. A 1 cm band of a signage drum's dome is a ring flat
+    within 1 cm by construction (its inliers' curvature -0.28 and -0.30 1/m in ``surfaces`` 26 and
+    163, under the 0.3 limit); with the 2 cm band the cap shows (-0.62 and -0.86 1/m), while the
+    tops of 28 ``surfaces`` and 20 ``clutter`` (level 12) searches stay within 0.06 1/m.
     """
     own = Plane(plane.normal, -float(plane.normal @ region.mean(axis=0)))
     near = cloud[np.abs(own.distances(cloud)) < TOP_SHIFT + TOP_BAND] if len(cloud) else cloud
     over = near[points_in_polygon(near[:, :2], outline)] if len(near) else near
-    return centred_offset(own, over if len(over) else region, TOP_BAND, TOP_SHIFT)
+    top = centred_offset(own, over if len(over) else region, TOP_BAND, TOP_SHIFT)
+    band = over[np.abs(top.distances(over)) < TOP_BAND] if len(over) else over
+    return top, band if len(band) >= 4 else region
 
 
 def merge_fragments(
@@ -234,9 +245,9 @@ class RansacSurfaceFinder(SurfaceFinder):
                     outline = convex_hull_2d(region[:, :2])
                 except DegenerateGeometryError:
                     continue
-                if abs(_curvature(region)) > cfg.max_curvature:
+                top, top_points = _centred_top(plane, region, outline, cloud)
+                if abs(_curvature(top_points)) > cfg.max_curvature:
                     continue  # a rounded top (a signage drum's dome) fits a plane within 1 cm too
-                top = _centred_top(plane, region, outline, cloud)
                 free, area = free_space_map(top, region[:, :2], cloud, cfg.grid)
                 if area < footprint_area or free.free_area < footprint_area:
                     continue
