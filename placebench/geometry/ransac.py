@@ -126,16 +126,16 @@ def centred_offset(
 ) -> Plane:
     """The plane moved along its normal to the centre of the band of points around it.
 
-    RANSAC keeps the plane with the most points within ``threshold``; when the points' spread
-    across the plane is near ``threshold`` (depth noise and quantization at a few metres), that
-    band can sit off-centre, and every inlier with it, by up to ``threshold``. This moves the band
-    to the mean of the points within it, again until it stops moving (a mean shift with a flat
-    kernel of half-width ``threshold``), which converges on the densest band: the top's height.
+    RANSAC keeps the plane with the most points within its threshold; when the points' spread
+    across the plane is wider than that (depth noise and quantization at a few metres), the band
+    can sit off-centre, and every inlier with it, by up to the threshold. This moves the plane to
+    the mean of the points within ``threshold`` of it, again until it stops moving (a mean shift
+    with a flat kernel of half-width ``threshold``), which settles on the densest band.
 
     Args:
         plane: The plane.
         points: The points of the region, shape (N, 3), metres.
-        threshold: The band's half-width, metres (the RANSAC threshold).
+        threshold: The band's half-width, metres.
         max_shift: Farthest the plane may move, metres.
         iterations: Most mean-shift steps.
 
@@ -155,8 +155,8 @@ def centred_offset(
         if len(band) == 0:
             break
         moved = float(np.clip(band.mean(), -max_shift, max_shift))
-        if abs(moved - shift) < 1e-5:
-            shift = moved
-            break
+        settled = abs(moved - shift) < 1e-5
         shift = moved
+        if settled:
+            break
     return Plane(plane.normal, plane.offset - shift)

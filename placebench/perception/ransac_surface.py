@@ -120,9 +120,9 @@ def _centred_top(
     RANSAC band, and the band with the most points can sit a centimetre below the top, every inlier
     with it (``surfaces`` trials 30, 32 and 185 at 73857e9: 1.25-1.35 cm low, so the judge matched
     no table). :func:`~placebench.geometry.ransac.centred_offset` moves the plane to the centre of
-    the cloud's points over the region's outline within :data:`TOP_BAND`. On 28 found surfaces of
-    ``surfaces`` the height error was then at most 2.9 mm (mean absolute 1.3 mm; the inliers'
-    mean: 13.5 and 2.7 mm; a 1 cm band: 4.5 and 1.8 mm).
+    the cloud's points over the region's outline within :data:`TOP_BAND`. Over the 124 surfaces
+    found in 200 ``surfaces`` trials the height error is then at most 3.4 mm (mean absolute
+    1.25 mm; README, placing-quality figures).
 
     The top's points are those over the outline within :data:`TOP_BAND` of the centred plane: the
     flatness test fits them, not the inliers. A 1 cm band of a signage drum's dome is a ring flat
