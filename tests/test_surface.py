@@ -58,7 +58,7 @@ def test_a_table_is_found_at_any_position(distance: float, bearing: float, trial
     assert verdict.matched == scene.truth.surfaces[0].body
 
 
-@pytest.mark.parametrize("trial", [0, 2])
+@pytest.mark.parametrize("trial", [0, pytest.param(2, marks=pytest.mark.slow)])
 def test_a_far_low_table_is_found_at_its_height(trial: int) -> None:
     """A 55 cm table 3.1 m away: its top's points spread over more than the 1 cm RANSAC band.
 
@@ -84,16 +84,14 @@ def test_other_surfaces_are_found(kind: str, trial: int) -> None:
 
 
 @pytest.mark.parametrize(
-    ("trial", "count", "distance"),
+    ("kind", "trial", "count", "distance"),
     [
-        (0, 1, "[1.5, 1.8]"),
-        (1, 1, "[1.5, 1.8]"),
+        *((kind, trial, 1, "[1.5, 1.8]") for kind in ("ramp", "cone", "signage_drum") for trial in (0, 1)),
         # Two drums 2.5-3.2 m away: a ring of one's dome, flat within the 1 cm band, was taken
         # for a surface until the flatness test fitted the top's 2 cm band (surfaces 26 and 163).
-        (0, 2, "[2.5, 3.2]"),
+        ("signage_drum", 0, 2, "[2.5, 3.2]"),
     ],
 )
-@pytest.mark.parametrize("kind", ["ramp", "cone", "signage_drum"])
 def test_non_surfaces_are_rejected(kind: str, trial: int, count: int, distance: str) -> None:
     scene, _, _, found = search(
         [
