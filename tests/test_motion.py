@@ -40,6 +40,40 @@ def test_planning_world_matches_the_robot(driver: RobotDriver, world: PlanningWo
     assert world.in_collision(low) or world.in_collision(q + np.array([0, 1.2, 0, 0.5, 0, 0, 0]))
 
 
+def _first_touch(driver: RobotDriver, clearance: float, mesh: bool) -> float:
+    """How far below the tool a wall's top may come up before ``in_collision`` says yes, metres."""
+    import trimesh
+
+    states = driver.sensors.joint_states()
+    q = driver.arm("right").joint_positions()
+    tool = PlanningWorld(states, Side.RIGHT).tool_pose(q).position
+    lo, hi = 0.0, 0.4  # the wall's top this far below the tool: touching at 0, free at 0.4
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        top = tool[2] - mid
+        box = BoxObstacle(np.array([tool[0], tool[1], top - 0.1]), np.array([0.3, 0.3, 0.1]))
+        if mesh:
+            solid = trimesh.creation.box(extents=2 * box.half_extents)
+            solid.apply_translation(box.center)
+            w = PlanningWorld(states, Side.RIGHT, meshes=[solid], clearance=clearance)
+        else:
+            w = PlanningWorld(states, Side.RIGHT, [box], clearance=clearance)
+        lo, hi = (mid, hi) if w.in_collision(q) else (lo, mid)
+    return hi
+
+
+@pytest.mark.parametrize("mesh", [False, True], ids=["box", "mesh"])
+def test_a_clearance_keeps_the_arm_that_far_from_obstacles(driver: RobotDriver, mesh: bool) -> None:
+    """With ``clearance`` c, a configuration is in collision once an obstacle comes within c of the
+    arm: the wall under the hand is refused c higher up (boxes and convex meshes alike)."""
+    touch = _first_touch(driver, 0.0, mesh)
+    clear = _first_touch(driver, 0.015, mesh)
+    assert 0.0 < touch < 0.35
+    assert clear - touch == pytest.approx(0.015, abs=1e-3)
+    with pytest.raises(ValueError, match="clearance"):
+        PlanningWorld(driver.sensors.joint_states(), Side.RIGHT, clearance=-0.01)
+
+
 def _model_bytes(model) -> bytes:  # type: ignore[no-untyped-def]
     import mujoco
 

@@ -9,6 +9,7 @@ to the palm. Frames: the world (odometry) frame, as the sensed clouds.
 
 from __future__ import annotations
 
+import copy
 import functools
 from collections import deque
 from collections.abc import Sequence
@@ -67,6 +68,9 @@ class PlanningWorld:
         obstacles: Box obstacles (surface slabs, voxels), world frame.
         meshes: Convex mesh obstacles ``(vertices (V, 3), name)``, world frame.
         attached: The held object's collision mesh in the tool frame, if any.
+        clearance: Room the arm and the held object must keep from every obstacle, metres: a
+            configuration closer than this to an obstacle is in collision (0: touching is).
+            MuJoCo reports the near pairs through the obstacle geoms' ``margin``.
     """
 
     def __init__(
@@ -76,8 +80,13 @@ class PlanningWorld:
         obstacles: Sequence[BoxObstacle] = (),
         meshes: Sequence[trimesh.Trimesh] = (),
         attached: trimesh.Trimesh | None = None,
+        clearance: float = 0.0,
     ) -> None:
+        if clearance < 0:
+            raise ValueError(f"clearance must be >= 0 m, got {clearance}")
         self.side = side
+        #: Room kept from every obstacle, metres.
+        self.clearance = float(clearance)
         self.names = ArmNames.of(side)
         values = dict(zip(states.names, states.positions, strict=True))
         #: The moving arm's finger gap (from its finger joints), metres.
@@ -106,6 +115,7 @@ class PlanningWorld:
                 pos=list(ob.center),
                 quat=list(ob.quaternion),
                 group=OBSTACLE_GROUP,
+                margin=self.clearance,
             )
         for i, mesh in enumerate(meshes):
             asset = spec.add_mesh(name=f"obstacle_mesh{i}")
@@ -115,6 +125,7 @@ class PlanningWorld:
                 type=mujoco.mjtGeom.mjGEOM_MESH,
                 meshname=f"obstacle_mesh{i}",
                 group=OBSTACLE_GROUP,
+                margin=self.clearance,
             )
         if attached is not None:
             # The held object rides in its own body at the tool frame; it touches the fingers
@@ -156,7 +167,12 @@ class PlanningWorld:
         return self.data.xpos[self.model.body(link).id].copy()
 
     def in_collision(self, q: ArrayLike, margin: float = 0.0) -> bool:
-        """Whether configuration ``q`` touches an obstacle or the robot itself (or leaves limits)."""
+        """Whether ``q`` comes within :attr:`clearance` of an obstacle, hits the robot or leaves limits.
+
+        Args:
+            q: The arm's joint positions, shape (7,), radians.
+            margin: Penetration tolerated, metres (the clearance is lowered by it).
+        """
         qq = np.asarray(q, dtype=float)
         self.checks += 1
         if np.any(qq < self.lower - 1e-9) or np.any(qq > self.upper + 1e-9):
@@ -167,7 +183,31 @@ class PlanningWorld:
         mujoco.mj_collision(self.model, d)
         if d.ncon == 0:
             return False
-        return bool(np.any(d.contact.dist[: d.ncon] < -margin))
+        return bool(np.any(d.contact.dist[: d.ncon] < self.clearance - margin))
+
+    def room(self, q: ArrayLike) -> float:
+        """The room between configuration ``q`` and the nearest obstacle, metres.
+
+        At most :attr:`clearance` (what the obstacles' margins report; :attr:`clearance` where
+        nothing is nearer), at most 0 where the arm touches an obstacle or the robot itself.
+        """
+        d = self.data
+        d.qpos[self.qadr] = np.asarray(q, dtype=float)
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_collision(self.model, d)
+        return float(min(self.clearance, *d.contact.dist[: d.ncon])) if d.ncon else self.clearance
+
+    def with_clearance(self, clearance: float) -> PlanningWorld:
+        """This world keeping ``clearance`` (at most its own: its obstacles' margins), metres.
+
+        The two share the model and data (check from one thread); each counts its own checks.
+        """
+        if not 0.0 <= clearance <= self.clearance + 1e-12:
+            raise ValueError(f"clearance must be within [0, {self.clearance}] m, got {clearance}")
+        kept = copy.copy(self)
+        kept.clearance = float(clearance)
+        kept.checks = 0
+        return kept
 
     def segment_free(self, a: ArrayLike, b: ArrayLike, resolution: float) -> bool:
         """Whether the straight joint-space segment a -> b is collision-free at ``resolution``.

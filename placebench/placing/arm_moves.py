@@ -1,7 +1,8 @@
-"""The placer's arm moves near the surface: straight tool paths and the guarded descent."""
+"""The placer's arm moves: straight tool paths, the guarded descent, transfers planned with room."""
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -10,10 +11,55 @@ from numpy.typing import NDArray
 
 from placebench.geometry.pose import Pose
 from placebench.motion.ik import ArmIK
+from placebench.motion.planning_world import PlanningWorld
+from placebench.motion.rrt import PlanFailure, Planner, PlanResult
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
     from placebench.robot.interface import RobotInterface
+
+logger = logging.getLogger(__name__)
+
+#: Least room a transfer's plan is asked to keep from everything seen, metres: where its ends
+#: have less, it is planned at contact.
+LEAST_CLEARANCE = 0.002
+#: What a transfer's plan keeps less than its ends' room, metres.
+ROOM_SLACK = 0.001
+
+
+def plan_with_room(
+    planner: Planner,
+    world: PlanningWorld,
+    clear: PlanningWorld | None,
+    start: NDArray[np.float64],
+    goal: NDArray[np.float64],
+    rng: np.random.Generator,
+) -> PlanResult:
+    """A plan from ``start`` to ``goal`` (shape (7,), radians) that keeps room where it can.
+
+    The arm follows a plan within a few millimetres (a held load sags the wrist, the servos lag),
+    and a path planned at contact grazed what it passed. The plan keeps as much of ``clear``'s
+    clearance as both ends have (less :data:`ROOM_SLACK`) where that is at least
+    :data:`LEAST_CLEARANCE` and such a plan is found; else it is planned in ``world``.
+
+    Args:
+        planner: The arm planner.
+        world: The planning world.
+        clear: The same world with a clearance (its most; None: no room is asked).
+        start: The arm's joints now.
+        goal: The goal joints.
+        rng: The stage's generator.
+    """
+    if clear is not None:
+        keep = min(clear.clearance, clear.room(start), clear.room(goal)) - ROOM_SLACK
+        if keep >= LEAST_CLEARANCE:
+            plan = planner.plan(clear.with_clearance(min(keep, clear.clearance)), start, goal, rng)
+            if plan.success or plan.failure is PlanFailure.WALL_TIMEOUT:
+                return plan
+            logger.debug("no plan keeping %.3f m from everything seen (%s)", keep, plan.failure)
+        else:
+            logger.debug("the ends have %.3f m of room: planned at contact", keep + ROOM_SLACK)
+    return planner.plan(world, start, goal, rng)
 
 
 def straight_path(

@@ -39,6 +39,12 @@ class PlaceConfig:
         max_plans: Planner queries at most.
         ik_restarts: Random IK restarts per candidate.
         speed_scale: Fraction of the joint velocity limits for transfers.
+        transfer_clearance: Room the planned transfer to the pre-place pose and the way back to
+            the carry pose keep from everything seen (the surface slab, the board over it, the
+            voxels), where a plan that keeps it exists; else the plan keeps none (0: never asked),
+            metres. The arm follows a plan within millimetres, and a plan at contact grazed the
+            shelves it passed (``surfaces``: the forearm on a board's front edge, a finger on a
+            side panel's top).
         transfer_tolerance: Largest joint error, radians, at which a transfer that ended at rest
             short of the pre-place pose still goes on to the descent. A held load sags the wrist
             by about 0.01-0.02 rad, above the driver's 0.5 deg for "reached"; the pre-place pose
@@ -86,6 +92,7 @@ class PlaceConfig:
     max_plans: int = 6
     ik_restarts: int = 4
     speed_scale: float = 0.5
+    transfer_clearance: float = 0.01
     descent_speed: float = 0.15
     views: int = 3
     obstacle_voxel: float = 0.03

@@ -32,13 +32,18 @@ from numpy.typing import NDArray
 
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
-from placebench.motion.rrt import PlanFailure, Planner, PlannerConfig, RRTConnect
+from placebench.motion.rrt import (
+    PlanFailure,
+    Planner,
+    PlannerConfig,
+    RRTConnect,
+)
 from placebench.outcomes import FailureReason
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
 from placebench.perception.views import obstacle_points
-from placebench.placing.arm_moves import guarded_descent, straight_path
+from placebench.placing.arm_moves import guarded_descent, plan_with_room, straight_path
 from placebench.placing.candidates import Candidate, CandidateSearch
 from placebench.placing.place_config import PlaceConfig
 from placebench.placing.placer import Placer, PlaceResult
@@ -110,13 +115,30 @@ class ThesisPlacer(Placer):
         placed: Candidate | None = None,
         pad: float = 0.0,
         gap: float | None = None,
+        clearance: float = 0.0,
     ) -> PlanningWorld:
         release = placed.release if placed is not None else None
         cfg = self.config
         voxel, fine = cfg.obstacle_voxel, cfg.near_surface_voxel
         return planning_world(
-            robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap, board
+            robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap, board, clearance
         )
+
+    def _clear(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        surface: Surface,
+        obstacles: NDArray[np.float64],
+        board: trimesh.Trimesh | None,
+        model: ObjectModel,
+        placed: Candidate | None = None,
+    ) -> PlanningWorld | None:
+        """The planning world keeping ``transfer_clearance`` from everything (None where it is 0)."""
+        clearance = self.config.transfer_clearance
+        if clearance <= 0:
+            return None
+        return self._world(robot, side, surface, obstacles, board, model, placed, clearance=clearance)
 
     def run(
         self,
@@ -139,6 +161,7 @@ class ThesisPlacer(Placer):
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
         board = roof(obstacles, surface) if cfg.roof else None
         world = self._world(robot, side, surface, obstacles, board, model)
+        clear = self._clear(robot, side, surface, obstacles, board, model)
         ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
         failures: Counter[str] = Counter()
         poses = (pose, *alternatives[: cfg.pose_fallbacks])
@@ -181,7 +204,8 @@ class ThesisPlacer(Placer):
                 f"no candidate passed IK and the descent check ({dict(failures)})",
             )
         for candidate in found:
-            plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), candidate.q_pre, rng)
+            start = arm.joints.clip(arm.joint_positions())
+            plan = plan_with_room(self.planner, world, clear, start, candidate.q_pre, rng)
             if plan.failure is PlanFailure.WALL_TIMEOUT:
                 return PlaceResult.not_released(
                     tried,
@@ -336,7 +360,10 @@ class ThesisPlacer(Placer):
         else:
             logger.debug("every straight way out touches something seen: none is taken")
         world = self._world(robot, side, surface, obstacles, ex.board, ex.model, placed=candidate)
-        plan = self.planner.plan(world, arm.joints.clip(arm.joint_positions()), ex.q_carry, rng)
+        clear = self._clear(robot, side, surface, obstacles, ex.board, ex.model, candidate)
+        plan = plan_with_room(
+            self.planner, world, clear, arm.joints.clip(arm.joint_positions()), ex.q_carry, rng
+        )
         if plan.success:
             robot.follow_path(side, plan.path, cfg.speed_scale)
         else:

@@ -130,6 +130,7 @@ def planning_world(
     fine_voxel: float | None = None,
     gap: float | None = None,
     board: trimesh.Trimesh | None = None,
+    clearance: float = 0.0,
 ) -> PlanningWorld:
     """The planning world: surface slab, voxel obstacles, attached (or placed) object.
 
@@ -149,6 +150,9 @@ def planning_world(
         gap: The planning arm's finger gap in this world, metres (None: as the joint states
             say); the fingers opened to let go are checked with the gap they open to.
         board: The board over the surface (:func:`roof`), an obstacle too (None: none).
+        clearance: Room the arm and what it holds must keep from every obstacle, the surface
+            slab and the board included (:class:`~placebench.motion.planning_world.PlanningWorld`),
+            metres.
     """
     if fine_voxel is None:
         voxels = voxel_obstacles(obstacles, voxel)
@@ -169,4 +173,4 @@ def planning_world(
         fingers = ArmNames.of(side).finger_joints
         finger = np.isin(np.asarray(states.names), fingers)
         states = replace(states, positions=np.where(finger, gap / len(fingers), states.positions))
-    return PlanningWorld(states, side, boxes, meshes, mesh_attached)
+    return PlanningWorld(states, side, boxes, meshes, mesh_attached, clearance)
