@@ -151,7 +151,7 @@ def test_the_back_out_is_never_a_move_known_to_touch(
     import placebench.placing.thesis_placer as tp
 
     monkeypatch.setattr(tp, "straight_path", lambda *a, **k: [_q(0.0), _q(0.1)])
-    placer = tp.ThesisPlacer()
+    placer = tp.ThesisPlacer(config=PlaceConfig(transfer_clearance=0.0))  # the way back: planned at contact
     worlds = {placer.config.retreat_clearance: _World(padded), 0.0: _World(unpadded)}
 
     def world(

@@ -15,6 +15,7 @@ from placebench.motion.ik import ArmIK, IKFailure
 from placebench.motion.planning_world import BoxObstacle, PlanningWorld
 from placebench.motion.rrt import PlanFailure, PlannerConfig, RRTConnect
 from placebench.pipeline.catalog import PLANNER
+from placebench.placing.arm_moves import plan_with_room
 from placebench.robot.driver import RobotDriver
 from placebench.robot.names import Side
 from placebench.sim.simulation import Simulation
@@ -159,6 +160,40 @@ def test_planner_finds_collision_free_paths_around_a_shelf(world: PlanningWorld,
     # Collision-free at a resolution finer than 5 mm of arm motion.
     for a, b in zip(result.path[:-1], result.path[1:], strict=True):
         assert world.segment_free(a, b, resolution=0.002)
+
+
+def test_a_transfer_keeps_the_room_its_ends_have(driver: RobotDriver, world: PlanningWorld) -> None:
+    """``plan_with_room`` plans in the world keeping as much of the clearance as both ends have
+    (less 1 mm): every configuration along its path has that much room; the same query with a
+    wall 1 mm from the goal's hand is planned at contact and still found."""
+    start, goal = _problem(world, np.random.default_rng(1))
+    states = driver.sensors.joint_states()
+    clear = PlanningWorld(states, Side.RIGHT, [TABLE, SHELF], clearance=0.01)
+    keep = min(0.01, clear.room(start), clear.room(goal)) - 0.001
+    assert keep >= 0.005  # the query has room to keep
+    result = plan_with_room(RRTConnect(), world, clear, start, goal, np.random.default_rng(2))
+    assert result.success, result.failure
+    np.testing.assert_allclose(result.path[[0, -1]], [start, goal])
+    for a, b in zip(result.path[:-1], result.path[1:], strict=True):
+        for t in np.linspace(0.0, 1.0, 25):
+            assert clear.room(a + t * (b - a)) >= keep - 1e-4
+    # A wall just under the goal's hand: its ends have no room to keep, and the plan keeps none.
+    tool = world.tool_pose(goal).position
+    heights = np.arange(-0.1, 0.3, 0.0005)
+    depth = next(h for h in heights if not _wall(states, tool, h, 0.0).in_collision(goal))
+    walled = _wall(states, tool, depth + 0.001, 0.01)
+    assert 0.0 < walled.room(goal) < 0.002
+    contact = _wall(states, tool, depth + 0.001, 0.0)
+    again = plan_with_room(RRTConnect(), contact, walled, start, goal, np.random.default_rng(2))
+    assert again.success, again.failure
+    with pytest.raises(ValueError, match="clearance"):
+        clear.with_clearance(0.02)
+
+
+def _wall(states, tool: np.ndarray, below: float, clearance: float) -> PlanningWorld:  # type: ignore[no-untyped-def]
+    """A world of a thin wall whose top is ``below`` metres under ``tool`` (and the shelf)."""
+    wall = BoxObstacle(np.array([tool[0], tool[1], tool[2] - below - 0.01]), np.array([0.08, 0.08, 0.01]))
+    return PlanningWorld(states, Side.RIGHT, [wall, SHELF], clearance=clearance)
 
 
 def test_planner_is_deterministic_for_a_seed(world: PlanningWorld) -> None:

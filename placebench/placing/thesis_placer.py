@@ -138,7 +138,7 @@ class ThesisPlacer(Placer):
         clearance = self.config.transfer_clearance
         if clearance <= 0:
             return None
-        return self._world(robot, side, surface, obstacles, board, model, placed, clearance=clearance)
+        return self._world(robot, side, surface, obstacles, board, model, placed=placed, clearance=clearance)
 
     def run(
         self,
