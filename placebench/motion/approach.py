@@ -128,7 +128,7 @@ def drive_to(
         BasePathError: If no path exists in the seen map.
     """
     path = plan_base_path(robot.base.pose(), goal, obstacles, robot_radius=radius)
-    drive_along(robot.base, path)
+    drive_along(robot.base, path, obstacles)
 
 
 def turning_point(pose: PlanarPose, distance: float = TURN_DISTANCE) -> PlanarPose:
@@ -170,7 +170,7 @@ def drive_in(
             raise
         drive_to(robot, goal, obstacles)
         return
-    drive_along(robot.base, way_in)
+    drive_along(robot.base, way_in, obstacles)
 
 
 def drive_to_stand_off(robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64]) -> bool:

@@ -8,6 +8,7 @@ where a straight drive would hit something. The last waypoint carries the goal h
 from __future__ import annotations
 
 import heapq
+import logging
 import math
 
 import numpy as np
@@ -16,11 +17,17 @@ from scipy.spatial import cKDTree
 
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import PlanarPose
+from placebench.motion.base_sweep import leg_poses, sweep_clear
 from placebench.robot.base import Base
 from placebench.robot.stage_views import BaseView
 
+logger = logging.getLogger(__name__)
+
 #: Radius of the PR2's footprint with its arms folded, metres.
 ROBOT_RADIUS = 0.45
+#: Room the base's square keeps from every seen point at a goal, at the goal's heading, metres
+#: (the driver's tolerance on a base goal): a goal 0.40 m from a drum had its corner in the drum.
+GOAL_MARGIN = 0.01
 
 
 class BasePathError(PlacebenchError):
@@ -46,7 +53,8 @@ def plan_base_path(
         margin: Extra map extent around start and goal, metres.
 
     Raises:
-        BasePathError: If the goal is blocked or unreachable.
+        BasePathError: If the goal is blocked (within ``robot_radius`` of a point, or the base's
+            square at the goal's heading within :data:`GOAL_MARGIN` of one) or unreachable.
     """
     pts = np.asarray(obstacles_xy, dtype=float).reshape(-1, 2)
     lo = np.minimum([start.x, start.y], [goal.x, goal.y]) - margin
@@ -68,6 +76,11 @@ def plan_base_path(
     if tree is not None and float(tree.query([goal.x, goal.y])[0]) < robot_radius:
         raise BasePathError(
             f"the base goal ({goal.x:.2f}, {goal.y:.2f}) is within {robot_radius} m of an obstacle"
+        )
+    if tree is not None and not sweep_clear(np.array([[goal.x, goal.y, goal.yaw]]), tree, margin=GOAL_MARGIN):
+        raise BasePathError(
+            f"the base's square at its goal ({goal.x:.2f}, {goal.y:.2f}, {math.degrees(goal.yaw):.0f} deg) "
+            f"comes within {GOAL_MARGIN} m of an obstacle"
         )
     occ[g] = False  # the goal itself is free (its cell centre may be a little closer)
     occ[s] = False  # the robot is where it is
@@ -121,11 +134,41 @@ def plan_base_path(
     return out or [goal]
 
 
-def drive_along(base: Base | BaseView, path: list[PlanarPose]) -> bool:
-    """Drives the base through the waypoints; returns whether the last was reached."""
+def drive_along(base: Base | BaseView, path: list[PlanarPose], seen: ArrayLike | None = None) -> bool:
+    """Drives the base through the waypoints; returns whether the last was reached.
+
+    Args:
+        base: The base.
+        path: The waypoints.
+        seen: The seen obstacle points (x, y), shape (K, 2): where given, a leg whose turn would
+            swing the base's square into them (:func:`~placebench.motion.base_sweep.sweep_clear`)
+            is driven as a turn on the spot and then the drive, or the drive and then the turn,
+            whichever is clear (as planned where neither is).
+    """
+    pts = np.asarray(seen, dtype=float).reshape(-1, 2) if seen is not None else np.zeros((0, 2))
+    tree = cKDTree(pts) if len(pts) else None
     result = None
     for waypoint in path:
-        result = base.go_to(waypoint)
-        if not result.reached:
-            return False
+        legs = [waypoint] if tree is None else _clear_legs(base.pose(), waypoint, tree)
+        for leg in legs:
+            result = base.go_to(leg)
+            if not result.reached:
+                return False
     return result is None or result.reached
+
+
+def _clear_legs(here: PlanarPose, goal: PlanarPose, tree: cKDTree) -> list[PlanarPose]:
+    """The goals to drive through: ``[goal]`` if clear, else turning first or last, if clear.
+
+    ``[goal]`` where neither is clear either.
+    """
+    if sweep_clear(leg_poses(here, goal), tree):
+        return [goal]
+    for via in (PlanarPose(here.x, here.y, goal.yaw), PlanarPose(goal.x, goal.y, here.yaw)):
+        if sweep_clear(np.vstack([leg_poses(here, via), leg_poses(via, goal)]), tree):
+            logger.debug(
+                "the base turns at (%.2f, %.2f): its corners would sweep what was seen", via.x, via.y
+            )
+            return [via, goal]
+    logger.debug("every way to (%.2f, %.2f) sweeps what was seen: driven as planned", goal.x, goal.y)
+    return [goal]

@@ -34,6 +34,10 @@ class BaseMotionResult:
     duration: float
 
 
+#: The base controller's proportional gain, 1/s (position and heading alike).
+BASE_GAIN = 2.0
+
+
 class BaseController(Controller):
     """Proportional pose controller commanding the base's velocity actuators (world frame).
 
@@ -47,7 +51,7 @@ class BaseController(Controller):
     def __init__(
         self,
         sim: Simulation,
-        gain: float = 2.0,
+        gain: float = BASE_GAIN,
         max_linear_speed: float = BASE_MAX_LINEAR_SPEED,
         max_angular_speed: float = BASE_MAX_ANGULAR_SPEED,
     ) -> None:
