@@ -38,8 +38,9 @@ def plan_with_room(
     """A plan from ``start`` to ``goal`` (shape (7,), radians) that keeps room where it can.
 
     The arm follows a plan within a few millimetres (a held load sags the wrist, the servos lag),
-    and a path planned at contact grazed what it passed. The plan keeps as much of ``clear``'s
-    clearance as both ends have (less :data:`ROOM_SLACK`) where that is at least
+    and a path planned at contact grazed what it passed. The plan keeps the least of ``clear``'s
+    clearance and each end's room (:meth:`~placebench.motion.planning_world.PlanningWorld.room`,
+    itself at most that clearance), less :data:`ROOM_SLACK`, where that is at least
     :data:`LEAST_CLEARANCE` and such a plan is found; else it is planned in ``world``.
 
     Args:
@@ -53,7 +54,7 @@ def plan_with_room(
     if clear is not None:
         keep = min(clear.clearance, clear.room(start), clear.room(goal)) - ROOM_SLACK
         if keep >= LEAST_CLEARANCE:
-            plan = planner.plan(clear.with_clearance(min(keep, clear.clearance)), start, goal, rng)
+            plan = planner.plan(clear.with_clearance(keep), start, goal, rng)
             if plan.success or plan.failure is PlanFailure.WALL_TIMEOUT:
                 return plan
             logger.debug("no plan keeping %.3f m from everything seen (%s)", keep, plan.failure)

@@ -41,10 +41,11 @@ class PlaceConfig:
         speed_scale: Fraction of the joint velocity limits for transfers.
         transfer_clearance: Room the planned transfer to the pre-place pose and the way back to
             the carry pose keep from everything seen (the surface slab, the board over it, the
-            voxels), where a plan that keeps it exists; else the plan keeps none (0: never asked),
-            metres. The arm follows a plan within millimetres, and a plan at contact grazed the
-            shelves it passed (``surfaces``: the forearm on a board's front edge, a finger on a
-            side panel's top).
+            voxels), at most: the plan keeps the least of it and each end's room, less 1 mm
+            (:func:`~placebench.placing.arm_moves.plan_with_room`), where a plan that keeps that
+            exists; else the plan keeps none (0: never asked), metres. The arm follows a plan
+            within millimetres, and a plan at contact grazed the shelves it passed
+            (``surfaces``: the forearm on a board's front edge, a finger on a side panel's top).
         transfer_tolerance: Largest joint error, radians, at which a transfer that ended at rest
             short of the pre-place pose still goes on to the descent. A held load sags the wrist
             by about 0.01-0.02 rad, above the driver's 0.5 deg for "reached"; the pre-place pose
