@@ -124,22 +124,6 @@ class ThesisPlacer(Placer):
             robot, side, surface, obstacles, attached, voxel, release, pad, fine, gap, board, clearance
         )
 
-    def _clear(
-        self,
-        robot: RobotInterface,
-        side: Side,
-        surface: Surface,
-        obstacles: NDArray[np.float64],
-        board: trimesh.Trimesh | None,
-        model: ObjectModel,
-        placed: Candidate | None = None,
-    ) -> PlanningWorld | None:
-        """The planning world keeping ``transfer_clearance`` from everything (None where it is 0)."""
-        clearance = self.config.transfer_clearance
-        if clearance <= 0:
-            return None
-        return self._world(robot, side, surface, obstacles, board, model, placed=placed, clearance=clearance)
-
     def run(
         self,
         robot: RobotInterface,
@@ -161,7 +145,10 @@ class ThesisPlacer(Placer):
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
         board = roof(obstacles, surface) if cfg.roof else None
         world = self._world(robot, side, surface, obstacles, board, model)
-        clear = self._clear(robot, side, surface, obstacles, board, model)
+        room = cfg.transfer_clearance  # the transfer and the way back keep room where they can
+        clear = (
+            self._world(robot, side, surface, obstacles, board, model, clearance=room) if room > 0 else None
+        )
         ik = ArmIK(world, posture=q_carry, restarts=cfg.ik_restarts, avoid_collisions=False)
         failures: Counter[str] = Counter()
         poses = (pose, *alternatives[: cfg.pose_fallbacks])
@@ -360,7 +347,12 @@ class ThesisPlacer(Placer):
         else:
             logger.debug("every straight way out touches something seen: none is taken")
         world = self._world(robot, side, surface, obstacles, ex.board, ex.model, placed=candidate)
-        clear = self._clear(robot, side, surface, obstacles, ex.board, ex.model, candidate)
+        room = cfg.transfer_clearance
+        clear = (
+            self._world(robot, side, surface, obstacles, ex.board, ex.model, candidate, clearance=room)
+            if room > 0
+            else None
+        )
         plan = plan_with_room(
             self.planner, world, clear, arm.joints.clip(arm.joint_positions()), ex.q_carry, rng
         )
