@@ -5,7 +5,8 @@ BaseController`): on a leg that also turns, the base's corners, 0.47 m from its 
 beyond the 0.40 m a base path keeps from what was seen where it cannot keep more
 (:data:`~placebench.motion.approach.PATH_CLEARANCE`), and they struck drums and ramps they passed
 (``full`` 63, 75, 147; ``surfaces`` 64). :func:`leg_poses` predicts a leg's poses under the
-controller's law (kinematically, at the control period); :func:`sweep_clear` checks the base's
+controller's law (:func:`~placebench.robot.base.commanded_velocity`, integrated at the control
+period); :func:`sweep_clear` checks the base's
 square at each of them against the seen points.
 """
 
@@ -18,9 +19,8 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from placebench.constants import CONTROL_PERIOD, DRIVER
-from placebench.geometry.pose import PlanarPose, wrap_angle
-from placebench.robot.base import BASE_GAIN
-from placebench.robot.limits import BASE_MAX_ANGULAR_SPEED, BASE_MAX_LINEAR_SPEED
+from placebench.geometry.pose import PlanarPose
+from placebench.robot.base import commanded_velocity
 
 #: Half the side of the base's square footprint (its slab, the widest part), metres.
 BASE_HALF_SIDE = 0.334
@@ -42,20 +42,14 @@ def leg_poses(start: PlanarPose, goal: PlanarPose, step: float = CONTROL_PERIOD)
         The poses ``(x, y, yaw)``, shape (N, 3), metres and radians, from ``start`` to within the
         driver's tolerance of ``goal``.
     """
-    x, y, yaw = start.x, start.y, start.yaw
-    out = [(x, y, yaw)]
+    here = start
+    out = [(start.x, start.y, start.yaw)]
     for _ in range(int(MAX_LEG_TIME / step)):
-        dx, dy = goal.x - x, goal.y - y
-        dyaw = wrap_angle(goal.yaw - yaw)
-        if math.hypot(dx, dy) < DRIVER.base_position and abs(dyaw) < DRIVER.base_yaw:
+        if here.distance_to(goal) < DRIVER.base_position and abs(here.yaw_error_to(goal)) < DRIVER.base_yaw:
             break
-        vx, vy = BASE_GAIN * dx, BASE_GAIN * dy
-        speed = math.hypot(vx, vy)
-        if speed > BASE_MAX_LINEAR_SPEED:
-            vx, vy = vx * BASE_MAX_LINEAR_SPEED / speed, vy * BASE_MAX_LINEAR_SPEED / speed
-        w = max(-BASE_MAX_ANGULAR_SPEED, min(BASE_MAX_ANGULAR_SPEED, BASE_GAIN * dyaw))
-        x, y, yaw = x + vx * step, y + vy * step, yaw + w * step
-        out.append((x, y, yaw))
+        vx, vy, w = commanded_velocity(here, goal)
+        here = PlanarPose(here.x + vx * step, here.y + vy * step, here.yaw + w * step)
+        out.append((here.x, here.y, here.yaw))
     return np.array(out)
 
 

@@ -38,6 +38,42 @@ class BaseMotionResult:
 BASE_GAIN = 2.0
 
 
+def commanded_velocity(
+    here: PlanarPose,
+    goal: PlanarPose,
+    gain: float = BASE_GAIN,
+    max_linear_speed: float = BASE_MAX_LINEAR_SPEED,
+    max_angular_speed: float = BASE_MAX_ANGULAR_SPEED,
+) -> tuple[float, float, float]:
+    """The world-frame velocity ``(vx, vy, wz)`` the controller commands at ``here`` for ``goal``.
+
+    Proportional in position and heading, the speed clipped to ``max_linear_speed`` (m/s) and
+    the turn rate to ``max_angular_speed`` (rad/s); :class:`BaseController` writes it, and
+    :func:`~placebench.motion.base_sweep.leg_poses` predicts a drive with it.
+    """
+    return clip_velocity(
+        gain * (goal.x - here.x),
+        gain * (goal.y - here.y),
+        gain * here.yaw_error_to(goal),
+        max_linear_speed,
+        max_angular_speed,
+    )
+
+
+def clip_velocity(
+    vx: float, vy: float, wz: float, max_linear_speed: float, max_angular_speed: float
+) -> tuple[float, float, float]:
+    """``(vx, vy, wz)`` with the speed and the turn rate clipped to their limits.
+
+    Units: m/s and rad/s, the limits' as the velocity's.
+    """
+    v = np.array([vx, vy])
+    speed = float(np.linalg.norm(v))
+    if speed > max_linear_speed:
+        v *= max_linear_speed / speed
+    return float(v[0]), float(v[1]), max(-max_angular_speed, min(max_angular_speed, wz))
+
+
 class BaseController(Controller):
     """Proportional pose controller commanding the base's velocity actuators (world frame).
 
@@ -75,13 +111,9 @@ class BaseController(Controller):
 
     def command(self, data: mujoco.MjData, vx: float, vy: float, wz: float) -> None:
         """Writes a world-frame velocity command (m/s, m/s, rad/s), clipped to the speed limits."""
-        v = np.array([vx, vy])
-        speed = float(np.linalg.norm(v))
-        if speed > self.max_linear_speed:
-            v *= self.max_linear_speed / speed
-        w = max(-self.max_angular_speed, min(self.max_angular_speed, wz))
-        data.ctrl[self._act[0]] = v[0]
-        data.ctrl[self._act[1]] = v[1]
+        v0, v1, w = clip_velocity(vx, vy, wz, self.max_linear_speed, self.max_angular_speed)
+        data.ctrl[self._act[0]] = v0
+        data.ctrl[self._act[1]] = v1
         data.ctrl[self._act[2]] = w
 
     def update(self, sim: Simulation) -> None:
@@ -91,9 +123,12 @@ class BaseController(Controller):
             for a in self._act:
                 d.ctrl[a] = 0.0
             return
-        cur = self.pose(d)
-        g = self.gain
-        self.command(d, g * (self.goal.x - cur.x), g * (self.goal.y - cur.y), g * cur.yaw_error_to(self.goal))
+        v0, v1, w = commanded_velocity(
+            self.pose(d), self.goal, self.gain, self.max_linear_speed, self.max_angular_speed
+        )
+        d.ctrl[self._act[0]] = v0
+        d.ctrl[self._act[1]] = v1
+        d.ctrl[self._act[2]] = w
 
 
 class Base:
