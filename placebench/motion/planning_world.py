@@ -177,13 +177,8 @@ class PlanningWorld:
         self.checks += 1
         if np.any(qq < self.lower - 1e-9) or np.any(qq > self.upper + 1e-9):
             return True
-        d = self.data
-        d.qpos[self.qadr] = qq
-        mujoco.mj_kinematics(self.model, d)
-        mujoco.mj_collision(self.model, d)
-        if d.ncon == 0:
-            return False
-        return bool(np.any(d.contact.dist[: d.ncon] < self.clearance - margin))
+        n = self._contacts(qq)
+        return n > 0 and bool(np.any(self.data.contact.dist[:n] < self.clearance - margin))
 
     def room(self, q: ArrayLike) -> float:
         """The room between configuration ``q`` and the nearest obstacle, metres.
@@ -191,11 +186,19 @@ class PlanningWorld:
         At most :attr:`clearance` (what the obstacles' margins report; :attr:`clearance` where
         nothing is nearer), at most 0 where the arm touches an obstacle or the robot itself.
         """
+        n = self._contacts(np.asarray(q, dtype=float))
+        return float(min(self.clearance, *self.data.contact.dist[:n])) if n else self.clearance
+
+    def _contacts(self, q: NDArray[np.float64]) -> int:
+        """The number of contacts at arm configuration ``q``, in ``self.data.contact``.
+
+        Near pairs within the obstacles' margin count too.
+        """
         d = self.data
-        d.qpos[self.qadr] = np.asarray(q, dtype=float)
+        d.qpos[self.qadr] = q
         mujoco.mj_kinematics(self.model, d)
         mujoco.mj_collision(self.model, d)
-        return float(min(self.clearance, *d.contact.dist[: d.ncon])) if d.ncon else self.clearance
+        return int(d.ncon)
 
     def with_clearance(self, clearance: float) -> PlanningWorld:
         """This world keeping ``clearance`` (at most its own: its obstacles' margins), metres.
