@@ -32,12 +32,7 @@ from numpy.typing import NDArray
 
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
-from placebench.motion.rrt import (
-    PlanFailure,
-    Planner,
-    PlannerConfig,
-    RRTConnect,
-)
+from placebench.motion.rrt import PlanFailure, Planner, PlannerConfig, RRTConnect
 from placebench.outcomes import FailureReason
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
