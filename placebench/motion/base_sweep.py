@@ -6,8 +6,7 @@ beyond the 0.40 m a base path keeps from what was seen where it cannot keep more
 (:data:`~placebench.motion.approach.PATH_CLEARANCE`), and they struck drums and ramps they passed
 (``full`` 63, 75, 147; ``surfaces`` 64). :func:`leg_poses` predicts a leg's poses under the
 controller's law (:func:`~placebench.robot.base.commanded_velocity`, integrated at the control
-period); :func:`sweep_clear` checks the base's
-square at each of them against the seen points.
+period); :func:`sweep_clear` checks the base's square at each of them against the seen points.
 """
 
 from __future__ import annotations

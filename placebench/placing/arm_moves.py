@@ -52,7 +52,7 @@ def plan_with_room(
         rng: The stage's generator.
     """
     if clear is not None:
-        keep = min(clear.clearance, clear.room(start), clear.room(goal)) - ROOM_SLACK
+        keep = min(clear.room(start), clear.room(goal)) - ROOM_SLACK  # room is at most the clearance
         if keep >= LEAST_CLEARANCE:
             plan = planner.plan(clear.with_clearance(keep), start, goal, rng)
             if plan.success or plan.failure is PlanFailure.WALL_TIMEOUT:

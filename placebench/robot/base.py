@@ -111,10 +111,13 @@ class BaseController(Controller):
 
     def command(self, data: mujoco.MjData, vx: float, vy: float, wz: float) -> None:
         """Writes a world-frame velocity command (m/s, m/s, rad/s), clipped to the speed limits."""
-        v0, v1, w = clip_velocity(vx, vy, wz, self.max_linear_speed, self.max_angular_speed)
-        data.ctrl[self._act[0]] = v0
-        data.ctrl[self._act[1]] = v1
-        data.ctrl[self._act[2]] = w
+        self._write(data, *clip_velocity(vx, vy, wz, self.max_linear_speed, self.max_angular_speed))
+
+    def _write(self, data: mujoco.MjData, vx: float, vy: float, wz: float) -> None:
+        """Writes an already clipped velocity command to the three actuators."""
+        data.ctrl[self._act[0]] = vx
+        data.ctrl[self._act[1]] = vy
+        data.ctrl[self._act[2]] = wz
 
     def update(self, sim: Simulation) -> None:
         """Commands the velocity that drives the base toward its goal (zero without a goal)."""
@@ -123,12 +126,8 @@ class BaseController(Controller):
             for a in self._act:
                 d.ctrl[a] = 0.0
             return
-        v0, v1, w = commanded_velocity(
-            self.pose(d), self.goal, self.gain, self.max_linear_speed, self.max_angular_speed
-        )
-        d.ctrl[self._act[0]] = v0
-        d.ctrl[self._act[1]] = v1
-        d.ctrl[self._act[2]] = w
+        limits = (self.max_linear_speed, self.max_angular_speed)
+        self._write(d, *commanded_velocity(self.pose(d), self.goal, self.gain, *limits))
 
 
 class Base:
