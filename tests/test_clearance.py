@@ -268,3 +268,48 @@ def test_the_placer_tries_the_least_crowded_places_only_after_every_pose_lacks_r
     assert crowded
     assert all(c.site.crowded for c in crowded)
     assert {c.pose_rank for c in crowded} == {0}  # the best pose first, as ever
+
+
+class _IKBeyond:
+    """IK that reaches no release farther along x than ``x_max`` (the far part of a table)."""
+
+    def __init__(self, x_max: float) -> None:
+        self.x_max = x_max
+
+    def solve(self, release: Pose, q: np.ndarray, rng: np.random.Generator) -> object:
+        from types import SimpleNamespace
+
+        return SimpleNamespace(success=float(release.position[0]) < self.x_max, q=np.zeros(7))
+
+
+def test_where_every_roomy_site_fails_the_least_crowded_places_are_tried() -> None:
+    from collections import Counter
+
+    from placebench.placing.thesis_placer import ThesisPlacer
+    from tests.test_placing import box_model
+
+    model = box_model()  # 6 x 10 x 16 cm
+    poses = STABLE_POSE.create("bbox").compute(model, GripperModel.none())
+    free = np.zeros((40, 40), dtype=bool)
+    free[28:38, 12:22] = True  # a 20 cm patch far along x: room for the small face
+    free[4:9, 4:9] = True  # a 10 cm patch near the arm: room for no face with its margin
+    surface = table(free)
+    x_max = float(surface.free_space.origin[0] + 20 * CELL)  # the arm reaches only the near part
+    args = (_World(), _IKBeyond(x_max), np.zeros(7), surface)
+    placer = ThesisPlacer(site=SITE.create("clearance"))
+    assert placer.search.ranked(*args, poses, model, np.random.default_rng(0), Counter()) == []  # type: ignore[arg-type]
+    failures: Counter[str] = Counter()
+    found, had_sites = placer.search.search(*args, poses, model, np.random.default_rng(0), failures)  # type: ignore[arg-type]
+    assert had_sites
+    assert failures["ik_failed"] > 0  # the roomy sites were tried first
+    assert found
+    assert all(c.site.crowded for c in found)
+    assert all(c.release.position[0] < x_max for c in found)  # in the near patch
+    # The thesis's selection offers no crowded places: where its sites fail, it tries nothing more.
+    thesis = ThesisPlacer(site=SITE.create("any-reachable"))
+    nowhere = (_World(), _IKBeyond(-math.inf), np.zeros(7), surface)
+    alone: Counter[str] = Counter()
+    assert thesis.search.ranked(*nowhere, poses, model, np.random.default_rng(0), alone) == []  # type: ignore[arg-type]
+    both: Counter[str] = Counter()
+    assert thesis.search.search(*nowhere, poses, model, np.random.default_rng(0), both) == ([], True)  # type: ignore[arg-type]
+    assert both == alone

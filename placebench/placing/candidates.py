@@ -6,7 +6,8 @@ straight descent between them is checked against the planning world. One feasibl
 is kept (the next site is a different choice), up to ``max_plans`` candidates and
 ``max_candidates`` IK queries. Where a stable pose has no feasible candidate (the site selection
 offers no site, or none of its sites and rolls passes), the next-ranked pose is tried
-(``pose_fallbacks``).
+(``pose_fallbacks``). Where no pose has one, the selection's least crowded places are searched
+the same way (:meth:`CandidateSearch.search`).
 """
 
 from __future__ import annotations
@@ -174,7 +175,7 @@ class CandidateSearch:
         site selection offers no site), and where it has room but none of its candidates passes
         (a pose the arm cannot reach: the support face toward the wrist wants the gripper under
         the surface). ``failures`` counts every pose's failed candidates. With ``crowded``, each
-        pose's sites are its selection's crowded ones (where no pose had a site).
+        pose's sites are its selection's crowded ones (see :meth:`search`).
         """
         for rank, pose in enumerate(poses):
             before = sum(failures.values())
@@ -186,3 +187,32 @@ class CandidateSearch:
             else:
                 logger.debug("no site for stable pose %d of %d", rank, len(poses))
         return []
+
+    def search(
+        self,
+        world: PlanningWorld,
+        ik: ArmIK,
+        q_now: NDArray[np.float64],
+        surface: Surface,
+        poses: Sequence[StablePose],
+        model: ObjectModel,
+        rng: np.random.Generator,
+        failures: Counter[str],
+        opened: PlanningWorld | None = None,
+    ) -> tuple[list[Candidate], bool]:
+        """The :meth:`ranked` candidates; where none passes, those of the least crowded places.
+
+        The selection's :meth:`~placebench.placing.site_selection.SiteSelector.crowded` places
+        are searched where no pose has a site, and also where the poses' sites all fail (IK, the
+        descent or the opened fingers: a site with room at the edge of reach): a place with less
+        room that the arm reaches is a better try than none (``clearance``; the thesis's
+        ``any-reachable`` offers no crowded places, so its search ends as before).
+
+        Returns:
+            The candidates, and whether the selection offered any site before the crowded ones.
+        """
+        found = self.ranked(world, ik, q_now, surface, poses, model, rng, failures, opened)
+        had_sites = sum(failures.values()) > 0
+        if not found:
+            found = self.ranked(world, ik, q_now, surface, poses, model, rng, failures, opened, True)
+        return found, had_sites

@@ -11,8 +11,9 @@ within reach) are ranked by clearance (the distance from the cell to the nearest
 reach costs accuracy), then by closeness to the arm's preferred reach, then by the number of rolls
 that fit; each site carries the rolls that fit there, so the placer tries no other.
 
-Where the footprint fits nowhere in reach in any of the stable poses the placer may use, rather
-than give up (the thesis's ``any-reachable`` sets the object down on such tables and often
+Where the footprint fits nowhere in reach in any of the stable poses the placer may use, or
+where it fits but no candidate there passes (IK, the descent, the opened fingers), rather than
+give up (the thesis's ``any-reachable`` sets the object down on such tables and often
 succeeds: the margin, the 2 cm cells and the unseen shadows behind the clutter all count against
 room), it offers the reachable free cells of most clearance (:meth:`Clearance.crowded`), every
 roll, marked ``crowded``; the placer's checks of the arm, the descent and the opened fingers

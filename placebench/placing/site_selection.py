@@ -77,7 +77,7 @@ class SiteSelector(abc.ABC):
     def crowded(
         self, surface: Surface, pose: StablePose, model: ObjectModel, shoulder: NDArray[np.float64]
     ) -> list[PlacementSite]:
-        """Sites to try where :meth:`select` offered none for any stable pose, best first.
+        """Sites to try where no stable pose has a feasible candidate at :meth:`select`'s, best first.
 
         The arguments are :meth:`select`'s. A selection that refuses crowded places
         (``empty_reason`` ``no_room``) may offer its least crowded ones here rather than give up;

@@ -150,27 +150,24 @@ class ThesisPlacer(Placer):
         # The fingers open to let go: at the release they must not open into what stands there.
         opened_gap = min(world.finger_gap + cfg.release_opening, GRIPPER_GAP_RANGE[1])
         opened = self._world(robot, side, surface, obstacles, board, None, gap=opened_gap)
-        found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures, opened)
+        search = self.search.search
+        found, had_sites = search(world, ik, q_carry, surface, poses, model, rng, failures, opened)
         tried = int(sum(failures.values())) + len(found)
         empty = (
             f"{self.site.name}: no reachable site on the surface"
             + (" has room for the object" if self.site.empty_reason is FailureReason.NO_ROOM else "")
             + (f" in any of its {len(poses)} best stable poses" if len(poses) > 1 else "")
         )
-        if not found and tried == 0:
-            # No pose has a site: the selection's least crowded places, if it offers any.
-            found = self.search.ranked(world, ik, q_carry, surface, poses, model, rng, failures, opened, True)
-            tried = int(sum(failures.values())) + len(found)
-            if found:
-                logger.info("%s; trying its least crowded places", empty)
-            elif tried:
-                return PlaceResult.not_released(
-                    tried,
-                    dict(failures),
-                    self.site.empty_reason,
-                    f"{empty}, and no candidate at its least crowded places passed IK and the descent "
-                    f"check ({dict(failures)})",
-                )
+        if found and found[0].site.crowded:
+            logger.info("%s; trying its least crowded places", "no site passed" if had_sites else empty)
+        if not found and tried and not had_sites:
+            return PlaceResult.not_released(
+                tried,
+                dict(failures),
+                self.site.empty_reason,
+                f"{empty}, and no candidate at its least crowded places passed IK and the descent "
+                f"check ({dict(failures)})",
+            )
         if not found:
             if tried == 0:
                 return PlaceResult.not_released(0, {}, self.site.empty_reason, empty)
