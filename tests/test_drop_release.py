@@ -82,3 +82,27 @@ def test_without_a_gripper_it_is_the_thesis() -> None:
     thesis = ThesisStablePose().compute(model, GripperModel.none())
     drop = STABLE_POSE.create("thesis-drop").compute(model, GripperModel.none())
     assert [p.normal.tolist() for p in drop] == [p.normal.tolist() for p in thesis]
+
+
+def test_else_drop_is_the_thesis_where_it_has_a_face() -> None:
+    for model, gap in (
+        (_model(trimesh.creation.box(extents=[0.05, 0.06, 0.16])), 0.06),
+        (_flat_pack(), 0.045),
+    ):
+        gripper = GripperModel.for_gap(gap)
+        thesis = ThesisStablePose().compute(model, gripper)
+        assert thesis
+        last = STABLE_POSE.create("thesis-else-drop").compute(model, gripper)
+        assert [p.normal.tolist() for p in last] == [p.normal.tolist() for p in thesis]
+        assert [p.offset for p in last] == [p.offset for p in thesis]
+
+
+def test_else_drop_drops_only_where_the_thesis_has_no_face() -> None:
+    model = _model(trimesh.creation.box(extents=[0.03, 0.045, 0.02]))  # inside the fingers
+    gripper = GripperModel.for_gap(0.045)
+    assert ThesisStablePose().compute(model, gripper) == []  # the trial would end no_stable_pose
+    last = STABLE_POSE.create("thesis-else-drop").compute(model, gripper)
+    drop = STABLE_POSE.create("thesis-drop").compute(model, gripper)
+    assert last
+    assert [p.normal.tolist() for p in last] == [p.normal.tolist() for p in drop]
+    assert all(0.0 < cut_depth(gripper, p) <= MAX_DROP for p in last)  # each released as a drop

@@ -67,6 +67,7 @@ def test_the_catalog_lists_every_built_in() -> None:
             "thesis",
             "thesis-margin",
             "thesis-drop",
+            "thesis-else-drop",
             "thesis-steady",
             "tipping",
             "quasi-static",

@@ -22,7 +22,7 @@ from placebench.placing.site_selection import AnyReachable, SiteSelector
 from placebench.placing.thesis_placer import ThesisPlacer
 from placebench.plugins import Entry, Registry
 from placebench.stable_pose.bbox import BoundingBoxStablePose
-from placebench.stable_pose.drop_release import DropReleaseStablePose
+from placebench.stable_pose.drop_release import DropAsLastResort, DropReleaseStablePose
 from placebench.stable_pose.oracle import OracleStablePose
 from placebench.stable_pose.quasi_static import QuasiStaticStablePose
 from placebench.stable_pose.ransac_plane import RansacPlaneStablePose
@@ -51,6 +51,11 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
                 "thesis-drop",
                 DropReleaseStablePose,
                 "thesis patches, then faces released as a short drop where the fingers would touch",
+            ),
+            (
+                "thesis-else-drop",
+                DropAsLastResort,
+                "thesis patches; only where there are none, faces released as a short drop",
             ),
             (
                 "thesis-steady",

@@ -11,6 +11,12 @@ spares them or not (a plate's bottom before its rim's sliver). The placer releas
 plane the gripper's boxes cut with its drop clearance above the surface
 (:func:`placebench.placing.candidates.release_lift`, ``PlaceConfig.drop_clearance``, plus half the
 fingers' opening where they open toward the surface), and the object drops that far.
+
+``thesis-else-drop`` takes the drop only as a last resort: the thesis's faces where it has any
+(the same poses, so the same trials), and ``thesis-drop``'s only where every face puts a finger
+through the table, where the thesis has none and the trial would end ``no_stable_pose``. Measured
+in the robot, ``thesis-drop`` everywhere loses more trials to drops than it gains (README,
+placing-quality figures); taken only where the thesis gives up, a drop can only gain.
 """
 
 from __future__ import annotations
@@ -61,3 +67,13 @@ class DropReleaseStablePose(ThesisStablePose):
         if len(gripper.corners()) == 0:
             return self.candidates(model, gripper)
         return self.candidates(model, AllowedCut(gripper.boxes, self.max_drop))
+
+
+class DropAsLastResort(DropReleaseStablePose):
+    """The thesis's feasible patches; where there are none, faces released as a short drop."""
+
+    name = "thesis-else-drop"
+
+    def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
+        """The thesis's poses, or where it has none, ``thesis-drop``'s (see the module docstring)."""
+        return self.candidates(model, gripper) or super().compute(model, gripper)
