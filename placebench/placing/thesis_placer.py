@@ -150,8 +150,9 @@ class ThesisPlacer(Placer):
         # The fingers open to let go: at the release they must not open into what stands there.
         opened_gap = min(world.finger_gap + cfg.release_opening, GRIPPER_GAP_RANGE[1])
         opened = self._world(robot, side, surface, obstacles, board, None, gap=opened_gap)
-        search = self.search.search
-        found, had_sites = search(world, ik, q_carry, surface, poses, model, rng, failures, opened)
+        found, had_sites = self.search.search(
+            world, ik, q_carry, surface, poses, model, rng, failures, opened
+        )
         tried = int(sum(failures.values())) + len(found)
         empty = (
             f"{self.site.name}: no reachable site on the surface"
