@@ -247,7 +247,7 @@ def test_where_no_pose_has_room_the_least_crowded_reachable_cells_are_offered() 
     assert SITE.create("any-reachable").crowded(surface, pose, model, SHOULDER) == []  # the thesis's gives up
 
 
-def test_the_placer_tries_the_least_crowded_places_only_after_every_pose_lacks_room() -> None:
+def test_a_search_offers_the_least_crowded_places_only_when_asked() -> None:
     from collections import Counter
 
     from placebench.placing.thesis_placer import ThesisPlacer
