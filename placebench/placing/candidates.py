@@ -211,8 +211,9 @@ class CandidateSearch:
         Returns:
             The candidates, and whether the selection offered any site before the crowded ones.
         """
+        before = sum(failures.values())
         found = self.ranked(world, ik, q_now, surface, poses, model, rng, failures, opened)
-        had_sites = sum(failures.values()) > 0
+        had_sites = sum(failures.values()) > before
         if not found:
             found = self.ranked(world, ik, q_now, surface, poses, model, rng, failures, opened, True)
         return found, had_sites
