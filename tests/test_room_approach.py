@@ -133,3 +133,4 @@ def test_the_pipeline_hands_the_approach_the_footprints_of_the_poses_the_placer_
         assert np.allclose(got.polygon, want.polygon)
         assert got.margin == want.margin
     assert first_context(Side.LEFT, model, poses, 0).alternatives == ()
+    assert np.array_equal(context.carried, model.hull.vertices)  # what the drives keep clear

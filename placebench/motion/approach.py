@@ -25,6 +25,7 @@ from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
+from placebench.motion.carried_sweep import CARRIED_MARGIN, CarriedCheck
 from placebench.perception.surface import Surface
 from placebench.perception.views import base_obstacles
 
@@ -113,7 +114,11 @@ def already_at(here: PlanarPose, goal: PlanarPose) -> bool:
 
 
 def drive_to(
-    robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64], radius: float = PATH_CLEARANCE
+    robot: RobotInterface,
+    goal: PlanarPose,
+    obstacles: NDArray[np.float64],
+    radius: float = PATH_CLEARANCE,
+    carried: CarriedCheck | None = None,
 ) -> None:
     """Plans a base path to ``goal`` around ``obstacles`` (shape (K, 2)) and drives it.
 
@@ -123,12 +128,39 @@ def drive_to(
         obstacles: Seen obstacle points (x, y), shape (K, 2).
         radius: Clearance the path keeps from every point, metres (by default less than the
             stand-off, so that a stand-off goal can be reached).
+        carried: The carried object's check, for the drive's legs
+            (:func:`~placebench.motion.base_planner.drive_along`); None: not checked.
 
     Raises:
         BasePathError: If no path exists in the seen map.
     """
     path = plan_base_path(robot.base.pose(), goal, obstacles, robot_radius=radius)
-    drive_along(robot.base, path, obstacles)
+    drive_along(robot.base, path, obstacles, carried)
+
+
+def carried_check(robot: RobotInterface, context: StageContext) -> CarriedCheck | None:
+    """The carried object's check for a drive from here.
+
+    The modelled object (``context.carried``) at the holding gripper's tool pose, against every
+    point seen; None where nothing is modelled.
+    """
+    if len(context.carried) == 0:
+        return None
+    tool = robot.arm(context.side).tool_pose()
+    return CarriedCheck.of(context.carried, tool, robot.base.pose(), context.seen)
+
+
+def refuse_carried_collision(goal: PlanarPose, carried: CarriedCheck | None) -> None:
+    """Raises where the carried object, with the base at ``goal``, would stand in what was seen.
+
+    Raises:
+        BasePathError: If it would.
+    """
+    if carried is not None and not carried.clear(np.array([[goal.x, goal.y, goal.yaw]])):
+        raise BasePathError(
+            f"with the base at its goal ({goal.x:.2f}, {goal.y:.2f}, {math.degrees(goal.yaw):.0f} deg) "
+            f"the carried object comes within {CARRIED_MARGIN} m of what was seen"
+        )
 
 
 def turning_point(pose: PlanarPose, distance: float = TURN_DISTANCE) -> PlanarPose:
@@ -139,7 +171,11 @@ def turning_point(pose: PlanarPose, distance: float = TURN_DISTANCE) -> PlanarPo
 
 
 def drive_in(
-    robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64], direct: bool = False
+    robot: RobotInterface,
+    goal: PlanarPose,
+    obstacles: NDArray[np.float64],
+    direct: bool = False,
+    carried: CarriedCheck | None = None,
 ) -> None:
     """Drives to ``goal``'s :func:`turning_point`, then the last :data:`TURN_DISTANCE` straight in.
 
@@ -154,27 +190,38 @@ def drive_in(
         obstacles: Seen obstacle points (x, y), shape (K, 2).
         direct: Where no way to the turning point exists, plan straight to ``goal`` (turning
             on the way) instead of raising.
+        carried: The carried object's check (:func:`carried_check`): a goal where it would stand
+            in what was seen is refused before the base moves, and the legs keep it clear where
+            they can; None: not checked.
 
     Raises:
-        BasePathError: If no way was found.
+        BasePathError: If no way was found, or the goal is refused.
     """
+    refuse_carried_collision(goal, carried)
     back = turning_point(goal)
     way_in = plan_base_path(back, goal, obstacles, robot_radius=PATH_CLEARANCE)
     try:
         try:
-            drive_to(robot, back, obstacles, CORNER_CLEARANCE)
+            drive_to(robot, back, obstacles, CORNER_CLEARANCE, carried)
         except BasePathError:  # no way with that much room: the stand-off's
-            drive_to(robot, back, obstacles)
+            drive_to(robot, back, obstacles, carried=carried)
     except BasePathError:
         if not direct:
             raise
-        drive_to(robot, goal, obstacles)
+        drive_to(robot, goal, obstacles, carried=carried)
         return
-    drive_along(robot.base, way_in, obstacles)
+    drive_along(robot.base, way_in, obstacles, carried)
 
 
-def drive_to_stand_off(robot: RobotInterface, goal: PlanarPose, obstacles: NDArray[np.float64]) -> bool:
+def drive_to_stand_off(
+    robot: RobotInterface,
+    goal: PlanarPose,
+    obstacles: NDArray[np.float64],
+    carried: CarriedCheck | None = None,
+) -> bool:
     """Drives in to ``goal`` (:func:`drive_in`, planning straight to it as a last resort).
+
+    The carried object is checked where ``carried`` is given.
 
     Returns:
         Whether the drive was skipped, the base already being there (:func:`already_at`).
@@ -184,7 +231,7 @@ def drive_to_stand_off(robot: RobotInterface, goal: PlanarPose, obstacles: NDArr
     """
     if already_at(robot.base.pose(), goal):
         return True
-    drive_in(robot, goal, obstacles, direct=True)
+    drive_in(robot, goal, obstacles, direct=True, carried=carried)
     return False
 
 
@@ -209,5 +256,6 @@ class ClosestPointApproach(Approacher):
     ) -> ApproachResult:
         """Plans, drives in (avoiding seen obstacles) and looks at the surface (takes no views)."""
         goal = approach_goal(surface, robot.base.pose())
-        skipped = drive_to_stand_off(robot, goal, base_obstacles(context.seen))
+        carried = carried_check(robot, context)
+        skipped = drive_to_stand_off(robot, goal, base_obstacles(context.seen), carried)
         return arrival(robot, goal, skipped, surface)

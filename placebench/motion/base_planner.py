@@ -18,6 +18,7 @@ from scipy.spatial import cKDTree
 from placebench.exceptions import PlacebenchError
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_sweep import leg_poses, sweep_clear
+from placebench.motion.carried_sweep import CarriedCheck
 from placebench.robot.base import Base
 from placebench.robot.stage_views import BaseView
 
@@ -25,6 +26,9 @@ logger = logging.getLogger(__name__)
 
 #: Radius of the PR2's footprint with its arms folded, metres.
 ROBOT_RADIUS = 0.45
+#: Headings (evenly spaced, the present one among them) at which a leg that sweeps what was seen
+#: may be driven instead (:func:`drive_along`).
+LEG_HEADINGS = 12
 #: Room the base's square keeps from every seen point at a goal, at the goal's heading, metres
 #: (the driver's tolerance on a base goal): a goal 0.40 m from a drum had its corner in the drum.
 GOAL_MARGIN = 0.01
@@ -134,7 +138,12 @@ def plan_base_path(
     return out or [goal]
 
 
-def drive_along(base: Base | BaseView, path: list[PlanarPose], seen: ArrayLike | None = None) -> bool:
+def drive_along(
+    base: Base | BaseView,
+    path: list[PlanarPose],
+    seen: ArrayLike | None = None,
+    carried: CarriedCheck | None = None,
+) -> bool:
     """Drives the base through the waypoints; returns whether the last was reached.
 
     Args:
@@ -144,12 +153,15 @@ def drive_along(base: Base | BaseView, path: list[PlanarPose], seen: ArrayLike |
             swing the base's square into them (:func:`~placebench.motion.base_sweep.sweep_clear`)
             is driven as a turn on the spot and then the drive, or the drive and then the turn,
             whichever is clear (as planned where neither is).
+        carried: Where given, a leg must also keep the carried object clear of what was seen
+            (:class:`~placebench.motion.carried_sweep.CarriedCheck`), likewise.
     """
     pts = np.asarray(seen, dtype=float).reshape(-1, 2) if seen is not None else np.zeros((0, 2))
     tree = cKDTree(pts) if len(pts) else None
     result = None
     for waypoint in path:
-        legs = [waypoint] if tree is None else _clear_legs(base.pose(), waypoint, tree)
+        checked = tree is not None or carried is not None
+        legs = _clear_legs(base.pose(), waypoint, tree, carried) if checked else [waypoint]
         for leg in legs:
             result = base.go_to(leg)
             if not result.reached:
@@ -157,18 +169,44 @@ def drive_along(base: Base | BaseView, path: list[PlanarPose], seen: ArrayLike |
     return result is None or result.reached
 
 
-def _clear_legs(here: PlanarPose, goal: PlanarPose, tree: cKDTree) -> list[PlanarPose]:
+def _clear(poses: np.ndarray, tree: cKDTree | None, carried: CarriedCheck | None) -> bool:
+    """Whether the base's square and the carried object miss what was seen at every pose."""
+    if tree is not None and not sweep_clear(poses, tree):
+        return False
+    return carried is None or carried.clear(poses)
+
+
+def _clear_legs(
+    here: PlanarPose, goal: PlanarPose, tree: cKDTree | None, carried: CarriedCheck | None = None
+) -> list[PlanarPose]:
     """The goals to drive through: ``[goal]`` if clear, else turning first or last, if clear.
 
-    ``[goal]`` where neither is clear either.
+    Where neither is, the base (which drives sideways as well as ahead) turns on the spot to one of
+    :data:`LEG_HEADINGS` headings, drives there at it and turns to the goal's heading at the end:
+    the first of these that is clear, nearest the present heading first. ``[goal]`` where none is.
     """
-    if sweep_clear(leg_poses(here, goal), tree):
+    if _clear(leg_poses(here, goal), tree, carried):
         return [goal]
     for via in (PlanarPose(here.x, here.y, goal.yaw), PlanarPose(goal.x, goal.y, here.yaw)):
-        if sweep_clear(np.vstack([leg_poses(here, via), leg_poses(via, goal)]), tree):
+        if _clear(np.vstack([leg_poses(here, via), leg_poses(via, goal)]), tree, carried):
             logger.debug(
-                "the base turns at (%.2f, %.2f): its corners would sweep what was seen", via.x, via.y
+                "the base turns at (%.2f, %.2f): its corners or the carried object would sweep what was seen",
+                via.x,
+                via.y,
             )
             return [via, goal]
+    turns = sorted(range(1, LEG_HEADINGS), key=lambda k: min(k, LEG_HEADINGS - k))
+    for k in turns:
+        yaw = here.yaw + 2.0 * math.pi * k / LEG_HEADINGS
+        legs = [PlanarPose(here.x, here.y, yaw), PlanarPose(goal.x, goal.y, yaw), goal]
+        poses = np.vstack([leg_poses(a, b) for a, b in zip([here, *legs[:-1]], legs, strict=True)])
+        if _clear(poses, tree, carried):
+            logger.debug(
+                "the base drives to (%.2f, %.2f) at %.0f deg: every other way sweeps what was seen",
+                goal.x,
+                goal.y,
+                math.degrees(yaw),
+            )
+            return legs
     logger.debug("every way to (%.2f, %.2f) sweeps what was seen: driven as planned", goal.x, goal.y)
     return [goal]

@@ -45,11 +45,13 @@ from placebench.motion.approach import (
     already_at,
     approach_goal,
     arrival,
+    carried_check,
     drive_in,
     drive_to_stand_off,
     turning_point,
 )
 from placebench.motion.base_planner import BasePathError
+from placebench.motion.carried_sweep import CarriedCheck
 from placebench.perception.free_space import clearance_map, clearance_rank, fitting_cells
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
@@ -217,19 +219,21 @@ class RoomApproach(Approacher):
         here = robot.base.pose()
         side, footprints = context.side, context.footprints
         goal = first = approach_goal(surface, here)
+        carried = carried_check(robot, context)
         try:
-            drive_to_stand_off(robot, first, obstacles)
+            drive_to_stand_off(robot, first, obstacles, carried)
         except BasePathError:
-            # The thesis's goal is ruled out (beside other furniture, say): a goal beside room
-            # already seen, else before another edge of the outline.
+            # The thesis's goal is ruled out (beside other furniture, or the carried object in
+            # what stands on the surface): a goal beside room already seen, else before another
+            # edge of the outline.
             others = first_room_goals(surface, footprints, here, side) + edge_goals(surface, here)
-            goal = first = self._drive(robot, others, obstacles)
+            goal = first = self._drive(robot, others, obstacles, carried)
         # From afar, what stands on a crowded table hides much of its top: look again here.
         updated = self.look_again(robot, surface, rng)
         goals = room_plan(updated, footprints, first, robot.base.pose(), side)
         if goals:
             robot.base.go_to(turning_point(robot.base.pose()))
-            goal = self._drive(robot, goals, obstacles)
+            goal = self._drive(robot, goals, obstacles, carried)
         return arrival(robot, goal, robot.base.pose().distance_to(here) < SKIP_DISTANCE, surface, updated)
 
     def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:
@@ -241,8 +245,15 @@ class RoomApproach(Approacher):
         return replace(surface, free_space=fs)
 
     @staticmethod
-    def _drive(robot: RobotInterface, goals: list[PlanarPose], obstacles: NDArray[np.float64]) -> PlanarPose:
+    def _drive(
+        robot: RobotInterface,
+        goals: list[PlanarPose],
+        obstacles: NDArray[np.float64],
+        carried: CarriedCheck | None = None,
+    ) -> PlanarPose:
         """Drives in (:func:`~placebench.motion.approach.drive_in`) to the first of ``goals`` with a path.
+
+        With ``carried``, a goal where the carried object would stand in what was seen is skipped.
 
         Returns:
             The goal driven to.
@@ -256,7 +267,7 @@ class RoomApproach(Approacher):
             if already_at(here, goal):
                 return goal
             try:
-                drive_in(robot, goal, obstacles)
+                drive_in(robot, goal, obstacles, carried=carried)
             except BasePathError as exc:
                 error = exc
                 continue

@@ -26,12 +26,16 @@ class StageContext:
             <placebench.placing.placer.Placer.pose_fallbacks>`), best first: a stage choosing
             where the object will go (``approach=room``) may look for room for these where the
             chosen pose has none.
+        carried: The modelled object's hull vertices in the holding gripper's tool frame, shape
+            (K, 3), metres: a stage driving the base keeps them clear of what was seen
+            (:mod:`~placebench.motion.carried_sweep`); empty: not checked.
     """
 
     side: Side
     footprint: Footprint
     seen: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
     alternatives: tuple[Footprint, ...] = ()
+    carried: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def footprints(self) -> tuple[Footprint, ...]:

@@ -159,7 +159,8 @@ def first_context(side: Side, model: ObjectModel, poses: list[StablePose], fallb
             (:attr:`Placer.pose_fallbacks <placebench.placing.placer.Placer.pose_fallbacks>`).
     """
     alternatives = tuple(stage_footprint(model, p) for p in poses[1 : 1 + fallbacks])
-    return StageContext(side, stage_footprint(model, poses[0]), alternatives=alternatives)
+    carried = np.asarray(model.hull.vertices, dtype=float).copy()
+    return StageContext(side, stage_footprint(model, poses[0]), alternatives=alternatives, carried=carried)
 
 
 class Pipeline:
