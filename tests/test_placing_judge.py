@@ -108,6 +108,23 @@ def test_an_object_still_in_the_hand_was_not_released(bench: Bench) -> None:
     assert bench.judge(held).failure is FailureReason.NOT_RELEASED
 
 
+def test_an_object_let_go_onto_the_robots_base_fell_off(bench: Bench) -> None:
+    """Off the table and resting on the base's top (it touches no gripper): it fell off; it was
+    released."""
+    bench.let_go()
+    bench.monitor.watch_collisions = False
+    m, d = bench.sim.model, bench.sim.data
+    base = d.xpos[m.body("base_link").id]
+    hit = np.zeros(1, dtype=np.int32)
+    above = np.array([base[0] + 0.17, base[1], 2.0])  # the top's front half, before the torso
+    depth = mujoco.mj_ray(m, d, above, np.array([0.0, 0.0, -1.0]), None, 1, bench.held, hit)
+    assert m.body(int(m.geom_bodyid[hit[0]])).name == "base_link"
+    placed = bench.put((float(above[0]), float(above[1])), 2.0 - depth, bench.resting_quat())
+    verdict = bench.judge(placed)
+    assert "base_link" in verdict.resting_on
+    assert verdict.failure is FailureReason.FELL_OFF
+
+
 def test_a_toppling_object_is_not_a_success(bench: Bench) -> None:
     surface = bench.scene.truth.surfaces[0]
     bench.let_go()

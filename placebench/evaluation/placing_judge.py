@@ -2,12 +2,13 @@
 
 Placing succeeds when the released object
 
-1. was let go (it touches no part of the robot once the arm has moved away),
+1. was let go (it touches neither gripper once the arm has moved away: ``not_released``),
 2. and the robot touched nothing of the scene during its motions (``collision``),
 3. settled: over the 0.2 s window ending 3 s after release (or when the arm is done, if later)
    it moved < 1 mm and turned < 0.5 deg (``unstable_after_release``),
-4. rests on the true placement surface the robot chose: touching it, not the floor
-   (``fell_off``), not another surface (``wrong_surface``), and not clutter (``on_clutter``),
+4. rests on the true placement surface the robot chose: touching it, not the floor nor any
+   other part of the robot, such as the base it fell onto (``fell_off``), not another surface
+   (``wrong_surface``), and not clutter (``on_clutter``),
 5. turned < 10 deg between the intended pose at release and its final pose (``wrong_pose``),
 6. and moved no clutter object by more than 2 cm (``clutter_disturbed``).
 
@@ -28,7 +29,7 @@ from placebench.constants import PLACING, SETTLE, PlacingTolerance, SettleTolera
 from placebench.evaluation.trial_monitor import TrialMonitor
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.outcomes import FailureReason
-from placebench.robot.names import BASE_BODY
+from placebench.robot.names import BASE_BODY, ArmNames, Side
 from placebench.scene.trial_scene import HELD_BODY, SceneTruth
 from placebench.sim.contacts import bodies_touching
 from placebench.sim.simulation import Simulation
@@ -68,6 +69,16 @@ def _settled(monitor: TrialMonitor, end: float, tol: SettleTolerance) -> bool:
     moved = float(np.max(np.linalg.norm(pos - pos[-1], axis=1)))
     turned = max(quat_angle(q, quat[-1]) for q in quat)
     return moved < tol.max_translation and turned < tol.max_rotation
+
+
+def _in_gripper(model: mujoco.MjModel, body: int) -> bool:
+    """Whether ``body`` is a gripper's palm or below it (a finger, a finger tip)."""
+    palms = {model.body(ArmNames.of(side).palm_body).id for side in Side}
+    while body > 0:
+        if body in palms:
+            return True
+        body = int(model.body_parentid[body])
+    return False
 
 
 def _touching(sim: Simulation, body: int) -> set[int]:
@@ -131,14 +142,15 @@ def judge_placing(
     settled = _settled(monitor, end, settle)
     collisions = dict(monitor.collisions)
 
+    on_robot = {b for b in touching if b > 0 and int(m.body_rootid[b]) == robot_root}
     failure: FailureReason | None = None
-    if any(int(m.body_rootid[b]) == robot_root for b in touching if b > 0):
+    if any(_in_gripper(m, b) for b in on_robot):
         failure = FailureReason.NOT_RELEASED
     elif collisions:
         failure = FailureReason.COLLISION
     elif not settled:
         failure = FailureReason.UNSTABLE_AFTER_RELEASE
-    elif 0 in touching or not touching:
+    elif 0 in touching or not touching or on_robot:
         failure = FailureReason.FELL_OFF
     elif clutter & set(names):
         failure = FailureReason.ON_CLUTTER
