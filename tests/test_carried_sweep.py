@@ -1,20 +1,21 @@
 """The carried object on a base drive: its outline in the base frame, checked against what was seen
 at the drive's poses; a leg it would sweep through something driven at another heading; a goal
-where it would stand in something refused."""
+where it would stand in something passed over by the room approach."""
 
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose, Pose
-from placebench.motion.approach import refuse_carried_collision
-from placebench.motion.base_planner import BasePathError, _clear_legs
+from placebench.motion.base_planner import _clear_legs
 from placebench.motion.base_sweep import leg_poses, sweep_clear
 from placebench.motion.carried_sweep import CARRIED_MARGIN, CarriedCheck, CarriedShape
+from placebench.motion.room_approach import RoomApproach
 
 #: A 10 cm cube's corners about the tool frame (tool frame, metres).
 CUBE = np.array([[x, y, z] for x in (-0.05, 0.05) for y in (-0.05, 0.05) for z in (-0.05, 0.05)])
@@ -84,9 +85,36 @@ def test_a_leg_the_carried_object_would_sweep_through_something_is_driven_at_ano
     assert _clear_legs(ORIGIN, goal, tree) == [goal]  # without the check: as planned
 
 
-def test_a_goal_where_the_carried_object_would_stand_in_something_is_refused() -> None:
-    check = CarriedCheck.of(CUBE, carried_at(ORIGIN), ORIGIN, np.array([[1.3, -0.55, 0.9]]))
-    with pytest.raises(BasePathError, match="carried object"):
-        refuse_carried_collision(PlanarPose(1.0, 0.0, 0.0), check)
-    refuse_carried_collision(PlanarPose(1.0, 0.0, math.pi), check)  # held on the other side
-    refuse_carried_collision(PlanarPose(1.0, 0.0, 0.0), None)  # not checked
+class _Base:
+    """A base that is where it is told to go."""
+
+    def __init__(self) -> None:
+        self.at = ORIGIN
+        self.goals: list[PlanarPose] = []
+
+    def pose(self) -> PlanarPose:
+        return self.at
+
+    def go_to(self, goal: PlanarPose) -> SimpleNamespace:
+        self.at = goal
+        self.goals.append(goal)
+        return SimpleNamespace(reached=True)
+
+
+def test_the_room_approach_passes_over_a_goal_where_the_carried_object_would_stand_in_something() -> None:
+    """Of two goals, the one with the cube in a seen point is passed over; where it is the only
+    goal, it is driven to all the same (the approach does not fail for the check's margins)."""
+    check = CarriedCheck.of(CUBE, carried_at(ORIGIN), ORIGIN, np.array([[3.3, -0.55, 0.9]]))
+    assert check is not None
+    blocked, turned = PlanarPose(3.0, 0.0, 0.0), PlanarPose(3.0, 0.0, math.pi)  # held on the other side
+    assert not check.clear_at(blocked)
+    assert check.clear_at(turned)
+    robot = SimpleNamespace(base=_Base())
+    no_obstacles = np.zeros((0, 2))
+    assert RoomApproach._drive(robot, [blocked, turned], no_obstacles, check) == turned  # type: ignore[arg-type]
+    assert robot.base.at == turned
+    robot = SimpleNamespace(base=_Base())
+    assert RoomApproach._drive(robot, [blocked], no_obstacles, check) == blocked  # type: ignore[arg-type]
+    assert robot.base.at == blocked
+    robot = SimpleNamespace(base=_Base())  # a goal passed over before comes first
+    assert RoomApproach._drive(robot, [blocked], no_obstacles, check, [turned]) == turned  # type: ignore[arg-type]

@@ -25,7 +25,7 @@ from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
-from placebench.motion.carried_sweep import CARRIED_MARGIN, CarriedCheck
+from placebench.motion.carried_sweep import CarriedCheck
 from placebench.perception.surface import Surface
 from placebench.perception.views import base_obstacles
 
@@ -150,19 +150,6 @@ def carried_check(robot: RobotInterface, context: StageContext) -> CarriedCheck 
     return CarriedCheck.of(context.carried, tool, robot.base.pose(), context.seen)
 
 
-def refuse_carried_collision(goal: PlanarPose, carried: CarriedCheck | None) -> None:
-    """Raises where the carried object, with the base at ``goal``, would stand in what was seen.
-
-    Raises:
-        BasePathError: If it would.
-    """
-    if carried is not None and not carried.clear(np.array([[goal.x, goal.y, goal.yaw]])):
-        raise BasePathError(
-            f"with the base at its goal ({goal.x:.2f}, {goal.y:.2f}, {math.degrees(goal.yaw):.0f} deg) "
-            f"the carried object comes within {CARRIED_MARGIN} m of what was seen"
-        )
-
-
 def turning_point(pose: PlanarPose, distance: float = TURN_DISTANCE) -> PlanarPose:
     """``pose`` moved ``distance`` straight back (against its heading), the heading kept."""
     return PlanarPose(
@@ -190,14 +177,12 @@ def drive_in(
         obstacles: Seen obstacle points (x, y), shape (K, 2).
         direct: Where no way to the turning point exists, plan straight to ``goal`` (turning
             on the way) instead of raising.
-        carried: The carried object's check (:func:`carried_check`): a goal where it would stand
-            in what was seen is refused before the base moves, and the legs keep it clear where
-            they can; None: not checked.
+        carried: The carried object's check (:func:`carried_check`): the legs keep it clear of
+            what was seen where they can; None: not checked.
 
     Raises:
-        BasePathError: If no way was found, or the goal is refused.
+        BasePathError: If no way was found.
     """
-    refuse_carried_collision(goal, carried)
     back = turning_point(goal)
     way_in = plan_base_path(back, goal, obstacles, robot_radius=PATH_CLEARANCE)
     try:

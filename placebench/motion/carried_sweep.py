@@ -169,3 +169,7 @@ class CarriedCheck:
     def clear(self, poses: NDArray[np.float64]) -> bool:
         """Whether the object misses every seen point at every base pose ``(x, y, yaw)``, (N, 3)."""
         return self.shape.clear(poses, self.tree)
+
+    def clear_at(self, goal: PlanarPose) -> bool:
+        """Whether the object misses every seen point with the base at ``goal``."""
+        return self.clear(np.array([[goal.x, goal.y, goal.yaw]]))

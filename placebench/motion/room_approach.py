@@ -26,6 +26,7 @@ from there as from the ``closest-point`` goal.
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import replace
@@ -58,6 +59,8 @@ from placebench.perception.surface import Surface
 from placebench.perception.views import base_obstacles, capture_cloud
 from placebench.robot.limits import ROOM_MAX_DEPTH, ROOM_REACH, SHOULDER_OFFSET
 from placebench.robot.names import Side
+
+logger = logging.getLogger(__name__)
 
 if TYPE_CHECKING:
     from placebench.perception.context import StageContext
@@ -196,6 +199,14 @@ def first_room_goals(
     return []
 
 
+class CarriedInTheWayError(BasePathError):
+    """With the base at ``goal``, the carried object would stand in what was seen."""
+
+    def __init__(self, goal: PlanarPose) -> None:
+        super().__init__(f"with the base at ({goal.x:.2f}, {goal.y:.2f}) the carried object is in the way")
+        self.goal = goal
+
+
 class RoomApproach(Approacher):
     """Drive to a stand-off from the part of the surface with room (see the module docstring)."""
 
@@ -221,13 +232,16 @@ class RoomApproach(Approacher):
         goal = first = approach_goal(surface, here)
         carried = carried_check(robot, context)
         try:
+            if carried is not None and not carried.clear_at(first):
+                raise CarriedInTheWayError(first)
             drive_to_stand_off(robot, first, obstacles, carried)
-        except BasePathError:
+        except BasePathError as exc:
             # The thesis's goal is ruled out (beside other furniture, or the carried object in
-            # what stands on the surface): a goal beside room already seen, else before another
-            # edge of the outline.
+            # what stands on the surface there): a goal beside room already seen, else before
+            # another edge of the outline.
             others = first_room_goals(surface, footprints, here, side) + edge_goals(surface, here)
-            goal = first = self._drive(robot, others, obstacles, carried)
+            refused = [first] if isinstance(exc, CarriedInTheWayError) else []
+            goal = first = self._drive(robot, others, obstacles, carried, refused)
         # From afar, what stands on a crowded table hides much of its top: look again here.
         updated = self.look_again(robot, surface, rng)
         goals = room_plan(updated, footprints, first, robot.base.pose(), side)
@@ -250,10 +264,14 @@ class RoomApproach(Approacher):
         goals: list[PlanarPose],
         obstacles: NDArray[np.float64],
         carried: CarriedCheck | None = None,
+        refused: list[PlanarPose] | None = None,
     ) -> PlanarPose:
         """Drives in (:func:`~placebench.motion.approach.drive_in`) to the first of ``goals`` with a path.
 
-        With ``carried``, a goal where the carried object would stand in what was seen is skipped.
+        With ``carried``, a goal where the carried object would stand in what was seen is passed
+        over; where every other goal fails too, the first goal passed over (``refused`` first:
+        goals passed over before) is driven to all the same (the check's margins are cautious,
+        and the approach does not fail for them).
 
         Returns:
             The goal driven to.
@@ -263,11 +281,23 @@ class RoomApproach(Approacher):
         """
         here = robot.base.pose()
         error = BasePathError("no base goal to try")
+        refused = list(refused or [])
         for goal in goals:
             if already_at(here, goal):
                 return goal
+            if carried is not None and not carried.clear_at(goal):
+                logger.debug("base goal (%.2f, %.2f) passed over: the carried object", goal.x, goal.y)
+                refused.append(goal)
+                continue
             try:
                 drive_in(robot, goal, obstacles, carried=carried)
+            except BasePathError as exc:
+                error = exc
+                continue
+            return goal
+        for goal in refused:
+            try:
+                drive_in(robot, goal, obstacles, direct=goal is refused[0], carried=carried)
             except BasePathError as exc:
                 error = exc
                 continue
