@@ -12,10 +12,13 @@ import pytest
 from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose, Pose
+from placebench.motion.arm_sweep import ArmSweep, thinned
 from placebench.motion.base_planner import _clear_legs
 from placebench.motion.base_sweep import leg_poses, sweep_clear
 from placebench.motion.carried_sweep import CARRIED_MARGIN, CarriedCheck, CarriedShape
 from placebench.motion.room_approach import RoomApproach
+from placebench.perception.self_filter import RobotSelfModel
+from placebench.robot.driver import RobotDriver
 
 #: A 10 cm cube's corners about the tool frame (tool frame, metres).
 CUBE = np.array([[x, y, z] for x in (-0.05, 0.05) for y in (-0.05, 0.05) for z in (-0.05, 0.05)])
@@ -118,3 +121,28 @@ def test_the_room_approach_passes_over_a_goal_where_the_carried_object_would_sta
     assert robot.base.at == blocked
     robot = SimpleNamespace(base=_Base())  # a goal passed over before comes first
     assert RoomApproach._drive(robot, [blocked], no_obstacles, check, [turned]) == turned  # type: ignore[arg-type]
+
+
+def test_an_arm_beyond_the_base_square_is_checked_on_a_drive(driver: RobotDriver) -> None:
+    """The arms at home reach past the square's sides: a point just ahead of the outermost arm
+    geom blocks a drive ahead and not one backward; points under the arms now are not obstacles."""
+    states = driver.sensors.joint_states()
+    probe = ArmSweep(states, np.zeros((0, 3)), CARRIED_MARGIN)
+    assert len(probe.geoms), "no arm geom beyond the square at home"
+    self_model = RobotSelfModel()
+    self_model.update(states)
+    centres = self_model.data.geom_xpos[probe.geoms]
+    g = int(np.argmax(np.abs(centres[:, 1])))  # the farthest out to a side
+    outer = centres[g]
+    ahead = outer + np.array([0.25, 0.0, 0.0])
+    sweep = ArmSweep(states, np.array([ahead, outer]), CARRIED_MARGIN)
+    start = driver.base.pose()
+    forward = leg_poses(start, PlanarPose(start.x + 0.4, start.y, start.yaw))
+    backward = leg_poses(start, PlanarPose(start.x - 0.4, start.y, start.yaw))
+    assert not sweep.clear(forward)
+    assert sweep.clear(backward)  # the point at the geom itself was dropped: it is the robot's
+    above = ahead + np.array([0.0, 0.0, 3.0])  # far above the arms
+    assert ArmSweep(states, above[None], CARRIED_MARGIN).clear(forward)
+    assert len(thinned(forward)) < len(forward)
+    step = np.diff(thinned(forward), axis=0)
+    assert np.all(np.linalg.norm(step[:, :2], axis=1) <= 0.02 + 0.006)

@@ -24,8 +24,9 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose
+from placebench.motion.arm_sweep import ArmSweep
 from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
-from placebench.motion.carried_sweep import CarriedCheck
+from placebench.motion.carried_sweep import CARRIED_MARGIN, CarriedCheck
 from placebench.perception.surface import Surface
 from placebench.perception.views import base_obstacles
 
@@ -141,13 +142,15 @@ def drive_to(
 def carried_check(robot: RobotInterface, context: StageContext) -> CarriedCheck | None:
     """The carried object's check for a drive from here.
 
-    The modelled object (``context.carried``) at the holding gripper's tool pose, against every
+    The modelled object (``context.carried``) at the holding gripper's tool pose, and the arms
+    beyond the base's square (:class:`~placebench.motion.arm_sweep.ArmSweep`), against every
     point seen; None where nothing is modelled.
     """
     if len(context.carried) == 0:
         return None
     tool = robot.arm(context.side).tool_pose()
-    return CarriedCheck.of(context.carried, tool, robot.base.pose(), context.seen)
+    arms = ArmSweep(robot.joint_states(), context.seen, CARRIED_MARGIN)
+    return CarriedCheck.of(context.carried, tool, robot.base.pose(), context.seen, arms)
 
 
 def turning_point(pose: PlanarPose, distance: float = TURN_DISTANCE) -> PlanarPose:

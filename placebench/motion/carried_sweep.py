@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from placebench.geometry.pose import PlanarPose, Pose
+from placebench.motion.arm_sweep import ArmSweep
 
 #: Room the carried object keeps from every seen point on a drive, metres: the base's tracking
 #: error on a leg, the model's error and the seen points' noise.
@@ -137,14 +138,20 @@ class CarriedCheck:
     Attributes:
         shape: The carried object's shape.
         tree: A tree of the seen points' (x, y) within its band (None: none).
+        arms: The arms' check, for the legs (None: not checked).
     """
 
     shape: CarriedShape
     tree: cKDTree | None
+    arms: ArmSweep | None = None
 
     @staticmethod
     def of(
-        points: NDArray[np.float64], tool: Pose, base: PlanarPose, seen: NDArray[np.float64]
+        points: NDArray[np.float64],
+        tool: Pose,
+        base: PlanarPose,
+        seen: NDArray[np.float64],
+        arms: ArmSweep | None = None,
     ) -> CarriedCheck | None:
         """The check of :meth:`CarriedShape.of` ``(points, tool, base)`` against ``seen``.
 
@@ -153,6 +160,7 @@ class CarriedCheck:
             tool: The holding gripper's tool pose, world frame.
             base: The base's pose.
             seen: Every point seen, world frame, shape (M, 3), metres.
+            arms: The arms' check, made against the same points; None: not checked.
 
         Returns:
             The check; None where the points span no outline in (x, y).
@@ -164,12 +172,21 @@ class CarriedCheck:
         # What lies where the object is now is the object (a point the hands' filter left) or was
         # seen there before it came: no obstacle to it.
         obstacles = obstacles[~shape.covers(obstacles, base)]
-        return CarriedCheck(shape, cKDTree(obstacles) if len(obstacles) else None)
+        return CarriedCheck(shape, cKDTree(obstacles) if len(obstacles) else None, arms)
 
     def clear(self, poses: NDArray[np.float64]) -> bool:
-        """Whether the object misses every seen point at every base pose ``(x, y, yaw)``, (N, 3)."""
-        return self.shape.clear(poses, self.tree)
+        """Whether the object and the arms miss every seen point at every base pose, (N, 3).
+
+        The arms are checked where :attr:`arms` is given.
+        """
+        if not self.shape.clear(poses, self.tree):
+            return False
+        return self.arms is None or self.arms.clear(poses)
 
     def clear_at(self, goal: PlanarPose) -> bool:
-        """Whether the object misses every seen point with the base at ``goal``."""
-        return self.clear(np.array([[goal.x, goal.y, goal.yaw]]))
+        """Whether the object misses every seen point with the base at ``goal``.
+
+        The arms are not checked: at a goal reached at the heading planned, they are where the
+        base planner's clearance kept them before.
+        """
+        return self.shape.clear(np.array([[goal.x, goal.y, goal.yaw]]), self.tree)
