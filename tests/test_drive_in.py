@@ -51,7 +51,12 @@ class _Planner:
         self.base, self.blocked = base, blocked
 
     def __call__(
-        self, robot: object, goal: PlanarPose, obstacles: object, radius: float | None = None
+        self,
+        robot: object,
+        goal: PlanarPose,
+        obstacles: object,
+        radius: float | None = None,
+        carried: object = None,
     ) -> None:
         if radius in self.blocked:
             self.blocked.remove(radius)
@@ -123,7 +128,7 @@ def test_the_closest_point_approach_drives_in_and_is_skipped_when_there(
     free = np.ones((40, 40), dtype=bool)
     surface = table(free)
     robot = SimpleNamespace(base=base, head=SimpleNamespace(look_at=lambda target: None))
-    context = SimpleNamespace(seen=np.zeros((0, 3)))
+    context = SimpleNamespace(seen=np.zeros((0, 3)), carried=np.zeros((0, 3)))
     result = ClosestPointApproach().run(robot, surface, context, np.random.default_rng(0))  # type: ignore[arg-type]
     assert result.goal == approach.approach_goal(surface, PlanarPose(0.0, 0.0, 0.0))
     assert moves(base) == [("planned", CORNER_CLEARANCE), ("straight", None)]
@@ -174,7 +179,9 @@ def test_when_the_closest_point_goal_is_ruled_out_room_drives_to_another_edge(
     first = approach.approach_goal(surface, base.at)
     refused: list[PlanarPose] = []
 
-    def drive_to_stand_off(robot: object, goal: PlanarPose, obstacles: object) -> bool:
+    def drive_to_stand_off(
+        robot: object, goal: PlanarPose, obstacles: object, carried: object = None
+    ) -> bool:
         refused.append(goal)
         raise BasePathError("the base goal is within 0.4 m of an obstacle")
 
@@ -182,7 +189,9 @@ def test_when_the_closest_point_goal_is_ruled_out_room_drives_to_another_edge(
     monkeypatch.setattr(approach, "drive_to", _Planner(base, []))
     monkeypatch.setattr(RoomApproach, "look_again", lambda self, robot, surface, rng: surface)
     robot = SimpleNamespace(base=base, head=SimpleNamespace(look_at=lambda target: None))
-    context = SimpleNamespace(seen=np.zeros((0, 3)), side=None, footprint=FOOTPRINT, footprints=(FOOTPRINT,))
+    none = np.zeros((0, 3))
+    context = SimpleNamespace(seen=none, side=None, footprint=FOOTPRINT, footprints=(FOOTPRINT,))
+    context.carried = none  # nothing modelled: no carried check
     result = RoomApproach().run(robot, surface, context, np.random.default_rng(0))  # type: ignore[arg-type]
     assert refused == [first]
     assert result.goal == edge_goals(surface, PlanarPose(0.0, 0.0, 0.0))[0]

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
@@ -51,20 +50,20 @@ class ArmSweep:
     def __init__(self, states: JointStates, seen: NDArray[np.float64], margin: float) -> None:
         self._self = RobotSelfModel()
         self._self.update(states)
-        m, d = self._self.model, self._self.data
-        self._qadr = [int(m.jnt_qposadr[m.joint(j).id]) for j in BASE_JOINTS]
+        m = self._self.model
         self._margin = margin
-        x, y, yaw = (float(d.qpos[a]) for a in self._qadr)
+        x, y, yaw = self._self.arm_positions(BASE_JOINTS)
         c, s = math.cos(yaw), math.sin(yaw)
         arms = [g for g in self._self.geoms if (m.body(m.geom_bodyid[g]).name or "")[:2] in ("l_", "r_")]
-        rel = d.geom_xpos[arms, :2] - (x, y)
+        centres = self._self.geom_positions(arms)
+        rel = centres[:, :2] - (x, y)
         u, v = rel[:, 0] * c + rel[:, 1] * s, -rel[:, 0] * s + rel[:, 1] * c
         bound = m.geom_rbound[arms]
         out = np.maximum(np.abs(u), np.abs(v)) + bound > BASE_HALF_SIDE
         self.geoms = np.asarray(arms, dtype=int)[out]
         pts = np.asarray(seen, dtype=float).reshape(-1, 3)
         if len(self.geoms):
-            z, r = d.geom_xpos[self.geoms, 2], m.geom_rbound[self.geoms] + margin
+            z, r = centres[out, 2], m.geom_rbound[self.geoms] + margin
             pts = pts[(pts[:, 2] >= float(np.min(z - r))) & (pts[:, 2] <= float(np.max(z + r)))]
             # What lies where the arms are now is no obstacle to them (a point the self-filter left).
             pts = pts[self._self.signed_distance(pts, self.geoms) >= margin]
@@ -78,12 +77,10 @@ class ArmSweep:
         """
         if self._tree is None:
             return True
-        m, d = self._self.model, self._self.data
-        rbound = m.geom_rbound[self.geoms] + self._margin
+        rbound = self._self.model.geom_rbound[self.geoms] + self._margin
         for pose in thinned(np.asarray(poses, dtype=float).reshape(-1, 3)):
-            d.qpos[self._qadr] = pose
-            mujoco.mj_kinematics(m, d)
-            near = self._tree.query_ball_point(d.geom_xpos[self.geoms], rbound)
+            self._self.set_arm(BASE_JOINTS, pose)  # the base's joints, the arms as they are
+            near = self._tree.query_ball_point(self._self.geom_positions(self.geoms), rbound)
             for g, idx in zip(self.geoms, near, strict=True):
                 if idx and np.any(self._self.signed_distance(self._tree.data[idx], [g]) < self._margin):
                     return False
