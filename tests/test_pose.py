@@ -55,3 +55,10 @@ def test_planar_pose_errors() -> None:
     b = PlanarPose(3.0, 4.0, -3.0)
     assert a.distance_to(b) == 5.0
     assert abs(a.yaw_error_to(b) - (2 * math.pi - 6.0)) < 1e-12
+
+
+def test_a_planar_pose_takes_world_points_into_its_frame() -> None:
+    base = PlanarPose(1.0, 2.0, math.pi / 2)  # facing +y
+    xy = np.array([[1.0, 3.0], [0.0, 2.0], [1.0, 2.0]])  # ahead, to the left (world -x), at it
+    assert np.allclose(base.to_local(xy), [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+    assert base.to_local(np.zeros((0, 2))).shape == (0, 2)

@@ -153,3 +153,9 @@ class PlanarPose:
     def yaw_error_to(self, other: PlanarPose) -> float:
         """Signed heading difference ``other.yaw - self.yaw`` wrapped to ``[-pi, pi)``, radians."""
         return wrap_angle(other.yaw - self.yaw)
+
+    def to_local(self, xy: NDArray[np.float64]) -> NDArray[np.float64]:
+        """World points ``xy`` (shape (N, 2), metres) in this pose's frame (x ahead, y left)."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        dx, dy = xy[:, 0] - self.x, xy[:, 1] - self.y
+        return np.column_stack([c * dx + s * dy, -s * dx + c * dy])

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from placebench.geometry.pose import PlanarPose
 from placebench.motion.base_sweep import BASE_HALF_SIDE
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.robot.names import BASE_JOINTS
@@ -52,14 +53,11 @@ class ArmSweep:
         self._self.update(states)
         m = self._self.model
         self._margin = margin
-        x, y, yaw = self._self.arm_positions(BASE_JOINTS)
-        c, s = math.cos(yaw), math.sin(yaw)
+        base = PlanarPose(*(float(q) for q in self._self.arm_positions(BASE_JOINTS)))
         arms = [g for g in self._self.geoms if (m.body(m.geom_bodyid[g]).name or "")[:2] in ("l_", "r_")]
         centres = self._self.geom_positions(arms)
-        rel = centres[:, :2] - (x, y)
-        u, v = rel[:, 0] * c + rel[:, 1] * s, -rel[:, 0] * s + rel[:, 1] * c
-        bound = m.geom_rbound[arms]
-        out = np.maximum(np.abs(u), np.abs(v)) + bound > BASE_HALF_SIDE
+        local = base.to_local(centres[:, :2])
+        out = np.max(np.abs(local), axis=1) + m.geom_rbound[arms] > BASE_HALF_SIDE
         self.geoms = np.asarray(arms, dtype=int)[out]
         pts = np.asarray(seen, dtype=float).reshape(-1, 3)
         if len(self.geoms):

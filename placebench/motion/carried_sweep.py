@@ -12,7 +12,6 @@ against the seen points within the band.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,9 +62,7 @@ class CarriedShape:
         if len(points) < 3:
             return None
         world = tool.transform_points(np.asarray(points, dtype=float).reshape(-1, 3))
-        c, s = math.cos(base.yaw), math.sin(base.yaw)
-        dx, dy = world[:, 0] - base.x, world[:, 1] - base.y
-        local = np.column_stack([c * dx + s * dy, -s * dx + c * dy])
+        local = base.to_local(world[:, :2])
         try:
             hull = ConvexHull(local)
         except QhullError:  # collinear in (x, y)
@@ -105,9 +102,7 @@ class CarriedShape:
         Returns:
             Shape (P,).
         """
-        c, s = math.cos(base.yaw), math.sin(base.yaw)
-        dx, dy = xy[:, 0] - base.x, xy[:, 1] - base.y
-        local = np.column_stack([c * dx + s * dy, -s * dx + c * dy])
+        local = base.to_local(xy)
         return np.asarray(np.max(local @ self.normals.T + self.offsets, axis=1, initial=-np.inf) < margin)
 
     def clear(self, poses: NDArray[np.float64], tree: cKDTree | None, margin: float = CARRIED_MARGIN) -> bool:
