@@ -9,7 +9,9 @@ How the base gets there is the robot's execution, not the thesis's choice of goa
 the goal's :func:`turning_point`, :data:`TURN_DISTANCE` short of it, keeping
 :data:`CORNER_CLEARANCE` from what it has seen, and then straight in (:func:`drive_in`). Turning
 at the stand-off itself, the square base's corners swept past the surface's edge and struck what
-stood under it.
+stood under it. Every leg also keeps the carried object and the arms beyond the base's square
+clear of what was seen where it can (:func:`carried_check`; the legs' choice is
+:func:`~placebench.motion.base_planner.drive_along`'s).
 """
 
 from __future__ import annotations

@@ -21,7 +21,9 @@ chooses the goals (:func:`room_plan`). Where none fits it stays at the ``closest
 and the placer reports the lack of room. Where the ``closest-point`` goal itself has no path (it
 stands within the stand-off clearance of other furniture), it drives to a goal beside room seen
 so far, else before the middle of another edge of the outline (:func:`edge_goals`), and goes on
-from there as from the ``closest-point`` goal.
+from there as from the ``closest-point`` goal. A goal where the carried object would stand in
+what was seen (:class:`~placebench.motion.carried_sweep.CarriedCheck`) is passed over for the
+next; where every other fails, the first passed over is driven to all the same.
 """
 
 from __future__ import annotations
