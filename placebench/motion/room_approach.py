@@ -206,7 +206,6 @@ class CarriedInTheWayError(BasePathError):
 
     def __init__(self, goal: PlanarPose) -> None:
         super().__init__(f"with the base at ({goal.x:.2f}, {goal.y:.2f}) the carried object is in the way")
-        self.goal = goal
 
 
 class RoomApproach(Approacher):
