@@ -17,6 +17,8 @@ class Stage(Enum):
     PREPARE = "prepare"
     MODEL_OBJECT = "model_object"
     STABLE_POSE = "stable_pose"
+    #: Between Modules 2 and 3: keep the grip or change it (``regrasp``; not in the thesis).
+    REGRASP = "regrasp"
     FIND_SURFACE = "find_surface"
     APPROACH = "approach"
     PLACE = "place"

@@ -187,6 +187,13 @@ def test_each_capture_draws_its_own_noise() -> None:
         return first, noise.next().random()
 
     assert draws(0) == draws(5)  # more views in stage a change nothing in stage b
+    # A stage run again (Module 1 after a hand-over) draws new noise, not its first run's again.
+    noise = CaptureNoise(np.random.SeedSequence(7))
+    noise.begin("a")
+    once = noise.next().random()
+    noise.begin("b")
+    noise.begin("a")
+    assert noise.next().random() != once
 
 
 def test_a_change_in_the_placer_leaves_the_other_stages_as_they_were() -> None:

@@ -28,12 +28,16 @@ from tests.reach import leaks, reachable
 FORBIDDEN = (mujoco.MjData, mujoco.MjModel, Simulation, SceneTruth, TrialScene, RobotDriver)
 
 
-@pytest.fixture
-def robot() -> RobotInterface:
+def robot_at_start() -> RobotInterface:
     scene = generate_scene(load_suite("basic"), 0)
     sim = Simulation(scene.model)
     sim.reset(START_KEYFRAME)
     return RobotInterface(sim, RobotDriver(sim))
+
+
+@pytest.fixture
+def robot() -> RobotInterface:
+    return robot_at_start()
 
 
 def test_defaults_are_the_thesis() -> None:
@@ -41,6 +45,7 @@ def test_defaults_are_the_thesis() -> None:
     assert a.as_dict() == {
         "model_object": "multiview",
         "stable_pose": "thesis",
+        "regrasp": "none",
         "find_surface": "ransac",
         "approach": "closest-point",
         "place": "thesis",
@@ -107,6 +112,35 @@ def test_a_stage_that_raises_is_recorded_not_raised(robot: RobotInterface) -> No
     assert [r.stage for r in result.records] == [Stage.PREPARE, Stage.MODEL_OBJECT, Stage.STABLE_POSE]
     assert result.scan is not None
     assert all(r.wall_time >= 0 and r.sim_time >= 0 for r in result.records)
+
+
+def test_the_thesis_keeps_its_grasp_and_a_change_of_grip_models_the_object_again(
+    robot: RobotInterface,
+) -> None:
+    from tests.plugins import scenarios
+
+    side = generate_scene(load_suite("basic"), 0).truth.side
+    assert side is not None
+    kept = Pipeline().run(robot, side, np.random.SeedSequence(0), stop_before=Stage.FIND_SURFACE)
+    stages = [r.stage for r in kept.records]
+    assert stages[:4] == [Stage.PREPARE, Stage.MODEL_OBJECT, Stage.STABLE_POSE, Stage.REGRASP]
+    assert kept.regrasp is not None
+    assert kept.regrasp.side is side
+    assert not kept.regrasp.handed_over
+    assert kept.records[3].sim_time == 0.0  # the thesis's: nothing moves
+    # A regrasp that says the other gripper took it: the object is modelled again, there.
+    scenarios.RANKED.clear()
+    pipeline = Pipeline(Algorithms().with_choices([f"regrasp={scenarios.__name__}:HandsToNobody"]))
+    robot2 = robot_at_start()
+    moved = pipeline.run(robot2, side, np.random.SeedSequence(0))
+    assert scenarios.RANKED[0] >= 1  # its ranking is Module 2's, for no gripper
+    stages = [r.stage for r in moved.records]
+    assert stages[3:5] == [Stage.REGRASP, Stage.MODEL_OBJECT]
+    failed = moved.failed
+    # The other gripper holds nothing: the second scan, in it, fails and ends the trial there.
+    assert failed is not None
+    assert failed is moved.records[4], moved.records
+    assert failed.failure in (FailureReason.MODEL_FAILED, FailureReason.DROPPED_IN_TRANSIT)
 
 
 def test_footprint_of_a_model(robot: RobotInterface) -> None:

@@ -57,7 +57,7 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         # The scene (truth, recorded for analysis; never seen by a stage).
         "object": "held object's name",
         "object_class": "simple or complex",
-        "side": "the holding gripper",
+        "side": "the gripper holding the object at the start",
         "clutter_level": "clutter objects asked for, per surface",
         "clutter_placed": "clutter objects placed, all surfaces (fewer than asked where a top was full)",
         "clutter_coverage": "share of the table top the clutter covers",
@@ -86,6 +86,7 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "collisions": "robot-scene contacts during motion, comma-separated",
         "resting_on": "what the object rests on, comma-separated",
         "descent_blocked": "whether the descent stopped early on contact",
+        "handed_over": "whether the regrasp stage handed the object to the other gripper",
         "pose_rank": "rank of the stable pose used (0 the best)",
         "crowded_site": "whether the site was one of the least crowded, offered where no pose had room",
         "candidates": "placement candidates tried",

@@ -50,12 +50,17 @@ class TrialWorld:
         assert self.scene.truth.side is not None
         return self.scene.truth.side
 
-    def object_in_tool(self) -> Pose:
-        """The held object's true pose in the holding gripper's tool frame, now (truth)."""
+    def object_in_tool(self, side: Side | None = None) -> Pose:
+        """The held object's true pose in a gripper's tool frame, now (truth).
+
+        Args:
+            side: The gripper (the one holding it at the start by default; the other after a
+                hand-over).
+        """
         body = self.scene.model.body(HELD_BODY).id
         d = self.sim.data
         obj = Pose.from_arrays(d.xpos[body].copy(), d.xquat[body].copy())
-        return self.driver.arm(self.side).tool_pose().inverse() @ obj
+        return self.driver.arm(side or self.side).tool_pose().inverse() @ obj
 
 
 def build_trial_world(

@@ -29,6 +29,7 @@ class Algorithms:
     Attributes:
         model_object: Module 1.
         stable_pose: Module 2.
+        regrasp: Between Modules 2 and 3: keep the grip (the thesis) or change it.
         find_surface: Module 3.
         approach: Module 4.
         place: Module 5.
@@ -38,6 +39,7 @@ class Algorithms:
 
     model_object: str = "multiview"
     stable_pose: str = "thesis"
+    regrasp: str = "none"
     find_surface: str = "ransac"
     approach: str = "closest-point"
     place: str = "thesis"

@@ -18,6 +18,7 @@ from placebench.perception.ransac_surface import RansacFreespaceFinder, RansacSu
 from placebench.perception.surface import SurfaceFinder
 from placebench.placing.clearance import Clearance
 from placebench.placing.placer import Placer
+from placebench.placing.regrasp import KeepGrasp, Regrasper
 from placebench.placing.site_selection import AnyReachable, SiteSelector
 from placebench.placing.thesis_placer import ThesisPlacer
 from placebench.plugins import Entry, Registry
@@ -75,6 +76,12 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
                 OracleStablePose,
                 "ORACLE: the object's ground-truth stable poses (reads ground truth)",
             ),
+        ),
+    ),
+    "regrasp": (
+        Regrasper,
+        (
+            ("none", KeepGrasp, "the thesis's: place with the grasp given"),
         ),
     ),
     "find_surface": (
@@ -148,6 +155,7 @@ REGISTRIES: dict[str, Registry[Any]] = {
 }
 MODEL_OBJECT: Registry[ObjectModeller] = REGISTRIES["model_object"]
 STABLE_POSE: Registry[StablePoseAlgorithm] = REGISTRIES["stable_pose"]
+REGRASP: Registry[Regrasper] = REGISTRIES["regrasp"]
 FIND_SURFACE: Registry[SurfaceFinder] = REGISTRIES["find_surface"]
 APPROACH: Registry[Approacher] = REGISTRIES["approach"]
 PLACE: Registry[Placer] = REGISTRIES["place"]

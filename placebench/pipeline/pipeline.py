@@ -13,7 +13,6 @@ import logging
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -41,6 +40,7 @@ from placebench.pipeline.catalog import (
     MODEL_OBJECT,
     PLACE,
     PLANNER,
+    REGRASP,
     SITE,
     STABLE_POSE,
 )
@@ -51,116 +51,26 @@ from placebench.pipeline.output_checks import (
     check_stable_poses,
     check_surface_search,
 )
+from placebench.pipeline.pipeline_result import (
+    PipelineResult,
+    StageObserver,
+    StageRecord,
+    StartObserver,
+    first_context,
+    log_end,
+)
 from placebench.pipeline.product_facts import product_facts
 from placebench.placing.placer import Placer, PlaceResult
+from placebench.placing.regrasp import Regrasp, Regrasper
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
 from placebench.seeding import child_rng
-from placebench.stable_pose.footprint import stage_footprint
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm, StablePoseError
 
 logger = logging.getLogger(__name__)
 
-#: Called after each stage that succeeded, with its product (the judge judges it there).
-StageObserver = Callable[[Stage, Any], None]
-#: Called as each stage starts.
-StartObserver = Callable[[Stage], None]
-
-
-@dataclass(frozen=True)
-class StageRecord:
-    """One stage's run.
-
-    Attributes:
-        stage: The stage.
-        algorithm: The implementation's name ("" for the fixed stages).
-        wall_time: Wall seconds.
-        sim_time: Simulated seconds.
-        success: Whether it produced its output.
-        failure: Why not (None on success).
-        message: What happened.
-    """
-
-    stage: Stage
-    algorithm: str
-    wall_time: float
-    sim_time: float
-    success: bool
-    failure: FailureReason | None = None
-    message: str = ""
-
-
-@dataclass(frozen=True)
-class PipelineResult:
-    """Everything the pipeline produced, and where it stopped.
-
-    Attributes:
-        records: The stages run, in order.
-        scan: Module 1's scan (None if it failed).
-        poses: Module 2's ranked candidates.
-        surface: Module 3's surface.
-        approach: Module 4's result.
-        place: Module 5's result.
-        context: What stages 3-5 were handed (the side, the footprint, the points seen), as the
-            place stage gets it (None before the surface search ended).
-    """
-
-    records: tuple[StageRecord, ...]
-    scan: ScanResult | None = None
-    poses: tuple[StablePose, ...] = ()
-    surface: Surface | None = None
-    approach: ApproachResult | None = None
-    place: PlaceResult | None = None
-    context: StageContext | None = None
-
-    @property
-    def pose(self) -> StablePose | None:
-        """The stable pose used (the best-ranked candidate)."""
-        return self.poses[0] if self.poses else None
-
-    @property
-    def place_surface(self) -> Surface | None:
-        """The surface the place stage gets: the approach's update of it where it looked again."""
-        if self.approach is not None and self.approach.surface is not None:
-            return self.approach.surface
-        return self.surface
-
-    @property
-    def failed(self) -> StageRecord | None:
-        """The record of the stage that failed (None if every stage succeeded)."""
-        return next((r for r in self.records if not r.success), None)
-
-    @property
-    def released(self) -> bool:
-        """Whether the object was set down and let go."""
-        return self.place is not None and self.place.released
-
-
-def _log_end(record: StageRecord, product: Any) -> None:
-    """Logs how a stage ended: its product's key facts, or its failure."""
-    took = f"{record.wall_time:.2f} s wall, {record.sim_time:.2f} s sim"
-    if record.success:
-        facts = product_facts(record.stage, product)
-        logger.info("%s ended after %s: %s", record.stage.value, took, json.dumps(facts))
-    else:
-        reason = record.failure.value if record.failure else "?"
-        logger.warning("%s failed after %s: %s: %s", record.stage.value, took, reason, record.message)
-
-
-def first_context(side: Side, model: ObjectModel, poses: list[StablePose], fallbacks: int) -> StageContext:
-    """The context the surface search starts from: the best pose's footprint, then ``fallbacks`` more.
-
-    Args:
-        side: The holding side.
-        model: The modelled object (tool frame).
-        poses: The ranked stable poses (at least one).
-        fallbacks: How many lower-ranked poses the placer may fall back on
-            (:attr:`Placer.pose_fallbacks <placebench.placing.placer.Placer.pose_fallbacks>`).
-    """
-    alternatives = tuple(stage_footprint(model, p) for p in poses[1 : 1 + fallbacks])
-    carried = np.asarray(model.hull.vertices, dtype=float).copy()
-    return StageContext(side, stage_footprint(model, poses[0]), alternatives=alternatives, carried=carried)
+__all__ = ["Pipeline", "PipelineResult", "StageObserver", "StageRecord", "StartObserver", "first_context"]
 
 
 class Pipeline:
@@ -176,6 +86,7 @@ class Pipeline:
         self.model_object: ObjectModeller = MODEL_OBJECT.create(a.model_object)
         self.stable_pose: StablePoseAlgorithm = STABLE_POSE.create(a.stable_pose)
         self.find_surface: SurfaceFinder = FIND_SURFACE.create(a.find_surface)
+        self.regrasp: Regrasper = REGRASP.create(a.regrasp)
         self.approach: Approacher = APPROACH.create(a.approach)
         sub: dict[str, Any] = {}
         if a.takes("site"):
@@ -205,7 +116,8 @@ class Pipeline:
             on_start: Called as each stage starts (the runner records which stage is running,
                 so a crash or a hang is charged to it).
             stop_before: Return before this stage starts (``Stage.PLACE``: the decision
-                environment chooses the pose, site and roll itself, :mod:`placebench.env`).
+                environment chooses the pose, site and roll itself, :mod:`placebench.env`). The
+                result is then the stages before it, none of them failed.
         """
         records: list[StageRecord] = []
         products: dict[str, Any] = {}
@@ -213,6 +125,8 @@ class Pipeline:
         rngs = {s: child_rng(seed, s.value) for s in Stage}
 
         def stage(which: Stage, name: str, body: Callable[[], Any]) -> Any:
+            if which is stop_before:
+                return None  # each caller returns the result so far on None
             if on_start is not None:
                 on_start(which)
             robot.begin_stage(which.value)
@@ -243,7 +157,7 @@ class Pipeline:
                     message,
                 )
             )
-            _log_end(records[-1], value)
+            log_end(records[-1], value)
             if failure is None and observer is not None:
                 observer(which, value)
             return value if failure is None else None
@@ -269,6 +183,32 @@ class Pipeline:
         if poses is None:
             return result()
         products["poses"] = tuple(poses)
+        # Between 2 and 3: keep the grip, or change it and model the object again in the new one.
+        model = scan.model
+        regrasp: Regrasp | None = stage(
+            Stage.REGRASP,
+            a.regrasp,
+            lambda: self._regrasp(robot, side, q_carry, model, poses, rngs[Stage.REGRASP]),
+        )
+        if regrasp is None:
+            return result()
+        products["regrasp"] = regrasp
+        if regrasp.side is not side:
+            side, q_carry = regrasp.side, regrasp.carry
+            scan = stage(
+                Stage.MODEL_OBJECT,
+                a.model_object,
+                lambda: self._model(robot, side, rngs[Stage.MODEL_OBJECT], q_carry),
+            )
+            if scan is None:
+                return result()
+            products["scan"] = scan
+            poses = stage(
+                Stage.STABLE_POSE, a.stable_pose, lambda: self._stable_pose(robot, side, scan.model)
+            )
+            if poses is None:
+                return result()
+            products["poses"] = tuple(poses)
         # Stage 3.
         context = first_context(side, scan.model, poses, self.place.pose_fallbacks)
         search = stage(
@@ -291,8 +231,6 @@ class Pipeline:
         products["approach"] = approach
         if approach.surface is not None:
             surface = approach.surface
-        if stop_before is Stage.PLACE:
-            return result()
         # Stage 5.
         holder: list[PlaceResult] = []
         place_rng = rngs[Stage.PLACE]
@@ -343,6 +281,26 @@ class Pipeline:
                 f"{self.algorithms.stable_pose} found no stable pose the gripper spares",
             )
         return poses
+
+    def _regrasp(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        carry: NDArray[np.float64],
+        model: ObjectModel,
+        poses: list[StablePose],
+        rng: np.random.Generator,
+    ) -> Regrasp:
+        def rank(gripper: GripperModel) -> list[StablePose]:
+            try:
+                return self.stable_pose.compute(model, gripper)
+            except (StablePoseError, DegenerateGeometryError):
+                return []
+
+        try:
+            return self.regrasp.run(robot, side, carry, model, poses, rank, rng)
+        except ObjectDroppedError as exc:
+            raise StageError(FailureReason.DROPPED_IN_TRANSIT, str(exc)) from None
 
     def _find_surface(
         self, robot: RobotInterface, context: StageContext, rng: np.random.Generator

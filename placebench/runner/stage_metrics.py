@@ -65,6 +65,8 @@ class StageJudge:
         self.object_in_tool: Pose | None = None
         #: The true surface the found one matched (None if none).
         self.surface_body: str | None = None
+        #: The gripper holding the object (it changes where the object is handed over).
+        self.side = world.side
 
     def started(self, stage: Stage) -> None:
         """Tells the runner which stage runs, with the row so far."""
@@ -77,6 +79,9 @@ class StageJudge:
             self._modelled(product)
         elif stage is Stage.STABLE_POSE:
             self._predicted(product[0])
+        elif stage is Stage.REGRASP:
+            self.side = product.side
+            self.row["handed_over"] = bool(product.handed_over)
         elif stage is Stage.FIND_SURFACE:
             self._found(product)
         elif stage is Stage.APPROACH:
@@ -93,7 +98,7 @@ class StageJudge:
         self.row[metric.value] = False
 
     def _modelled(self, scan: ScanResult) -> None:
-        self.object_in_tool = self.world.object_in_tool()
+        self.object_in_tool = self.world.object_in_tool(self.side)
         self.row["object_model"] = True
         self.row["model_points"] = len(scan.model.points)
         self.row["scan_views_skipped"] = len(scan.skipped_views)

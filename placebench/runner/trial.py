@@ -122,9 +122,12 @@ def _run_trial(spec: TrialSpec, on_progress: ProgressHook | None) -> TrialResult
     result = pipeline.run(
         world.robot, world.side, stream_seed(*seed, Stream.PIPELINE), recorder.succeeded, recorder.started
     )
-    for record in result.records:
-        row[f"time_{record.stage.value}"] = record.wall_time
-        row[f"sim_{record.stage.value}"] = record.sim_time
+    times: dict[str, float] = {}
+    for record in result.records:  # a stage run again after a hand-over counts both runs
+        for kind, value in (("time", record.wall_time), ("sim", record.sim_time)):
+            key = f"{kind}_{record.stage.value}"
+            times[key] = times.get(key, 0.0) + value
+    row.update(times)
     if result.failed is not None:
         judge.failed(result.failed)
     verdict = _verdict(row, spec, world, result, judge.object_in_tool, judge.surface_body)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -14,6 +15,7 @@ from placebench.perception.object_model import ObjectModel
 from placebench.perception.ransac_surface import RansacSurfaceFinder
 from placebench.perception.surface import Surface, SurfaceFinder, SurfaceSearch
 from placebench.placing.place_config import PlaceConfig
+from placebench.placing.regrasp import Ranking, Regrasp, Regrasper
 from placebench.placing.site_selection import SiteSelector
 from placebench.placing.thesis_placer import ThesisPlacer
 from placebench.robot.interface import RobotInterface
@@ -214,3 +216,24 @@ class SingleDescent(ThesisPlacer):
 
     def __init__(self, site: SiteSelector | None = None, planner: Planner | None = None) -> None:
         super().__init__(site, planner, PlaceConfig(descent_rechecks=0))
+
+
+class HandsToNobody(Regrasper):
+    """Says the other gripper took the object, moving nothing (the other gripper holds nothing)."""
+
+    def run(
+        self,
+        robot: RobotInterface,
+        side: Side,
+        carry: np.ndarray,
+        model: ObjectModel,
+        poses: Sequence[StablePose],
+        rank: Ranking,
+        rng: np.random.Generator,
+    ) -> Regrasp:
+        RANKED.append(len(rank(GripperModel.none())))
+        return Regrasp(side.other, robot.arm(side.other).joint_positions(), True, "pretended")
+
+
+#: How many poses each :class:`HandsToNobody` got from its ranking for no gripper.
+RANKED: list[int] = []
