@@ -147,6 +147,7 @@ def test_plug_ins_that_walk_what_they_are_handed_find_no_simulator_and_no_truth(
     algorithms = Algorithms().with_choices(
         [
             "stable_pose=tests.plugins.scenarios:WalkingPose",
+            "regrasp=tests.plugins.scenarios:WalkingRegrasp",
             "find_surface=tests.plugins.scenarios:WalkingFinder",
             "approach=tests.plugins.scenarios:WalkingApproach",
             "place=tests.plugins.scenarios:WalkingPlacer",
@@ -154,7 +155,7 @@ def test_plug_ins_that_walk_what_they_are_handed_find_no_simulator_and_no_truth(
     )
     scenarios.REACHED.clear()
     row = run_trial(TrialSpec(load_suite("basic"), 0, 0, algorithms)).row
-    assert set(scenarios.REACHED) == {"stable_pose", "find_surface", "approach", "place"}, row
+    assert set(scenarios.REACHED) == {"stable_pose", "regrasp", "find_surface", "approach", "place"}, row
     forbidden = (Simulation, RobotDriver, TrialWorld, TrialScene, SceneTruth, PhysicalObject, StablePoseTruth)
     for stage, found in scenarios.REACHED.items():
         assert len(found) > 20, stage  # the walk does go deep

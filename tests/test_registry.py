@@ -75,7 +75,7 @@ def test_the_catalog_lists_every_built_in() -> None:
             "bbox",
             "oracle",
         ],
-        "regrasp": ["none"],
+        "regrasp": ["none", "handover"],
         "find_surface": ["ransac", "ransac-freespace"],
         "approach": ["closest-point", "room"],
         "place": ["thesis"],

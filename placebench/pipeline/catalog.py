@@ -17,6 +17,7 @@ from placebench.perception.multiview import MultiviewModeller, ObjectModeller
 from placebench.perception.ransac_surface import RansacFreespaceFinder, RansacSurfaceFinder
 from placebench.perception.surface import SurfaceFinder
 from placebench.placing.clearance import Clearance
+from placebench.placing.handover import HandOver
 from placebench.placing.placer import Placer
 from placebench.placing.regrasp import KeepGrasp, Regrasper
 from placebench.placing.site_selection import AnyReachable, SiteSelector
@@ -82,6 +83,11 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
         Regrasper,
         (
             ("none", KeepGrasp, "the thesis's: place with the grasp given"),
+            (
+                "handover",
+                HandOver,
+                "experimental: hand over to the other gripper where the grasp spares no face, rescan",
+            ),
         ),
     ),
     "find_surface": (

@@ -14,6 +14,7 @@ from placebench.perception.multiview import MultiviewModeller, ScanResult
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.ransac_surface import RansacSurfaceFinder
 from placebench.perception.surface import Surface, SurfaceFinder, SurfaceSearch
+from placebench.placing.handover import HandOver
 from placebench.placing.place_config import PlaceConfig
 from placebench.placing.regrasp import Ranking, Regrasp, Regrasper
 from placebench.placing.site_selection import SiteSelector
@@ -175,6 +176,17 @@ class WalkingFinder(RansacSurfaceFinder):
 
         REACHED["find_surface"] = reachable({"robot": robot, "context": context, "rng": rng})
         return super().run(robot, context, rng)
+
+
+class WalkingRegrasp(HandOver):
+    """``handover``, after walking everything it is handed (its ranking included)."""
+
+    def run(self, robot, side, carry, model, poses, rank, rng):  # type: ignore[no-untyped-def]
+        from tests.reach import reachable
+
+        handed = {"robot": robot, "side": side, "carry": carry, "model": model, "poses": poses}
+        REACHED["regrasp"] = reachable({**handed, "rank": rank})
+        return super().run(robot, side, carry, model, poses, rank, rng)
 
 
 class WalkingApproach(ClosestPointApproach):
