@@ -125,3 +125,17 @@ def test_no_site_out_of_reach_or_on_a_full_table(model: ObjectModel) -> None:
     selector = AnyReachable()
     assert selector.select(table(), pose, model, np.array([-3.0, 0.0, 1.1])) == []
     assert selector.select(table(np.zeros((40, 40), bool)), pose, model, np.array([0.2, 0, 1.1])) == []
+
+
+def test_the_surface_slab_is_made_once_and_each_caller_gets_its_own_copy() -> None:
+    surface = table()
+    first = surface.collision_mesh()
+    assert first.is_watertight
+    assert np.isclose(first.vertices[:, 2].max(), HEIGHT)
+    assert np.isclose(first.vertices[:, 2].min(), HEIGHT - 0.04)
+    first.vertices += 1.0  # a caller that moves its copy moves nobody else's
+    second = surface.collision_mesh()
+    assert np.isclose(second.vertices[:, 2].max(), HEIGHT)
+    assert np.array_equal(second.vertices, surface.collision_mesh().vertices)
+    assert np.isclose(surface.collision_mesh(0.1).vertices[:, 2].min(), HEIGHT - 0.1)
+    assert "_slabs" not in repr(surface)  # the cache is no field

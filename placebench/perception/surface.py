@@ -67,10 +67,18 @@ class Surface:
         return np.column_stack([xy, np.full(3, self.height)])
 
     def collision_mesh(self, thickness: float = 0.04) -> trimesh.Trimesh:
-        """The surface as a slab for the planning world (the thesis's table collision object)."""
-        top = np.column_stack([self.polygon, np.full(len(self.polygon), self.height)])
-        bottom = top - np.array([0.0, 0.0, thickness])
-        return trimesh.Trimesh(np.vstack([top, bottom])).convex_hull
+        """The surface as a slab for the planning world (the thesis's table collision object).
+
+        The hull is computed once per thickness (the placer builds up to six planning worlds on
+        one surface); each call gets its own copy.
+        """
+        slabs: dict[float, trimesh.Trimesh] = self.__dict__.setdefault("_slabs", {})
+        if thickness not in slabs:
+            top = np.column_stack([self.polygon, np.full(len(self.polygon), self.height)])
+            bottom = top - np.array([0.0, 0.0, thickness])
+            slabs[thickness] = trimesh.Trimesh(np.vstack([top, bottom])).convex_hull
+        hull = slabs[thickness]
+        return trimesh.Trimesh(hull.vertices.copy(), hull.faces.copy(), process=False)
 
 
 @dataclass(frozen=True)
