@@ -260,3 +260,20 @@ def test_the_modelled_objects_cloud_is_observed_in_the_tool_frame() -> None:
     assert cloud.shape == (64, 3)
     assert env.observation_space["object_cloud"].contains(cloud)
     assert 0.02 < float(np.linalg.norm(cloud.mean(axis=0))) < 0.3  # around the fingers, in the tool frame
+
+
+def test_the_episodes_judge_follows_a_hand_over() -> None:
+    from types import SimpleNamespace
+
+    from placebench.env.trial_judge import JudgeNotes
+    from placebench.outcomes import Stage
+    from placebench.placing.regrasp import Regrasp
+    from placebench.robot.names import Side
+
+    asked: list[Side] = []
+    world = SimpleNamespace(side=Side.RIGHT, object_in_tool=lambda side: asked.append(side))
+    notes = JudgeNotes(world)  # type: ignore[arg-type]
+    notes(Stage.MODEL_OBJECT, None)
+    notes(Stage.REGRASP, Regrasp(Side.LEFT, np.zeros(7), True))
+    notes(Stage.MODEL_OBJECT, None)  # the scan in the new gripper
+    assert asked == [Side.RIGHT, Side.LEFT]

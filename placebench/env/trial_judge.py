@@ -42,11 +42,15 @@ class JudgeNotes:
         self.object_in_tool: Pose | None = None
         #: The true surface the found one matched (None: none, or not searched yet).
         self.surface_body: str | None = None
+        #: The gripper holding the object (it changes where a regrasper hands it over).
+        self.side = world.side
 
     def __call__(self, stage: Stage, product: Any) -> None:
         """Notes what the judge needs as a stage succeeds (``Pipeline.run``'s observer)."""
         if stage is Stage.MODEL_OBJECT:
-            self.object_in_tool = self._world.object_in_tool()
+            self.object_in_tool = self._world.object_in_tool(self.side)
+        elif stage is Stage.REGRASP:
+            self.side = product.side
         elif stage is Stage.FIND_SURFACE:
             self.surface_body = judge_surface(product.surface, self._world.scene.truth).matched
 
