@@ -169,46 +169,45 @@ class Pipeline:
         q_carry = stage(Stage.PREPARE, "", lambda: self._prepare(robot, side))
         if q_carry is None:
             return result()
-        # Stage 1.
-        scan = stage(
-            Stage.MODEL_OBJECT,
-            a.model_object,
-            lambda: self._model(robot, side, rngs[Stage.MODEL_OBJECT], q_carry),
-        )
-        if scan is None:
+
+        def modelled(holder: Side, carry: NDArray[np.float64]) -> tuple[ScanResult, list[StablePose]] | None:
+            """Stages 1 and 2 with ``holder`` holding the object (their products kept)."""
+            scan = stage(
+                Stage.MODEL_OBJECT,
+                a.model_object,
+                lambda: self._model(robot, holder, rngs[Stage.MODEL_OBJECT], carry),
+            )
+            if scan is None:
+                return None
+            products["scan"] = scan
+            poses = stage(
+                Stage.STABLE_POSE, a.stable_pose, lambda: self._stable_pose(robot, holder, scan.model)
+            )
+            if poses is None:
+                return None
+            products["poses"] = tuple(poses)
+            return scan, poses
+
+        # Stages 1 and 2.
+        found = modelled(side, q_carry)
+        if found is None:
             return result()
-        products["scan"] = scan
-        # Stage 2.
-        poses = stage(Stage.STABLE_POSE, a.stable_pose, lambda: self._stable_pose(robot, side, scan.model))
-        if poses is None:
-            return result()
-        products["poses"] = tuple(poses)
+        scan, poses = found
         # Between 2 and 3: keep the grip, or change it and model the object again in the new one.
-        model = scan.model
         regrasp: Regrasp | None = stage(
             Stage.REGRASP,
             a.regrasp,
-            lambda: self._regrasp(robot, side, q_carry, model, poses, rngs[Stage.REGRASP]),
+            lambda: self._regrasp(robot, side, q_carry, scan.model, poses, rngs[Stage.REGRASP]),
         )
         if regrasp is None:
             return result()
         products["regrasp"] = regrasp
         if regrasp.side is not side:
-            side, q_carry = regrasp.side, regrasp.carry
-            scan = stage(
-                Stage.MODEL_OBJECT,
-                a.model_object,
-                lambda: self._model(robot, side, rngs[Stage.MODEL_OBJECT], q_carry),
-            )
-            if scan is None:
+            side = regrasp.side
+            found = modelled(side, regrasp.carry)
+            if found is None:
                 return result()
-            products["scan"] = scan
-            poses = stage(
-                Stage.STABLE_POSE, a.stable_pose, lambda: self._stable_pose(robot, side, scan.model)
-            )
-            if poses is None:
-                return result()
-            products["poses"] = tuple(poses)
+            scan, poses = found
         # Stage 3.
         context = first_context(side, scan.model, poses, self.place.pose_fallbacks)
         search = stage(
