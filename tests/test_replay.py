@@ -124,6 +124,27 @@ def test_show_and_rerun_reproduce_a_failed_trial(run_dir: Path, capsys: pytest.C
     assert "reproduced: every column" in capsys.readouterr().out
 
 
+def test_rerun_with_another_plug_in_lists_what_changed(
+    run_dir: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run = RunDirectory(run_dir)
+    tid = run.trial_id(FAILED)
+    result = rerun(run, tid, ["regrasp=handover"])
+    changed = {d.column: (d.stored, d.now) for d in result.differences}
+    assert changed["algo_regrasp"] == ("none", "handover")
+    assert result.row["object"] == run.row(tid)["object"]  # the same scene
+    assert main(["rerun", str(run_dir), "--trial", str(FAILED), "--algo", "regrasp=handover"]) == 0
+    out = capsys.readouterr().out
+    assert "outcome stored: failure" in out
+    assert "changed:" in out
+    assert "algo_regrasp: stored 'none', now 'handover'" in out
+    assert main(["rerun", str(run_dir), "--trial", str(FAILED), "--algo", "regrasp=nonsense"]) == 2
+    err = capsys.readouterr().err
+    assert "nonsense" in err
+    assert "handover" in err  # the valid names
+    assert "Traceback" not in err
+
+
 def test_rerun_names_the_columns_that_differ() -> None:
     stored = {"outcome": "failure", "rotation_deg": 38.3, "time_total": 3.0, "recording": "a"}
     now = {"outcome": "success", "rotation_deg": 38.3, "time_total": 9.0}

@@ -34,20 +34,30 @@ def _rerun(args: argparse.Namespace) -> int:
     from placebench.replay.rerun import rerun
 
     run, tid = _trial(args)
-    print(f"running {run.row(tid).get('suite')} {tid} again in this process ...", file=sys.stderr)
-    result = rerun(run, tid)
+    choices = tuple(args.algo)
+    what = f" with {', '.join(choices)}" if choices else " again"
+    print(f"running {run.row(tid).get('suite')} {tid}{what} in this process ...", file=sys.stderr)
+    result = rerun(run, tid, choices)
     for note in result.version_notes:
         print(f"note: {note}")
     row = result.row
     where = f" at {row['failure_stage']}: {row['failure_reason']}" if row.get("failure_stage") else ""
+    if choices:
+        stored = result.stored
+        before = (
+            f" at {stored['failure_stage']}: {stored['failure_reason']}"
+            if stored.get("failure_stage")
+            else ""
+        )
+        print(f"outcome stored: {stored.get('outcome')}{before}")
     print(f"outcome now: {row.get('outcome')}{where}")
     if result.reproduced:
         print(f"reproduced: every column of the stored row matches ({len(row)} columns)")
         return 0
-    print(f"NOT reproduced: {len(result.differences)} columns differ")
+    print(f"{'changed' if choices else 'NOT reproduced'}: {len(result.differences)} columns differ")
     for d in result.differences:
         print(f"  {d.column}: stored {d.stored!r}, now {d.now!r}")
-    return 1
+    return 0 if choices else 1
 
 
 def _video(args: argparse.Namespace) -> int:
@@ -126,6 +136,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     show.set_defaults(func=_show)
     again = sub.add_parser("rerun", help="run one trial again in this process (pdb works); check its row")
     _trial_arguments(again)
+    again.add_argument(
+        "--algo",
+        action="append",
+        default=[],
+        metavar="STAGE=NAME",
+        help="what if: this plug-in at a point instead of the run's (repeatable); the columns that "
+        "change are listed and the exit status is 0",
+    )
     again.set_defaults(func=_rerun)
     video = sub.add_parser("video", help="render recorded trials to MP4 headless (MUJOCO_GL=egl)")
     _trial_arguments(video, required=False)

@@ -4,12 +4,16 @@ The trial runs in the calling process (not in a forked child), so ``breakpoint()
 print debugging work inside a plug-in; its row must equal the stored one in every column that
 describes the trial (not the wall times, memory, the files it kept, or the versions that made it:
 :func:`~placebench.evaluation.trial_row.outcome_columns`).
+
+With plug-in choices (``--algo stage=name``) it is a what-if instead: the same scene, seeds and
+suite with another plug-in at some points, and the columns that then differ from the stored row.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from typing import Any
 
 from placebench.evaluation.trial_row import outcome_columns
@@ -71,14 +75,25 @@ def compare_rows(stored: dict[str, Any], now: dict[str, Any]) -> tuple[Differenc
     )
 
 
-def rerun(run: RunDirectory, tid: TrialId) -> RerunResult:
+def rerun(run: RunDirectory, tid: TrialId, choices: Sequence[str] = ()) -> RerunResult:
     """Runs a finished trial again here and compares it with its stored row.
+
+    Args:
+        run: The run.
+        tid: The trial.
+        choices: ``stage=name`` plug-in choices applied over the trial's own (none: a
+            reproduction).
 
     Raises:
         RunDirectoryError: If the trial has no row.
+        AlgorithmSpecError, InvalidChoiceError, PluginError: If a choice is malformed or names
+            no plug-in (before anything runs).
     """
     stored = run.row(tid)
-    now = stored_form(run_trial(run.spec(tid)).row)
+    spec = run.spec(tid)
+    if choices:
+        spec = replace(spec, algorithms=spec.algorithms.with_choices(choices))
+    now = stored_form(run_trial(spec).row)
     here = versions()
     notes = tuple(
         f"{k}: the row was made with {stored.get(k)!r}, this is {v!r}"
