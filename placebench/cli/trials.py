@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from placebench.cli.arguments import bounded_float, bounded_int
 
@@ -30,6 +30,12 @@ def _show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _outcome(row: dict[str, Any]) -> str:
+    """A row's outcome, with the stage and reason where it failed."""
+    where = f" at {row['failure_stage']}: {row['failure_reason']}" if row.get("failure_stage") else ""
+    return f"{row.get('outcome')}{where}"
+
+
 def _rerun(args: argparse.Namespace) -> int:
     from placebench.replay.rerun import rerun
 
@@ -41,16 +47,9 @@ def _rerun(args: argparse.Namespace) -> int:
     for note in result.version_notes:
         print(f"note: {note}")
     row = result.row
-    where = f" at {row['failure_stage']}: {row['failure_reason']}" if row.get("failure_stage") else ""
     if choices:
-        stored = result.stored
-        before = (
-            f" at {stored['failure_stage']}: {stored['failure_reason']}"
-            if stored.get("failure_stage")
-            else ""
-        )
-        print(f"outcome stored: {stored.get('outcome')}{before}")
-    print(f"outcome now: {row.get('outcome')}{where}")
+        print(f"outcome stored: {_outcome(result.stored)}")
+    print(f"outcome now: {_outcome(row)}")
     if result.reproduced:
         print(f"reproduced: every column of the stored row matches ({len(row)} columns)")
         return 0
