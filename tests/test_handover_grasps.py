@@ -54,7 +54,8 @@ def test_a_face_the_holder_covers_is_freed_by_grasps_from_the_far_end() -> None:
     grasps = handover_grasps(points, normal, offset, HOLDER)
     assert grasps
     for grasp in grasps:
-        taker = GripperModel.for_gap(min(grasp.width + OPENING, 0.09))
+        taker = GripperModel.for_gap(grasp.gap)
+        assert grasp.gap == pytest.approx(min(grasp.width + OPENING, 0.09))
         r = grasp.tool.rotation
         assert np.allclose(r[:, 2], normal)  # the fingers close across the face's plane
         assert taker.spared_by(r.T @ normal, float(normal @ grasp.tool.position) + offset, ABOVE_FACE)

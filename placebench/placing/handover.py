@@ -8,8 +8,9 @@ modelled points (:func:`~placebench.placing.handover_grasps.handover_grasps`).
 
 Before anything moves, the holder's view is chosen: the first of the scan's views at which the
 taker's IK, in the robot's own model, reaches a grasp 10 cm short and then in along its approach.
-The holder holds the object up there; the taker opens, moves in and closes; only once its pads
-hold does the holder open, back off 12 cm and return to its carrying joints. A taker that closes
+The holder holds the object up there; the taker opens to the gap its grasp was checked at
+(:attr:`~placebench.placing.handover_grasps.HandoverGrasp.gap`), moves in and closes; only once
+its pads hold does the holder open, back off 12 cm and return to its carrying joints. A taker that closes
 on nothing opens and backs away, and the holder keeps the object. Everything it reads is the
 robot's own: its model, joint states and pad forces.
 """
@@ -30,10 +31,9 @@ from placebench.perception.object_model import ObjectDroppedError, ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.view_poses import scan_views
 from placebench.placing.arm_moves import straight_path
-from placebench.placing.handover_grasps import OPENING, HandoverGrasp, handover_grasps
+from placebench.placing.handover_grasps import HandoverGrasp, handover_grasps
 from placebench.placing.regrasp import Ranking, Regrasp, Regrasper
 from placebench.robot.interface import RobotInterface
-from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import StablePose
@@ -107,7 +107,7 @@ class HandOver(Regrasper):
         view, grasp, q_pre, q_grasp = solved
         robot.arm(side).move_to(view, speed_scale=HOLDER)
         robot.wait(TAKE_HOLD)
-        robot.gripper(taker).open(min(grasp.width + OPENING + 0.01, GRIPPER_GAP_RANGE[1]))
+        robot.gripper(taker).open(grasp.gap)
         robot.arm(taker).move_to(q_pre, speed_scale=TO_PRE)
         self._straight(robot, taker, PRE_GRASP, rng, end=q_grasp, posture=taker_carry)
         if not robot.gripper(taker).close(GRIP_FORCE).in_contact:

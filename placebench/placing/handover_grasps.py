@@ -40,8 +40,9 @@ REACH = 0.03
 MAX_WIDTH = 0.085
 #: Narrowest slice the taker closes on, metres: a thinner part (a handle's rod) turns in the pads.
 MIN_WIDTH = 0.02
-#: The taker opens this much wider than the slice to close on it, metres.
-OPENING = 0.02
+#: The taker opens this much wider than the slice before it moves in and closes, metres (1.5 cm
+#: each side: room for the model's error and the arm's as the fingers pass the slice).
+OPENING = 0.03
 #: Room the two grippers' boxes keep from each other, metres.
 BETWEEN_GRIPPERS = 0.01
 #: Room the taker's boxes keep above the face, metres.
@@ -58,11 +59,19 @@ class HandoverGrasp:
         tool: The taker's tool pose in the holder's tool frame.
         width: Width of the slice the fingers close on, metres.
         height: Height of the fingers' middle above the face, metres.
+        gap: The gap the taker opens to before it moves in, metres: the gripper whose boxes were
+            checked against the holder's and the face (:func:`opened_gap`).
     """
 
     tool: Pose
     width: float
     height: float
+    gap: float
+
+
+def opened_gap(width: float) -> float:
+    """The taker's gap for a slice ``width`` metres wide, metres: :data:`OPENING` wider, at most open."""
+    return min(width + OPENING, GRIPPER_GAP_RANGE[1])
 
 
 def _axes(box: NDArray[np.float64], frame: Pose) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -160,7 +169,8 @@ def handover_grasps(
             mid = 0.5 * float(between.max() + between.min())
             centre = x0 * approach + mid * closing + (float(level) - offset) * n
             tool = Pose.from_matrix(centre, np.column_stack([approach, closing, n]))
-            taker = GripperModel.for_gap(min(width + OPENING, GRIPPER_GAP_RANGE[1]))
+            gap = opened_gap(width)
+            taker = GripperModel.for_gap(gap)
             if not taker.spared_by(tool.rotation.T @ n, float(n @ centre) + offset, ABOVE_FACE):
                 continue
             if grippers_overlap(taker, tool, holder):
@@ -170,6 +180,6 @@ def handover_grasps(
             if np.any(np.all((local >= lo - PALM_ROOM) & (local <= hi + PALM_ROOM), axis=1)):
                 continue
             away = float(np.linalg.norm(centre - centre_of_mass))
-            found.append((away, HandoverGrasp(tool, width, float(level))))
+            found.append((away, HandoverGrasp(tool, width, float(level), gap)))
     found.sort(key=lambda c: c[0])
     return [g for _, g in found]
