@@ -171,7 +171,13 @@ class Pipeline:
             return result()
 
         def modelled(holder: Side, carry: NDArray[np.float64]) -> tuple[ScanResult, list[StablePose]] | None:
-            """Stages 1 and 2 with ``holder`` holding the object (their products kept)."""
+            """Stages 1 and 2 with ``holder`` holding the object (their products kept).
+
+            A second call (after a change of grip) first forgets the first grip's scan and poses:
+            they describe the object in a gripper that no longer holds it.
+            """
+            products.pop("scan", None)
+            products.pop("poses", None)
             scan = stage(
                 Stage.MODEL_OBJECT,
                 a.model_object,

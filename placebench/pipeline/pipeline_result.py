@@ -62,8 +62,9 @@ class PipelineResult:
     Attributes:
         records: The stages run, in order.
         scan: Module 1's scan (None if it failed); after a change of grip, the scan in the new
-            gripper.
-        poses: Module 2's ranked candidates (for the grip the object is placed with).
+            gripper (None if that one failed).
+        poses: Module 2's ranked candidates (for the grip the object is placed with; empty if
+            that grip's scan or poses failed).
         regrasp: What the regrasp stage did (None before it ended).
         surface: Module 3's surface.
         approach: Module 4's result.
