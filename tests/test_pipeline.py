@@ -142,8 +142,10 @@ def test_the_thesis_keeps_its_grasp_and_a_change_of_grip_models_the_object_again
     assert failed is moved.records[4], moved.records
     assert failed.failure in (FailureReason.MODEL_FAILED, FailureReason.DROPPED_IN_TRANSIT)
     # The first gripper's scan and poses are not handed back as if they were the new one's.
-    assert kept.scan is not None and kept.poses
-    assert moved.scan is None and moved.poses == ()
+    assert kept.scan is not None
+    assert kept.poses
+    assert moved.scan is None
+    assert moved.poses == ()
 
 
 def test_footprint_of_a_model(robot: RobotInterface) -> None:
