@@ -188,3 +188,27 @@ def test_an_object_on_clutter_is_not_on_the_surface() -> None:
     placed = bench.put(tuple(item.position[:2]), 2.0 - drop, bench.resting_quat())
     verdict = bench.judge(placed)
     assert verdict.failure is FailureReason.ON_CLUTTER, verdict
+
+
+def test_what_the_held_object_strikes_is_recorded_not_judged() -> None:
+    bench = _clutter_bench()
+    m, d = bench.scene.model, bench.sim.data
+    item = bench.scene.truth.clutter[0]
+    joint = m.body_jntadr[m.body(item.body).id]
+    # A clutter object dropped from 15 cm onto the object in the gripper.
+    qadr, dadr = m.jnt_qposadr[joint], m.jnt_dofadr[joint]
+    d.qpos[qadr : qadr + 3] = d.xpos[bench.held] + np.array([0.0, 0.0, 0.15])
+    d.qvel[dadr : dadr + 6] = 0.0
+    bench.sim.forward()
+    bench.sim.run_for(0.6)
+    assert bench.monitor.object_contacts[item.body] > 0
+    assert item.body in bench.monitor.object_struck()
+    assert item.body not in bench.monitor.object_struck(set_on=item.body)
+
+
+def test_an_object_resting_out_of_the_hand_strikes_nothing(bench: Bench) -> None:
+    placed = bench.on_table()
+    bench.monitor.watch_collisions = True  # the table under it, but no gripper on it
+    bench.sim.run_for(0.5)
+    assert not bench.monitor.object_contacts
+    assert bench.judge(placed).success

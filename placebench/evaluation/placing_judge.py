@@ -26,10 +26,10 @@ import mujoco
 import numpy as np
 
 from placebench.constants import PLACING, SETTLE, PlacingTolerance, SettleTolerance
-from placebench.evaluation.trial_monitor import TrialMonitor
+from placebench.evaluation.trial_monitor import TrialMonitor, gripper_bodies
 from placebench.geometry.pose import Pose, quat_angle
 from placebench.outcomes import FailureReason
-from placebench.robot.names import BASE_BODY, ArmNames, Side
+from placebench.robot.names import BASE_BODY
 from placebench.scene.trial_scene import HELD_BODY, SceneTruth
 from placebench.sim.contacts import bodies_touching
 from placebench.sim.simulation import Simulation
@@ -69,16 +69,6 @@ def _settled(monitor: TrialMonitor, end: float, tol: SettleTolerance) -> bool:
     moved = float(np.max(np.linalg.norm(pos - pos[-1], axis=1)))
     turned = max(quat_angle(q, quat[-1]) for q in quat)
     return moved < tol.max_translation and turned < tol.max_rotation
-
-
-def _in_gripper(model: mujoco.MjModel, body: int) -> bool:
-    """Whether ``body`` is a gripper's palm or below it (a finger, a finger tip)."""
-    palms = {model.body(ArmNames.of(side).palm_body).id for side in Side}
-    while body > 0:
-        if body in palms:
-            return True
-        body = int(model.body_parentid[body])
-    return False
 
 
 def _touching(sim: Simulation, body: int) -> set[int]:
@@ -144,7 +134,7 @@ def judge_placing(
 
     on_robot = {b for b in touching if b > 0 and int(m.body_rootid[b]) == robot_root}
     failure: FailureReason | None = None
-    if any(_in_gripper(m, b) for b in on_robot):
+    if gripper_bodies(m)[sorted(on_robot)].any():
         failure = FailureReason.NOT_RELEASED
     elif collisions:
         failure = FailureReason.COLLISION

@@ -84,6 +84,10 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "rotation_deg": "rotation between intended and final pose, degrees",
         "clutter_moved": "largest clutter displacement, metres",
         "collisions": "robot-scene contacts during motion, comma-separated",
+        "object_struck": (
+            "scene bodies the object touched while a gripper held it, but the true surface matched "
+            "to the chosen one (world: the floor), comma-separated; not part of the verdict"
+        ),
         "resting_on": "what the object rests on, comma-separated",
         "descent_blocked": "whether the descent stopped early on contact",
         "handed_over": "whether the regrasp stage handed the object to the other gripper",

@@ -131,6 +131,7 @@ def _run_trial(spec: TrialSpec, on_progress: ProgressHook | None) -> TrialResult
     if result.failed is not None:
         judge.failed(result.failed)
     verdict = _verdict(row, spec, world, result, judge.object_in_tool, judge.surface_body)
+    row["object_struck"] = ",".join(world.monitor.object_struck(judge.surface_body))
     row["sim_total"] = world.sim.time
     if verdict is not None:
         logger.info("verdict: %s", row.get("message") or "placed")
