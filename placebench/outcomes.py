@@ -6,7 +6,9 @@ as strings (the enum values), so they are stable column values across versions.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from enum import Enum
+from typing import Any
 
 from placebench.exceptions import PlacebenchError
 
@@ -90,3 +92,23 @@ class Outcome(Enum):
     SUCCESS = "success"
     FAILURE = "failure"
     ERROR = "error"
+
+
+def ending_text(row: Mapping[str, Any]) -> str:
+    """How a trial ended, in a few words: ``success``, or ``OUTCOME at STAGE: REASON``.
+
+    For example ``failure at place: wrong_pose``. A value the row lacks (missing, empty or NaN)
+    reads ``?``. The CLI, the viewer's captions, ``show`` and ``diff`` all print this.
+
+    Args:
+        row: A trial's row (a dict or a pandas Series).
+    """
+
+    def text(key: str) -> str:
+        value = row.get(key)
+        return value if isinstance(value, str) and value else "?"
+
+    outcome = text("outcome")
+    if outcome == Outcome.SUCCESS.value:
+        return outcome
+    return f"{outcome} at {text('failure_stage')}: {text('failure_reason')}"

@@ -64,7 +64,7 @@ def test_the_diff_pairs_trials_and_lists_what_was_gained_and_lost(tmp_path: Path
     assert [t.trial for t in diff.gained] == [1, 2, 5]
     assert [t.trial for t in diff.lost] == [3]
     assert diff.lost[0].before == "success"
-    assert diff.lost[0].after == "place: no_room"
+    assert diff.lost[0].after == "failure at place: no_room"
     groups = {value: comp for value, comp in diff.comparisons}
     assert groups["simple"].trials + groups["complex"].trials == 6
     assert groups["complex"].only_b == 2  # trials 1 and 5
@@ -119,3 +119,18 @@ def test_bad_input_is_named_with_exit_status_two(tmp_path: Path, capsys: pytest.
     assert "colour" in err
     assert "object_class" in err
     assert "Traceback" not in err
+
+
+def test_every_printer_words_an_ending_the_same() -> None:
+    import math
+
+    import pandas as pd
+
+    from placebench.outcomes import ending_text
+
+    assert ending_text({"outcome": "success", "failure_stage": "", "failure_reason": ""}) == "success"
+    failed = {"outcome": "failure", "failure_stage": "place", "failure_reason": "wrong_pose"}
+    assert ending_text(failed) == "failure at place: wrong_pose"
+    assert ending_text(pd.Series(failed)) == "failure at place: wrong_pose"
+    assert ending_text({"outcome": "error", "failure_stage": math.nan}) == "error at ?: ?"
+    assert ending_text({}) == "? at ?: ?"

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from placebench.cli.arguments import bounded_float, bounded_int
+from placebench.outcomes import ending_text
 
 if TYPE_CHECKING:
     from placebench.replay.run_directory import RunDirectory, TrialId
@@ -30,12 +31,6 @@ def _show(args: argparse.Namespace) -> int:
     return 0
 
 
-def _outcome(row: dict[str, Any]) -> str:
-    """A row's outcome, with the stage and reason where it failed."""
-    where = f" at {row['failure_stage']}: {row['failure_reason']}" if row.get("failure_stage") else ""
-    return f"{row.get('outcome')}{where}"
-
-
 def _rerun(args: argparse.Namespace) -> int:
     from placebench.replay.rerun import rerun
 
@@ -48,8 +43,8 @@ def _rerun(args: argparse.Namespace) -> int:
         print(f"note: {note}")
     row = result.row
     if choices:
-        print(f"outcome stored: {_outcome(result.stored)}")
-    print(f"outcome now: {_outcome(row)}")
+        print(f"outcome stored: {ending_text(result.stored)}")
+    print(f"outcome now: {ending_text(row)}")
     if result.reproduced:
         print(f"reproduced: every column of the stored row matches ({len(row)} columns)")
         return 0

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from placebench.outcomes import Stage
+from placebench.outcomes import Stage, ending_text
 from placebench.runner.trial_recording import END, RELEASE, START
 from placebench.sim.recording import Recording
 
@@ -70,22 +70,13 @@ def stage_at(spans: list[StageSpan], t: float) -> str:
     return current
 
 
-def verdict_text(row: dict[str, Any]) -> str:
-    """The trial's verdict in a few words: ``success`` or ``failure at STAGE: REASON``."""
-    outcome = str(row.get("outcome", "?"))
-    if outcome == "success":
-        return "placed: success"
-    stage, reason = row.get("failure_stage") or "?", row.get("failure_reason") or "?"
-    return f"{outcome} at {stage}: {reason}"
-
-
 def caption(recording: Recording, spans: list[StageSpan], frame: int) -> str:
     """The caption line of a frame: trial, object, stage running, sim time, verdict."""
     row = recording.meta.get("row", {})
     t = float(recording.time[frame])
     return (
         f"{row.get('suite', '?')} trial {row.get('trial', '?')} | {row.get('object', '?')} | "
-        f"{stage_at(spans, t)} | t={t:5.1f} s | {verdict_text(row)}"
+        f"{stage_at(spans, t)} | t={t:5.1f} s | {ending_text(row)}"
     )
 
 

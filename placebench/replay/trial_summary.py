@@ -7,9 +7,9 @@ import math
 from typing import Any
 
 from placebench.evaluation.trial_row import STAGE_METRIC
-from placebench.outcomes import Stage
+from placebench.outcomes import Stage, ending_text
 from placebench.replay.run_directory import RunDirectory, RunDirectoryError, TrialId
-from placebench.replay.timeline import stage_spans, verdict_text
+from placebench.replay.timeline import stage_spans
 
 #: Lines of the trial's log shown (the file has them all).
 LOG_LINES = 200
@@ -63,7 +63,7 @@ def describe(run: RunDirectory, tid: TrialId, log_lines: int = LOG_LINES) -> str
         f"  scene       {row.get('surfaces')} surfaces, clutter level {row.get('clutter_level')} "
         f"({row.get('clutter_placed')} placed)",
         f"  algorithms  {algorithms}",
-        f"  verdict     {verdict_text(row)}",
+        f"  verdict     {ending_text(row)}",
     ]
     if row.get("message"):
         out.append(f"  message     {row['message']}")

@@ -12,8 +12,9 @@ from __future__ import annotations
 import time
 
 from placebench.exceptions import PlacebenchError
+from placebench.outcomes import ending_text
 from placebench.replay.run_directory import RunDirectory, TrialId
-from placebench.replay.timeline import Playback, verdict_text
+from placebench.replay.timeline import Playback
 from placebench.scene.render import has_display
 
 #: GLFW key codes the viewer answers.
@@ -55,7 +56,7 @@ def overlay(playback: Playback, row: dict[str, object]) -> tuple[str, str]:
     values = (
         f"{row.get('suite')} {row.get('trial')}\n{row.get('object')}\n{playback.stage}\n"
         f"{playback.time:.2f} s{'' if playback.playing else ' (paused)'}\n{playback.speed:g}x\n"
-        f"{verdict_text(dict(row))}"
+        f"{ending_text(dict(row))}"
     )
     return labels, values
 

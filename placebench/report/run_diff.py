@@ -22,9 +22,9 @@ import pandas as pd
 
 from placebench.config import ConfigError
 from placebench.evaluation.trial_row import StageMetric
+from placebench.outcomes import ending_text
 from placebench.replay.run_directory import RunDirectory
 from placebench.report.compare import PairedComparison, check_columns, format_comparisons, paired
-from placebench.runner.trial_spec import SUCCESS
 
 #: Suite settings two runs may differ in and still hold the same trials.
 IGNORED_SETTINGS = ("trials", "description")
@@ -43,7 +43,7 @@ class TrialChange:
     Attributes:
         trial: The trial's index.
         object: The held object.
-        before: How it ended in run A (``success`` or ``stage: reason``).
+        before: How it ended in run A (:func:`~placebench.outcomes.ending_text`).
         after: How it ended in run B.
     """
 
@@ -153,14 +153,6 @@ def _table(run: RunDirectory, group: int, metric: str, by: str | None) -> pd.Dat
     return table[table["group"] == group].set_index("trial")
 
 
-def _ending(row: pd.Series) -> str:
-    """How a trial ended, for the gained and lost lists."""
-    if row.get("outcome") == SUCCESS:
-        return "success"
-    stage, reason = row.get("failure_stage") or "?", row.get("failure_reason") or row.get("outcome")
-    return f"{stage}: {reason}"
-
-
 def diff_runs(
     path_a: str | Path,
     path_b: str | Path,
@@ -204,7 +196,7 @@ def diff_runs(
 
     def changes(which: pd.Series) -> tuple[TrialChange, ...]:
         return tuple(
-            TrialChange(int(t), str(ta.loc[t, "object"]), _ending(ta.loc[t]), _ending(tb.loc[t]))
+            TrialChange(int(t), str(ta.loc[t, "object"]), ending_text(ta.loc[t]), ending_text(tb.loc[t]))
             for t in which[which].index
         )
 
