@@ -124,6 +124,15 @@ def test_show_and_rerun_reproduce_a_failed_trial(run_dir: Path, capsys: pytest.C
     assert "reproduced: every column" in capsys.readouterr().out
 
 
+def test_show_names_what_the_held_object_struck(run_dir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    run = RunDirectory(run_dir)
+    tid = run.trial_id(FAILED)
+    assert isinstance(run.row(tid)["object_struck"], str)  # every row has the column
+    row = dict(run.row(tid), object_struck="shelf0")
+    monkeypatch.setattr(run, "row", lambda _tid: row)
+    assert "the object, while held, touched shelf0" in describe(run, tid)
+
+
 def test_rerun_with_another_plug_in_lists_what_changed(
     run_dir: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

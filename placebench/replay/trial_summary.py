@@ -73,6 +73,8 @@ def describe(run: RunDirectory, tid: TrialId, log_lines: int = LOG_LINES) -> str
             f"{row.get('resting_on') or 'nothing'}, clutter moved {_value(row.get('clutter_moved'))} m"
             + (f", robot touched {row['collisions']}" if row.get("collisions") else "")
         )
+    if isinstance(row.get("object_struck"), str) and row["object_struck"]:
+        out.append(f"  struck      the object, while held, touched {row['object_struck']}")
     out += ["", "stages:", *_stage_table(row, facts), ""]
     out.append(f"recording: {recording_note}")
     for key in ("image_start", "image_end"):
