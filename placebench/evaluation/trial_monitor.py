@@ -10,6 +10,7 @@ object's pose. It reads ground truth and belongs to the judge only.
 from __future__ import annotations
 
 from collections import Counter
+from enum import IntEnum
 
 import mujoco
 import numpy as np
@@ -20,29 +21,56 @@ from placebench.sim.controller import Controller
 from placebench.sim.simulation import Simulation
 
 
+class _Kind(IntEnum):
+    """What a geom is, for the monitor's contact test (the row index of its pair table)."""
+
+    FLOOR = 0  # the world's: the floor the base stands on
+    SCENE = 1  # a scene body's: furniture, clutter
+    GRIPPER = 2  # a gripper's palm or below it
+    ROBOT = 3  # the rest of the robot
+    HELD = 4  # the held object's
+
+
+#: Flags of a contact pair: the robot touches the scene; the held object touches the scene (the
+#: floor included); a gripper touches the held object.
+_ROBOT_SCENE, _HELD_SCENE, _HELD_GRIPPED = 1, 2, 4
+
+
+def _pair_flags() -> NDArray[np.uint8]:
+    """The flags of each (kind, kind) pair, indexed by ``kind_a * len(_Kind) + kind_b``."""
+    flags = np.zeros((len(_Kind), len(_Kind)), dtype=np.uint8)
+    for robot in (_Kind.GRIPPER, _Kind.ROBOT):
+        flags[robot, _Kind.SCENE] = flags[_Kind.SCENE, robot] = _ROBOT_SCENE
+    for scene in (_Kind.FLOOR, _Kind.SCENE):
+        flags[_Kind.HELD, scene] = flags[scene, _Kind.HELD] = _HELD_SCENE
+    flags[_Kind.HELD, _Kind.GRIPPER] = flags[_Kind.GRIPPER, _Kind.HELD] = _HELD_GRIPPED
+    return flags.ravel()
+
+
 class TrialMonitor(Controller):
-    """Records robot contacts with the scene and the held object's trajectory.
+    """Records robot contacts with the scene, the held object's, and the held object's trajectory.
 
     Args:
         model: The trial's model.
         held_body: Name of the held object's body.
     """
 
+    _FLAGS = _pair_flags()
+
     def __init__(self, model: mujoco.MjModel, held_body: str) -> None:
         self._model = model
         root = model.body(BASE_BODY).id
-        self._robot = np.asarray(model.body_rootid == root)
         self._held = model.body(held_body).id
         body = np.asarray(model.geom_bodyid)
-        # Per geom, shape (ngeom,): on the robot; on a scene body it may strike (not the world,
-        # whose floor the base stands on, not the robot, not the held object).
-        self._robot_geom = self._robot[body]
-        self._scene_geom = ~self._robot_geom & (body != 0) & (body != self._held)
-        # Per geom: the held object's; a gripper's (a palm or below it); what the held object
-        # may strike (not the robot, not itself; the world's floor included).
-        self._held_geom = body == self._held
-        self._gripper_geom = gripper_bodies(model)[body]
-        self._struck_geom = ~self._robot_geom & ~self._held_geom
+        kind = np.full(model.ngeom, _Kind.SCENE, dtype=np.intp)
+        kind[body == 0] = _Kind.FLOOR
+        kind[np.asarray(model.body_rootid == root)[body]] = _Kind.ROBOT
+        kind[gripper_bodies(model)[body]] = _Kind.GRIPPER
+        kind[body == self._held] = _Kind.HELD
+        # Per geom, shape (ngeom,): its kind times the number of kinds, and its kind (a contact
+        # pair's flags are at ``row[a] + kind[b]``).
+        self._row = kind * len(_Kind)
+        self._kind = kind
         self._names: dict[int, str] = {}
         self.collisions: Counter[str] = Counter()
         self.object_contacts: Counter[str] = Counter()
@@ -61,34 +89,23 @@ class TrialMonitor(Controller):
         if not self.watch_collisions or n == 0:
             return
         geoms = d.contact.geom[:n]  # shape (n, 2)
-        self._count_robot(geoms)
-        self._count_held(geoms)
+        flags = self._FLAGS[self._row[geoms[:, 0]] + self._kind[geoms[:, 1]]]
+        seen = int(np.bitwise_or.reduce(flags))
+        if seen & _ROBOT_SCENE:
+            self._count(self.collisions, geoms[(flags & _ROBOT_SCENE) > 0], _Kind.SCENE)
+        if seen & _HELD_SCENE and seen & _HELD_GRIPPED:  # held, and touching the scene
+            self._count(self.object_contacts, geoms[(flags & _HELD_SCENE) > 0], _Kind.HELD, exclude=True)
 
-    def _count_robot(self, geoms: NDArray[np.int32]) -> None:
-        """Counts the scene bodies the robot touches in contacts ``geoms`` (shape (n, 2))."""
-        robot, scene = self._robot_geom[geoms], self._scene_geom[geoms]
-        first, second = robot[:, 0] & scene[:, 1], robot[:, 1] & scene[:, 0]
-        if not (first.any() or second.any()):  # most ticks
-            return
-        m = self._model
-        hit = np.concatenate([m.geom_bodyid[geoms[first, 1]], m.geom_bodyid[geoms[second, 0]]])
-        self._count(self.collisions, hit)
+    def _count(
+        self, counter: Counter[str], pairs: NDArray[np.int32], kind: _Kind, exclude: bool = False
+    ) -> None:
+        """Adds one to the name of each body on the ``kind`` side of contact ``pairs`` (shape (n, 2)).
 
-    def _count_held(self, geoms: NDArray[np.int32]) -> None:
-        """Counts the scene bodies the object touches in contacts ``geoms`` while a gripper holds it."""
-        held = self._held_geom[geoms]
-        one = held[:, 0] ^ held[:, 1]
-        if not one.any():
-            return
-        other = np.where(held[one, 0], geoms[one, 1], geoms[one, 0])
-        struck = other[self._struck_geom[other]]
-        if len(struck) == 0 or not self._gripper_geom[other].any():  # most ticks: not both
-            return
-        self._count(self.object_contacts, self._model.geom_bodyid[struck])
-
-    def _count(self, counter: Counter[str], bodies: NDArray[np.int32]) -> None:
-        """Adds one to each of ``bodies``' names in ``counter`` (once per body)."""
-        for body in np.unique(bodies).tolist():
+        With ``exclude``, each body on the other side of the ``kind`` one instead. Once per body.
+        """
+        first = (self._kind[pairs[:, 0]] == kind) != exclude
+        geoms = np.where(first, pairs[:, 0], pairs[:, 1])
+        for body in np.unique(self._model.geom_bodyid[geoms]).tolist():
             name = self._names.get(body)
             if name is None:
                 name = mujoco.mj_id2name(self._model, mujoco.mjtObj.mjOBJ_BODY, body) or f"body{body}"
