@@ -22,11 +22,11 @@ shadows alone (the footprints without the fingers' margin): the placer will offe
 crowded places, and those where the shadow fits come first there. Where no shadow fits either it
 stays at the ``closest-point`` goal and the placer reports the lack of room. Where the
 ``closest-point`` goal itself has no path (it stands within the stand-off clearance of other
-furniture), it drives to a goal beside room seen so far, else before the middle of another edge
-of the outline (:func:`edge_goals`), and goes on from there as from the ``closest-point`` goal. A
-goal where the carried object would stand in what was seen
-(:class:`~placebench.motion.carried_sweep.CarriedCheck`) is passed over for the next; where every
-other fails, the first passed over is driven to all the same.
+furniture), it drives to a goal beside room seen
+so far, else before the middle of another edge of the outline (:func:`edge_goals`), and goes on
+from there as from the ``closest-point`` goal. A goal where the carried object would stand in
+what was seen (:class:`~placebench.motion.carried_sweep.CarriedCheck`) is passed over for the
+next; where every other fails, the first passed over is driven to all the same.
 """
 
 from __future__ import annotations
