@@ -240,13 +240,10 @@ def test_where_no_pose_has_room_the_least_crowded_reachable_cells_are_offered() 
     sites = selector.crowded(surface, pose, model, SHOULDER)
     assert sites
     assert all(s.crowded for s in sites)
+    assert all(s.rolls is None for s in sites)  # any roll: none fits
     best = surface.free_space.origin + 12.5 * CELL  # the 10 cm patch's middle cell: 3 cells clear
     assert np.allclose(sites[0].position[:2], best)
     assert sites[0].score >= max(s.score for s in sites)
-    # The cube's shadow alone (no finger margin) fits there, square on: first, at those rolls.
-    assert sites[0].rolls == pytest.approx((0.0, math.pi))
-    assert len(sites) > 1
-    assert all(s.rolls is None for s in sites[1:])  # any roll: not even the shadow fits
     assert SITE.create("any-reachable").crowded(surface, pose, model, SHOULDER) == []  # the thesis's gives up
 
 

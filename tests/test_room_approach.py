@@ -101,26 +101,6 @@ def test_room_plan_drives_for_the_next_ranked_pose_where_the_chosen_one_fits_now
     assert goals[0].x > 1.4 + STANDOFF - 0.05  # beyond the far edge
 
 
-def test_room_plan_goes_where_the_shadow_alone_fits_where_no_footprint_has_room() -> None:
-    from dataclasses import replace
-
-    from placebench.motion.approach import approach_goal
-    from placebench.motion.room_approach import room_plan
-
-    free = np.zeros((40, 40), dtype=bool)
-    free[35:, 18:23] = True  # a 10 cm patch by the far edge: the 6 cm square, but not its fingers
-    surface = table(free)
-    first = approach_goal(surface, HERE)
-    assert room_goals(surface, FOOTPRINT, HERE, Side.LEFT) == []
-    shadow = replace(FOOTPRINT, margin=0.0)
-    goals = room_plan(surface, [FOOTPRINT], first, HERE, Side.LEFT)
-    assert goals
-    assert goals == room_goals(surface, shadow, HERE, Side.LEFT)
-    assert goals[0].x > 1.4 + STANDOFF - 0.05  # beyond the far edge
-    free[35:, 18:23] = False  # nowhere for the shadow either: stay
-    assert room_plan(table(free), [FOOTPRINT], first, HERE, Side.LEFT) == []
-
-
 def test_room_plan_stays_where_a_pose_fits_in_reach_before_driving_for_a_lower_one() -> None:
     from placebench.motion.approach import approach_goal
     from placebench.motion.room_approach import room_plan

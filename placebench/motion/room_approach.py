@@ -17,12 +17,9 @@ is driven to. Where the chosen pose's footprint fits nowhere within reach of an 
 done, in rank order, for the footprints of the next-ranked poses the placer may fall back on
 (:attr:`StageContext.alternatives <placebench.perception.context.StageContext.alternatives>`):
 the first that fits in reach from here keeps the robot here, the first that fits elsewhere
-chooses the goals (:func:`room_plan`). Where none fits, the same is done for the object's
-shadows alone (the footprints without the fingers' margin): the placer will offer its least
-crowded places, and those where the shadow fits come first there. Where no shadow fits either it
-stays at the ``closest-point`` goal and the placer reports the lack of room. Where the
-``closest-point`` goal itself has no path (it stands within the stand-off clearance of other
-furniture), it drives to a goal beside room seen
+chooses the goals (:func:`room_plan`). Where none fits it stays at the ``closest-point`` goal
+and the placer reports the lack of room. Where the ``closest-point`` goal itself has no path (it
+stands within the stand-off clearance of other furniture), it drives to a goal beside room seen
 so far, else before the middle of another edge of the outline (:func:`edge_goals`), and goes on
 from there as from the ``closest-point`` goal. A goal where the carried object would stand in
 what was seen (:class:`~placebench.motion.carried_sweep.CarriedCheck`) is passed over for the
@@ -182,20 +179,14 @@ def room_plan(
 
     For each footprint, best-ranked first: if it fits within :data:`ROOM_REACH` of the shoulder
     with the base at ``first`` there is nowhere to go (the placer finds it there); if it fits
-    elsewhere, its :func:`room_goals`. Where none fits anywhere within reach of an edge, the same
-    for the object's shadows alone (the footprints without the fingers' margin): the placer then
-    offers its least crowded places, and the best of them are where a shadow fits. Empty where
-    no shadow fits either.
+    elsewhere, its :func:`room_goals`. Empty also where none fits anywhere within reach of an edge.
     """
-    for grown in (True, False):
-        for footprint in footprints if grown else [replace(f, margin=0.0) for f in footprints]:
-            if room_in_reach(surface, footprint, first, side):
-                return []
-            goals = room_goals(surface, footprint, here, side)
-            if goals:
-                if not grown:
-                    logger.info("room: no room for the fingers near an edge; going where the object fits")
-                return goals
+    for footprint in footprints:
+        if room_in_reach(surface, footprint, first, side):
+            return []
+        goals = room_goals(surface, footprint, here, side)
+        if goals:
+            return goals
     return []
 
 

@@ -15,10 +15,9 @@ Where the footprint fits nowhere in reach in any of the stable poses the placer 
 where it fits but no candidate there passes (IK, the descent, the opened fingers), rather than
 give up (the thesis's ``any-reachable`` sets the object down on such tables and often
 succeeds: the margin, the 2 cm cells and the unseen shadows behind the clutter all count against
-room), it offers the reachable free cells of most clearance (:meth:`Clearance.crowded`), marked
-``crowded``: first those where the object's shadow alone (no margin for the fingers) fits between
-the clutter, with the rolls at which it fits, then the others at every roll. The placer's checks
-of the arm, the descent and the opened fingers against what was seen still apply.
+room), it offers the reachable free cells of most clearance (:meth:`Clearance.crowded`), every
+roll, marked ``crowded``; the placer's checks of the arm, the descent and the opened fingers
+against what was seen still apply.
 """
 
 from __future__ import annotations
@@ -110,43 +109,17 @@ class Clearance(SiteSelector):
     def crowded(
         self, surface: Surface, pose: StablePose, model: ObjectModel, shoulder: NDArray[np.float64]
     ) -> list[PlacementSite]:
-        """The reachable free cells of most clearance, then nearest the preferred reach.
-
-        Those where the object's shadow alone fits (at the rolls it fits at) come first, up to
-        :data:`MAX_SITES` of them; then up to as many of the others, at every roll.
-        """
+        """The reachable free cells of most clearance, then nearest the preferred reach (any roll)."""
         fs = surface.free_space
-        try:
-            shadow = object_footprint(model, pose, 0.0)
-        except DegenerateGeometryError:
-            return self._crowded_sites(surface, fs.free, None, shoulder)
-        fits = fitting_cells(fs.free, fs.resolution, shadow, self.rolls)
-        room = np.asarray(fits.any(axis=0), dtype=bool)
-        return self._crowded_sites(surface, room, fits, shoulder) + self._crowded_sites(
-            surface, fs.free & ~room, None, shoulder
-        )
-
-    def _crowded_sites(
-        self,
-        surface: Surface,
-        cells: NDArray[np.bool_],
-        fits: NDArray[np.bool_] | None,
-        shoulder: NDArray[np.float64],
-    ) -> list[PlacementSite]:
-        """Up to :data:`MAX_SITES` of ``cells`` in reach, most clearance first (``fits``: their rolls)."""
-        fs = surface.free_space
-        ij, xy, reach = _reachable(surface, cells, shoulder)
+        ij, xy, reach = _reachable(surface, fs.free, shoulder)
         if len(ij) == 0:
             return []
         clear = clearance_map(fs.free, fs.resolution)[ij[:, 0], ij[:, 1]]
         order = np.lexsort((np.round(np.abs(reach - PREFERRED_REACH), 2), -np.round(clear, 3)))
-        ij, xy, clear = ij[order], xy[order], clear[order]
+        xy, clear = xy[order], clear[order]
         keep = thin_out(xy, SITE_SPACING, MAX_SITES)
         up = surface.plane.normal
-        sites = []
-        for k, p in zip(keep, surface_point(surface, xy[keep]), strict=True):
-            rolls = None
-            if fits is not None:
-                rolls = tuple(r for r, f in zip(self.rolls, fits[:, ij[k, 0], ij[k, 1]], strict=True) if f)
-            sites.append(PlacementSite(p, up.copy(), float(clear[k]), rolls, crowded=True))
-        return sites
+        return [
+            PlacementSite(p, up.copy(), float(c), None, crowded=True)
+            for p, c in zip(surface_point(surface, xy[keep]), clear[keep], strict=True)
+        ]
