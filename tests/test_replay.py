@@ -160,6 +160,34 @@ def test_rerun_names_the_columns_that_differ() -> None:
     assert [d.column for d in compare_rows(stored, now)] == ["outcome"]
 
 
+def test_a_column_newer_than_the_stored_row_is_not_a_difference() -> None:
+    stored = {"outcome": "success", "rotation_deg": 1.0}
+    now = {"outcome": "success", "rotation_deg": 1.0, "object_struck": ""}
+    assert [d.column for d in compare_rows(stored, now)] == ["object_struck"]
+    assert compare_rows(stored, now, known=set(stored)) == ()
+    # A column the run's version wrote, missing from this row only, is still compared.
+    assert [d.column for d in compare_rows(stored, now, known={*stored, "object_struck"})] == [
+        "object_struck"
+    ]
+
+
+def test_rerun_reproduces_a_stack_run_made_before_a_column_existed(run_dir: Path) -> None:
+    run = RunDirectory(run_dir)
+    tid = run.trial_id(FAILED)
+    # As a run of `--stack thesis` made before the object_struck column: every row names the
+    # stack, and none has the column.
+    older = {
+        t: {k: v for k, v in dict(r, stack="thesis").items() if k != "object_struck"}
+        for t, r in run.rows.items()
+    }
+    run.__dict__["rows"] = older
+    assert run.spec(tid).stack == "thesis"
+    result = rerun(run, tid)
+    assert result.reproduced, result.differences
+    assert result.row["stack"] == "thesis"
+    assert any("object_struck" in note for note in result.version_notes)
+
+
 def test_the_commands_answer_missing_trials_and_recordings_clearly(
     run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -12,7 +12,7 @@ suite with another plug-in at some points, and the columns that then differ from
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -66,10 +66,23 @@ def _same(a: Any, b: Any) -> bool:
     return bool(a == b)
 
 
-def compare_rows(stored: dict[str, Any], now: dict[str, Any]) -> tuple[Difference, ...]:
-    """The columns of the trial (not the machine, files or versions) on which two rows differ."""
+def compare_rows(
+    stored: dict[str, Any], now: dict[str, Any], known: Collection[str] | None = None
+) -> tuple[Difference, ...]:
+    """The columns of the trial (not the machine, files or versions) on which two rows differ.
+
+    Args:
+        stored: The stored row.
+        now: The row made now.
+        known: The columns the version that stored the row wrote (None: every column). A column
+            outside them is newer than the row and is not compared.
+    """
     stamp = set(versions())
-    columns = [c for c in outcome_columns(sorted(set(stored) | set(now))) if c not in stamp]
+    columns = [
+        c
+        for c in outcome_columns(sorted(set(stored) | set(now)))
+        if c not in stamp and (known is None or c in known)
+    ]
     return tuple(
         Difference(c, stored.get(c), now.get(c)) for c in columns if not _same(stored.get(c), now.get(c))
     )
@@ -100,4 +113,7 @@ def rerun(run: RunDirectory, tid: TrialId, choices: Sequence[str] = ()) -> Rerun
         for k, v in here.items()
         if k in stored and stored.get(k) != v
     )
-    return RerunResult(now, stored, compare_rows(stored, now), notes)
+    newer = sorted(c for c in outcome_columns(sorted(now)) if c not in run.columns and c not in here)
+    if newer:
+        notes += (f"columns newer than the run, not compared: {', '.join(newer)}",)
+    return RerunResult(now, stored, compare_rows(stored, now, run.columns), notes)

@@ -129,7 +129,10 @@ class RunDirectory:
         )
 
     def spec(self, tid: TrialId) -> TrialSpec:
-        """The trial as it ran (no images, recording or log: for running it again here)."""
+        """The trial as it ran (no images, recording or log: for running it again here).
+
+        Its stack is its group's, as its stored row names it ("" where no row of the group does).
+        """
         return TrialSpec(
             self.suite,
             tid.trial,
@@ -137,7 +140,18 @@ class RunDirectory:
             self.groups[tid.group],
             self.identity.get("objects_dir"),
             tid.group,
+            stack=self.group_stacks.get(tid.group, ""),
         )
+
+    @cached_property
+    def group_stacks(self) -> dict[int, str]:
+        """The stack each group's stored rows name (``run --stack``), by group index."""
+        return {t.group: str(r["stack"]) for t, r in self.rows.items() if isinstance(r.get("stack"), str)}
+
+    @cached_property
+    def columns(self) -> frozenset[str]:
+        """Every column any stored row has: the columns of the version that made the run."""
+        return frozenset(c for r in self.rows.values() for c in r)
 
     def scene(self, tid: TrialId) -> TrialScene:
         """The trial's scene, rebuilt from its seed."""
