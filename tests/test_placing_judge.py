@@ -204,6 +204,13 @@ def test_what_the_held_object_strikes_is_recorded_not_judged() -> None:
     assert bench.monitor.object_contacts[item.body] > 0
     assert item.body in bench.monitor.object_struck()
     assert item.body not in bench.monitor.object_struck(set_on=item.body)
+    assert item.body not in bench.monitor.object_struck(set_on=("table0", item.body))
+    # The verdict carries it (the environments' users read the verdict, not a row).
+    bench.let_go()
+    bench.monitor.watch_collisions = False
+    surface = bench.scene.truth.surfaces[0]
+    verdict = bench.judge(bench.put(tuple(surface.centroid), surface.height, bench.resting_quat()))
+    assert item.body in verdict.object_struck
 
 
 def test_an_object_resting_out_of_the_hand_strikes_nothing(bench: Bench) -> None:

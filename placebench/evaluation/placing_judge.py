@@ -49,6 +49,8 @@ class PlacingVerdict:
         collisions: Scene bodies the robot touched (with contact-tick counts).
         intended: The intended object pose at release (world).
         final: The final object pose (world).
+        object_struck: Scene bodies the object touched while a gripper held it, but the chosen
+            surface (:meth:`TrialMonitor.object_struck`); a measurement, not part of the verdict.
     """
 
     success: bool
@@ -60,6 +62,7 @@ class PlacingVerdict:
     collisions: dict[str, int]
     intended: Pose
     final: Pose
+    object_struck: tuple[str, ...] = ()
 
 
 def _settled(monitor: TrialMonitor, end: float, tol: SettleTolerance) -> bool:
@@ -151,5 +154,14 @@ def judge_placing(
     elif moved > tolerance.max_clutter_motion:
         failure = FailureReason.CLUTTER_DISTURBED
     return PlacingVerdict(
-        failure is None, failure, settled, names, float(rotation), moved, collisions, intended, final
+        failure is None,
+        failure,
+        settled,
+        names,
+        float(rotation),
+        moved,
+        collisions,
+        intended,
+        final,
+        monitor.object_struck(chosen),
     )

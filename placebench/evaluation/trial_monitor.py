@@ -10,6 +10,7 @@ object's pose. It reads ground truth and belongs to the judge only.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Collection
 from enum import IntEnum
 
 import mujoco
@@ -112,16 +113,18 @@ class TrialMonitor(Controller):
                 self._names[body] = name
             counter[name] += 1
 
-    def object_struck(self, set_on: str | None = None) -> tuple[str, ...]:
-        """The scene bodies the object touched while held, but ``set_on`` (the surface it was set down on).
+    def object_struck(self, set_on: str | Collection[str] | None = None) -> tuple[str, ...]:
+        """The scene bodies the object touched while held, but ``set_on``.
 
         Args:
-            set_on: The true surface the object was set down on (None: none is left out).
+            set_on: The true surface the object was set down on, or several (None: none is left
+                out).
 
         Returns:
             Their names, sorted (the floor is ``world``).
         """
-        return tuple(sorted(name for name in self.object_contacts if name != set_on))
+        leave = {set_on} if isinstance(set_on, str) else set(set_on or ())
+        return tuple(sorted(name for name in self.object_contacts if name not in leave))
 
     def poses_between(
         self, t0: float, t1: float
