@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from placebench.cli.runs import compare_directory
-from placebench.evaluation.failure_breakdown import failure_classes, format_breakdown
+from placebench.evaluation.failure_breakdown import failure_classes, format_breakdown, format_strikes
 from placebench.replay.timeline import SETTLING, Playback, caption, stage_at, stage_spans
 from placebench.replay.viewer import END, LEFT, RIGHT, SPACE, handle_key, overlay
 from placebench.runner.progress import Progress, RunPlan, format_progress
@@ -147,6 +147,15 @@ def test_the_failure_breakdown_counts_stage_and_reason_with_examples() -> None:
     assert "place / rolled" in text
     assert "trials 1, ..." in text
     assert format_breakdown(_table()[_table()["outcome"] == "success"]) == ""
+
+
+def test_what_held_objects_struck_is_listed_beside_the_failures() -> None:
+    table = _table().assign(object_struck=["shelf0", None, "", "world", "", ""])
+    text = format_strikes(table, examples=1)
+    assert "2 of 6 trials, 1 of them placed; trials 0 (shelf0), ..." in text
+    assert "not judged" in text
+    assert format_strikes(_table()) == ""  # a run made before the column
+    assert format_strikes(table.assign(object_struck="")) == ""
 
 
 def test_the_header_and_the_progress_line() -> None:

@@ -123,7 +123,7 @@ def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from placebench.evaluation.acceptance import acceptance_table
-    from placebench.evaluation.failure_breakdown import format_breakdown
+    from placebench.evaluation.failure_breakdown import format_breakdown, format_strikes
     from placebench.runner.isolation import TrialLimits
     from placebench.runner.suite_runner import run_suite
     from placebench.runner.trial_spec import ArtifactPolicy
@@ -146,6 +146,9 @@ def _run(args: argparse.Namespace) -> int:
     breakdown = format_breakdown(result.table)
     if breakdown:
         print(breakdown.replace("RUN", str(result.out)))
+    strikes = format_strikes(result.table)
+    if strikes:
+        print(strikes)
     print(f"wrote {result.out}/trials.parquet, summary.json, config.toml ({result.ran} trials run now)")
     return 0
 

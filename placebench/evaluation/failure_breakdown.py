@@ -1,4 +1,8 @@
-"""Why trials failed: counts per (stage, reason), with example trials, for the terminal and reports."""
+"""Why trials failed: counts per (stage, reason), with example trials, for the terminal and reports.
+
+Beside them, the trials whose held object struck the scene while held (the ``object_struck``
+column: a measurement, not a failure), which no failure class shows.
+"""
 
 from __future__ import annotations
 
@@ -58,4 +62,28 @@ def format_breakdown(table: pd.DataFrame, examples: int = EXAMPLES) -> str:
         for c in (c for c in classes if c.group == group):
             shown = ", ".join(str(t) for t in c.trials[:examples]) + (", ..." if c.count > examples else "")
             lines.append(f"  {c.stage + ' / ' + c.reason:40s} {c.count:5d}   trials {shown}")
+    return "\n".join(lines)
+
+
+def format_strikes(table: pd.DataFrame, examples: int = EXAMPLES) -> str:
+    """The terminal's line on what held objects struck (an empty string where none struck anything).
+
+    One line per algorithm group with a strike: how many of its trials, how many of those were
+    placed, and the first ``examples`` of them with what their object struck.
+    """
+    if table.empty or "object_struck" not in table:
+        return ""
+    hit = table["object_struck"].fillna("").astype(str) != ""
+    lines = []
+    several = table["group"].nunique() > 1
+    for group, part in table[hit].sort_values(["group", "trial"]).groupby("group", sort=True):
+        placed = int((part["outcome"] == Outcome.SUCCESS.value).sum())
+        pairs = list(zip(part["trial"], part["object_struck"], strict=True))
+        shown = ", ".join(f"{int(t)} ({what})" for t, what in pairs[:examples])
+        label = f"group {int(group)}, " if several or int(group) else ""
+        lines.append(
+            f"held object struck the scene while held ({label}object_struck, not judged): "
+            f"{len(part)} of {int((table['group'] == group).sum())} trials, {placed} of them placed; "
+            f"trials {shown}{', ...' if len(part) > examples else ''}"
+        )
     return "\n".join(lines)
