@@ -128,6 +128,19 @@ def test_the_page_holds_every_figure_and_the_summary_numbers(nights: list[Path],
         assert figure in page.images, figure
     assert any(i.startswith("trend placing simple: thesis defaults") for i in page.images)
     assert sum(i.startswith("trend ") for i in page.images) >= 6
+    assert "held object struck" not in text  # these runs have no object_struck column
+
+
+def test_the_failures_section_names_what_held_objects_struck(tmp_path: Path) -> None:
+    run = tmp_path / "2026-12-04"
+    synthetic_run(run, 80)
+    table = pd.read_parquet(run / "trials.parquet")
+    table["object_struck"] = ["shelf0" if t in (3, 4) else "" for t in table["trial"]]
+    table.to_parquet(run / "trials.parquet", index=False)
+    page_path, _ = write_report([run], tmp_path / "report")
+    assert "held object struck the scene while held (object_struck, not judged): 2 of 100 trials" in (
+        page_path.read_text()
+    )
 
 
 def test_a_planted_regression_is_flagged_and_noise_is_not(nights: list[Path], tmp_path: Path) -> None:

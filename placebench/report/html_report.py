@@ -25,6 +25,7 @@ import pandas as pd
 
 from placebench.config import ConfigError
 from placebench.evaluation.acceptance import DENOMINATOR_RULE, METRICS
+from placebench.evaluation.failure_breakdown import format_strikes
 from placebench.evaluation.trial_row import STAGE_TIME_COLUMNS, StageMetric
 from placebench.outcomes import Outcome
 from placebench.pipeline.algorithms import Algorithms
@@ -185,7 +186,15 @@ def _breakdowns(run: RunData) -> str:
 
 
 def _failures(run: RunData) -> str:
+    """The failures table and figure, then the trials whose held object struck the scene."""
     t = run.table
+    strikes = format_strikes(t)
+    return _failure_table(t) + "".join(
+        f"<p data-strikes>{html.escape(line)}</p>" for line in strikes.splitlines()
+    )
+
+
+def _failure_table(t: pd.DataFrame) -> str:
     failed = t[t["outcome"] != Outcome.SUCCESS.value] if "outcome" in t else t.iloc[0:0]
     if not len(failed):
         return "<p>No failed trials.</p>"
