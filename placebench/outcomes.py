@@ -24,6 +24,9 @@ class Stage(Enum):
     FIND_SURFACE = "find_surface"
     APPROACH = "approach"
     PLACE = "place"
+    #: After the release: leave the object, or take it again where it tipped (``recover``;
+    #: not in the thesis).
+    RECOVER = "recover"
     JUDGE = "judge"
     #: The trial's process as a whole: a crash, a hang or exhausted memory, stage unknown.
     TRIAL = "trial"

@@ -51,6 +51,7 @@ def test_defaults_are_the_thesis() -> None:
         "place": "thesis",
         "site": "any-reachable",
         "planner": "rrt-connect",
+        "recover": "none",
     }
     assert set(REGISTRIES) == set(a.as_dict())
 

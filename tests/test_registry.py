@@ -81,6 +81,7 @@ def test_the_catalog_lists_every_built_in() -> None:
         "place": ["thesis"],
         "site": ["any-reachable", "clearance"],
         "planner": ["rrt-connect", "ompl-rrtconnect"],
+        "recover": ["none", "pick-up"],
     }
 
 

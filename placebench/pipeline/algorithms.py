@@ -35,6 +35,8 @@ class Algorithms:
         place: Module 5.
         site: Module 5's site selection.
         planner: Module 5's arm planner.
+        recover: After the release: leave the object (the thesis) or take it again where it
+            tipped.
     """
 
     model_object: str = "multiview"
@@ -45,6 +47,7 @@ class Algorithms:
     place: str = "thesis"
     site: str = "any-reachable"
     planner: str = "rrt-connect"
+    recover: str = "none"
 
     def as_dict(self) -> dict[str, str]:
         """``{stage: name}`` in pipeline order."""

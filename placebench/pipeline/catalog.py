@@ -18,7 +18,9 @@ from placebench.perception.ransac_surface import RansacFreespaceFinder, RansacSu
 from placebench.perception.surface import SurfaceFinder
 from placebench.placing.clearance import Clearance
 from placebench.placing.handover import HandOver
+from placebench.placing.pick_up_tipped import PickUpTipped
 from placebench.placing.placer import Placer
+from placebench.placing.recover import LeaveIt, Recoverer
 from placebench.placing.regrasp import KeepGrasp, Regrasper
 from placebench.placing.site_selection import AnyReachable, SiteSelector
 from placebench.placing.thesis_placer import ThesisPlacer
@@ -152,6 +154,17 @@ BUILTINS: dict[str, tuple[type, tuple[tuple[str, type, str], ...]]] = {
             ),
         ),
     ),
+    "recover": (
+        Recoverer,
+        (
+            ("none", LeaveIt, "the thesis's: what was set down stays as it is"),
+            (
+                "pick-up",
+                PickUpTipped,
+                "look at what was set down; where it tipped, pick it up from above, rescan, place again",
+            ),
+        ),
+    ),
 }
 
 #: The registry of every plug-in point, in pipeline order.
@@ -167,6 +180,7 @@ APPROACH: Registry[Approacher] = REGISTRIES["approach"]
 PLACE: Registry[Placer] = REGISTRIES["place"]
 SITE: Registry[SiteSelector] = REGISTRIES["site"]
 PLANNER: Registry[Planner] = REGISTRIES["planner"]
+RECOVER: Registry[Recoverer] = REGISTRIES["recover"]
 
 #: Sub-points of a plug-in point: ``place`` takes a ``site`` selection and a ``planner``.
 SUB_POINTS: dict[str, tuple[str, ...]] = {"place": ("site", "planner")}

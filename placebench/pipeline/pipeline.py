@@ -40,6 +40,7 @@ from placebench.pipeline.catalog import (
     MODEL_OBJECT,
     PLACE,
     PLANNER,
+    RECOVER,
     REGRASP,
     SITE,
     STABLE_POSE,
@@ -61,6 +62,7 @@ from placebench.pipeline.pipeline_result import (
 )
 from placebench.pipeline.product_facts import product_facts
 from placebench.placing.placer import Placer, PlaceResult
+from placebench.placing.recover import Recoverer, Recovery
 from placebench.placing.regrasp import Regrasp, Regrasper
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
@@ -94,6 +96,7 @@ class Pipeline:
         if a.takes("planner"):
             sub["planner"] = PLANNER.get(a.planner)(PlannerConfig())
         self.place: Placer = PLACE.create(a.place, **sub)
+        self.recover: Recoverer = RECOVER.create(a.recover)
 
     def run(
         self,
@@ -236,16 +239,39 @@ class Pipeline:
         products["approach"] = approach
         if approach.surface is not None:
             surface = approach.surface
-        # Stage 5.
-        holder: list[PlaceResult] = []
-        place_rng = rngs[Stage.PLACE]
-        stage(
-            Stage.PLACE,
-            a.place,
-            lambda: self._place(robot, context, surface, poses, scan.model, place_rng, holder),
+
+        # Stage 5, then a look at what was set down: where it is taken again, 1, 2 and 5 once more.
+        def placed(context: StageContext, poses: list[StablePose], model: ObjectModel) -> PlaceResult | None:
+            holder: list[PlaceResult] = []
+            rng = rngs[Stage.PLACE]
+            stage(
+                Stage.PLACE, a.place, lambda: self._place(robot, context, surface, poses, model, rng, holder)
+            )
+            if holder:
+                products["place"] = holder[0]
+            return holder[0] if holder and holder[0].released else None
+
+        place = placed(context, poses, scan.model)
+        if place is None:
+            return result()
+        recovery: Recovery | None = stage(
+            Stage.RECOVER,
+            a.recover,
+            lambda: self.recover.run(robot, context, surface, place, scan.model, rngs[Stage.RECOVER]),
         )
-        if holder:
-            products["place"] = holder[0]
+        if recovery is None:
+            return result()
+        products["recovery"] = recovery
+        if not recovery.picked_up:
+            return result()
+        del products["place"]  # held again: that release is not the one judged
+        found = modelled(side, recovery.carry)
+        if found is None:
+            return result()
+        scan, poses = found
+        context = first_context(side, scan.model, poses, self.place.pose_fallbacks).with_seen(context.seen)
+        products["context"] = context
+        placed(context, poses, scan.model)
         return result()
 
     # -- the stages -------------------------------------------------------------------------------

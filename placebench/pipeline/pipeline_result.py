@@ -18,6 +18,7 @@ from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
 from placebench.pipeline.product_facts import product_facts
 from placebench.placing.placer import PlaceResult
+from placebench.placing.recover import Recovery
 from placebench.placing.regrasp import Regrasp
 from placebench.robot.names import Side
 from placebench.stable_pose.footprint import stage_footprint
@@ -68,7 +69,9 @@ class PipelineResult:
         regrasp: What the regrasp stage did (None before it ended).
         surface: Module 3's surface.
         approach: Module 4's result.
-        place: Module 5's result.
+        place: Module 5's result: the release that is judged (after a pick-up, the one after
+            it; None while the object is held again and not yet set down).
+        recovery: What the recover stage did after the release (None before it ended).
         context: What stages 3-5 were handed (the side, the footprint, the points seen), as the
             place stage gets it (None before the surface search ended).
     """
@@ -80,6 +83,7 @@ class PipelineResult:
     surface: Surface | None = None
     approach: ApproachResult | None = None
     place: PlaceResult | None = None
+    recovery: Recovery | None = None
     context: StageContext | None = None
 
     @property

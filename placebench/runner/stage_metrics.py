@@ -67,6 +67,9 @@ class StageJudge:
         self.surface_body: str | None = None
         #: The gripper holding the object (it changes where the object is handed over).
         self.side = world.side
+        #: Whether the recover stage took the object again: Modules 1 and 2 then run once more,
+        #: but their metrics stay their first run's (the table chose the face the second time).
+        self.picked_up = False
 
     def started(self, stage: Stage) -> None:
         """Tells the runner which stage runs, with the row so far."""
@@ -77,7 +80,7 @@ class StageJudge:
         """Judges a stage's product (the pipeline calls this after each stage that succeeded)."""
         if stage is Stage.MODEL_OBJECT:
             self._modelled(product)
-        elif stage is Stage.STABLE_POSE:
+        elif stage is Stage.STABLE_POSE and not self.picked_up:
             self._predicted(product[0])
         elif stage is Stage.REGRASP:
             self.side = product.side
@@ -86,11 +89,19 @@ class StageJudge:
             self._found(product)
         elif stage is Stage.APPROACH:
             self.row["base_approach"] = bool(product.reached)
+        elif stage is Stage.RECOVER:
+            self.picked_up = bool(product.picked_up)
+            self.row["picked_up"] = self.picked_up
+            if product.as_planned is not None:
+                self.row["placed_as_planned"] = bool(product.as_planned)
+            self.row["recovery"] = product.message
 
     def failed(self, record: StageRecord) -> None:
         """A stage ended with a failure: its metric is False (a surface search's "none" is judged)."""
+        if record.stage is Stage.RECOVER:
+            self.row["recovery"] = f"{record.failure.value if record.failure else ''}: {record.message}"[:300]
         metric = STAGE_METRIC.get(record.stage)
-        if metric is None:
+        if metric is None or (self.picked_up and record.stage in (Stage.MODEL_OBJECT, Stage.STABLE_POSE)):
             return
         if record.stage is Stage.FIND_SURFACE and record.failure in _ANSWERS:
             self._found(None)
@@ -99,6 +110,8 @@ class StageJudge:
 
     def _modelled(self, scan: ScanResult) -> None:
         self.object_in_tool = self.world.object_in_tool(self.side)
+        if self.picked_up:
+            return
         self.row["object_model"] = True
         self.row["model_points"] = len(scan.model.points)
         self.row["scan_views_skipped"] = len(scan.skipped_views)

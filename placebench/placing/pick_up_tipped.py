@@ -1,0 +1,68 @@
+"""``recover=pick-up``: where the object set down does not stand as planned, take it from above.
+
+After the release the head looks at the release point
+(:func:`~placebench.placing.placed_look.look_at_placed`). An object that stands as the plan
+said is left. One that tipped over onto another face now rests on a face the surface itself
+chose, a true resting face, and a grasp from above spares it: the arm picks it up again
+(:func:`~placebench.placing.pick_up.pick_up`), and the pipeline models it in the new grip and
+places it once more. An object not seen near the release (it fell off) is left.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from placebench.motion.rrt import Planner, PlannerConfig, RRTConnect
+from placebench.perception.object_model import ObjectModel
+from placebench.perception.self_filter import RobotSelfModel
+from placebench.perception.surface import Surface
+from placebench.perception.views import robot_free_points
+from placebench.placing.pick_up import pick_up
+from placebench.placing.placed_look import look_at_placed
+from placebench.placing.placer import PlaceResult
+from placebench.placing.recover import Recoverer, Recovery
+
+if TYPE_CHECKING:
+    from placebench.perception.context import StageContext
+    from placebench.robot.interface import RobotInterface
+
+
+class PickUpTipped(Recoverer):
+    """Picks a tipped object up again from above (see the module docstring).
+
+    Args:
+        planner: The arm planner (default ``rrt-connect``).
+        restarts: IK restarts per target.
+    """
+
+    name = "pick-up"
+
+    def __init__(self, planner: Planner | None = None, restarts: int = 5) -> None:
+        self.planner = planner if planner is not None else RRTConnect(PlannerConfig())
+        self.restarts = restarts
+
+    def run(
+        self,
+        robot: RobotInterface,
+        context: StageContext,
+        surface: Surface,
+        place: PlaceResult,
+        model: ObjectModel,
+        rng: np.random.Generator,
+    ) -> Recovery:
+        """See the module docstring and :meth:`Recoverer.run`."""
+        side = context.side
+        carry = robot.arm(side).joint_positions()
+        if place.tool_pose is None:
+            return Recovery(False, carry, None, "nothing was set down")
+        robot.head.look_at(place.tool_pose.position)
+        view = robot_free_points(robot, RobotSelfModel())
+        look = look_at_placed(view, surface, place.tool_pose, model, context.seen)
+        if not look.found:
+            return Recovery(False, carry, False, "nothing seen where the object was set down")
+        if look.as_planned:
+            return Recovery(False, carry, True, "it stands as planned")
+        attempt = pick_up(robot, side, surface, look.points, view, carry, self.planner, rng, self.restarts)
+        return Recovery(attempt.held, carry, False, f"it tipped: {attempt.message}")
