@@ -28,7 +28,7 @@ from placebench.perception.surface import Surface
 from placebench.perception.views import obstacle_points
 from placebench.placing.arm_moves import plan_with_room, straight_path
 from placebench.placing.top_grasp import TopGrasp, top_grasps
-from placebench.placing.world_model import planning_world
+from placebench.placing.world_model import planning_world, roof
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
@@ -136,11 +136,12 @@ def pick_up(
     if not grasps:
         return PickUpAttempt(False, None, "no grasp from above fits the seen object")
     obstacles = _obstacles(view, cluster, surface)
+    board = roof(obstacles, surface)
     arm, gripper = robot.arm(side), robot.gripper(side)
     chosen = None
     for grasp in grasps[:MAX_TRIED]:
         world = planning_world(
-            robot, side, surface, obstacles, None, VOXEL, fine_voxel=FINE_VOXEL, gap=grasp.gap
+            robot, side, surface, obstacles, None, VOXEL, fine_voxel=FINE_VOXEL, gap=grasp.gap, board=board
         )
         ik = ArmIK(world, posture=q_carry, restarts=restarts, avoid_collisions=False)
         found = _reachable(world, ik, grasp, q_carry, rng)
@@ -171,7 +172,9 @@ def pick_up(
             attached = ObjectModel.from_points(arm.tool_pose().inverse().transform_points(cluster), side)
         except ObjectModelError:
             attached = None
-    back = planning_world(robot, side, surface, obstacles, attached, VOXEL, fine_voxel=FINE_VOXEL)
+    back = planning_world(
+        robot, side, surface, obstacles, attached, VOXEL, fine_voxel=FINE_VOXEL, board=board
+    )
     plan = plan_with_room(planner, back, None, arm.joints.clip(arm.joint_positions()), q_carry, rng)
     if plan.success:
         robot.follow_path(side, plan.path, TRANSFER)

@@ -4,9 +4,11 @@ After the release the head looks at the release point and takes one self-filtere
 object's points are the cluster standing on the surface nearest where the model says the
 object should be: points over the plane (past the free-space map's standing band), not within
 :data:`SEEN_BEFORE` of anything seen before the release, grouped into connected cells of
-:data:`CELL`. The robot compares the cluster's top with the top its model has in the planned
-release pose: an object that tipped over onto another face stands higher or lower. Everything
-read is the robot's own: its head view, its model and its plan.
+:data:`CELL`. The robot measures how far the cluster's points lie from its model in the planned
+release pose (the nearer of the model's hull faces and its points, so that the concave parts
+count too): an object that tipped over onto another face lies off it. The tops are recorded
+too, not judged. Everything read is the robot's own: its head view,
+its model and its plan.
 """
 
 from __future__ import annotations
@@ -36,13 +38,10 @@ SEARCH_RADIUS = 0.25
 MIN_POINTS = 30
 #: The cluster's top: this percentile of its points' heights above the plane.
 TOP_PERCENTILE = 95.0
-#: A top this far from the model's (metres), or this fraction of the model's height, whichever
-#: is larger, means the object does not stand as planned.
-TOP_TOLERANCE = 0.02
-TOP_FRACTION = 0.2
-#: So does a median distance from the seen points to the model's hull in the planned pose over
-#: this, metres.
-SHAPE_TOLERANCE = 0.01
+#: A median distance from the seen points to the model in the planned pose over this means the
+#: object does not stand as planned, metres (over 100 trials of objects placed as planned, the
+#: largest was 9.7 mm: an object shifts a little in the fingers between its scan and the release).
+SHAPE_TOLERANCE = 0.012
 
 
 @dataclass(frozen=True)
@@ -69,11 +68,12 @@ class PlacedLook:
 
     @property
     def as_planned(self) -> bool:
-        """Whether the seen top agrees with the model's (False where nothing was found)."""
-        if not self.found:
-            return False
-        tolerance = max(TOP_TOLERANCE, TOP_FRACTION * self.expected_top)
-        return abs(self.seen_top - self.expected_top) <= tolerance and self.off_model <= SHAPE_TOLERANCE
+        """Whether the seen points lie on the model in the planned pose (False: none found).
+
+        Only the shape is judged, not the top: a board over a shelf or the clutter in front
+        hides the top of an object standing as planned.
+        """
+        return self.found and self.off_model <= SHAPE_TOLERANCE
 
 
 def object_cluster(

@@ -1,0 +1,41 @@
+"""``recover=pick-up`` in whole trials: a tipped object is taken from above and placed again."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from placebench.config import load_suite
+from placebench.outcomes import Stage
+from placebench.pipeline.stacks import load_stack
+from placebench.runner.trial import run_trial
+from placebench.runner.trial_spec import FAILURE, SUCCESS, TrialResult, TrialSpec
+
+
+def _trial(suite: str, index: int, *choices: str) -> TrialResult:
+    algorithms = load_stack("best").algorithms(tuple(choices))
+    return run_trial(TrialSpec(load_suite(suite), index, 0, algorithms, stack="best"))
+
+
+def test_a_duck_that_tipped_over_is_picked_up_from_above_and_placed_again() -> None:
+    # `full` trial 112: `best` sets a rubber duck down on a face its grasp spares, and it tips
+    # over (`wrong_pose`, turned 76 deg). Seen lying so, it is picked up from above.
+    left = _trial("full", 112)
+    result = _trial("full", 112, "recover=pick-up")
+    row: dict[str, Any] = result.row
+    assert row["object"] == "rubber_duck"
+    assert (left.row["outcome"], left.row["failure_reason"]) == (FAILURE, "wrong_pose")
+    assert left.row["picked_up"] is False
+    assert left.row["sim_recover"] == 0.0
+    assert row["placed_as_planned"] is False
+    assert row["picked_up"] is True
+    assert result.pipeline is not None
+    stages = [r.stage for r in result.pipeline.records]
+    assert stages[-5:] == [Stage.PLACE, Stage.RECOVER, Stage.MODEL_OBJECT, Stage.STABLE_POSE, Stage.PLACE]
+    # The judge judged the second release; Modules 1 and 2 keep their first run's metrics.
+    assert row["outcome"] == SUCCESS, row["message"]
+    assert row["rotation_deg"] < 10.0
+    assert row["stable_pose"] == left.row["stable_pose"]
+    assert row["support_normal_z"] == left.row["support_normal_z"]
+    assert row["sim_model_object"] > left.row["sim_model_object"] + 5.0
+    # The first release is the same in both: everything before the look is shared.
+    assert row["sim_find_surface"] == left.row["sim_find_surface"]
