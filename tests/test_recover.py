@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from placebench.config import load_suite
 from placebench.outcomes import Stage
 from placebench.pipeline.stacks import load_stack
@@ -16,13 +18,14 @@ def _trial(suite: str, index: int, *choices: str) -> TrialResult:
     return run_trial(TrialSpec(load_suite(suite), index, 0, algorithms, stack="best"))
 
 
-def test_a_duck_that_tipped_over_is_picked_up_from_above_and_placed_again() -> None:
-    # `full` trial 112: `best` sets a rubber duck down on a face its grasp spares, and it tips
-    # over (`wrong_pose`, turned 76 deg). Seen lying so, it is picked up from above.
-    left = _trial("full", 112)
-    result = _trial("full", 112, "recover=pick-up")
+def test_a_banana_that_tipped_over_is_picked_up_from_above_and_placed_again() -> None:
+    # `full` trial 185: `best` sets a banana down on a shelf, on a face its grasp spares, and it
+    # tips over (`wrong_pose`, turned 114 deg). Seen lying so, it is picked up from above; the
+    # base backs off the shelf before the scan (beside it, the shelf filled the scan's box).
+    left = _trial("full", 185)
+    result = _trial("full", 185, "recover=pick-up")
     row: dict[str, Any] = result.row
-    assert row["object"] == "rubber_duck"
+    assert row["object"] == "banana"
     assert (left.row["outcome"], left.row["failure_reason"]) == (FAILURE, "wrong_pose")
     assert left.row["picked_up"] is False
     assert left.row["sim_recover"] == 0.0
@@ -30,7 +33,18 @@ def test_a_duck_that_tipped_over_is_picked_up_from_above_and_placed_again() -> N
     assert row["picked_up"] is True
     assert result.pipeline is not None
     stages = [r.stage for r in result.pipeline.records]
-    assert stages[-5:] == [Stage.PLACE, Stage.RECOVER, Stage.MODEL_OBJECT, Stage.STABLE_POSE, Stage.PLACE]
+    assert stages[-6:] == [
+        Stage.PLACE,
+        Stage.RECOVER,
+        Stage.MODEL_OBJECT,
+        Stage.STABLE_POSE,
+        Stage.APPROACH,
+        Stage.PLACE,
+    ]
+    assert "backed off 0.7 m" in row["recovery"]
+    # The model in the new grip is the banana's size, not the shelf's.
+    assert result.pipeline.scan is not None
+    assert float(np.max(np.ptp(result.pipeline.scan.model.points, axis=0))) < 0.3
     # The judge judged the second release; Modules 1 and 2 keep their first run's metrics.
     assert row["outcome"] == SUCCESS, row["message"]
     assert row["rotation_deg"] < 10.0

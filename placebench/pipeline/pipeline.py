@@ -271,6 +271,16 @@ class Pipeline:
         scan, poses = found
         context = first_context(side, scan.model, poses, self.place.pose_fallbacks).with_seen(context.seen)
         products["context"] = context
+        if recovery.moved_base:
+            approach = stage(
+                Stage.APPROACH,
+                a.approach,
+                lambda: self._approach(robot, surface, context, rngs[Stage.APPROACH]),
+            )
+            if approach is None:
+                return result()
+            products["approach"] = approach
+            surface = approach.surface if approach.surface is not None else surface
         placed(context, poses, scan.model)
         return result()
 

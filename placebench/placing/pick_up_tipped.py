@@ -4,8 +4,10 @@ After the release the head looks at the release point
 (:func:`~placebench.placing.placed_look.look_at_placed`). An object that stands as the plan
 said is left. One that tipped over onto another face now rests on a face the surface itself
 chose, a true resting face, and a grasp from above spares it: the arm picks it up again
-(:func:`~placebench.placing.pick_up.pick_up`), and the pipeline models it in the new grip and
-places it once more. An object not seen near the release (it fell off) is left.
+(:func:`~placebench.placing.pick_up.pick_up`), backs the base off the surface so that the scan's
+box round the gripper holds no furniture (:func:`~placebench.placing.back_off.back_off`), and the
+pipeline models it in the new grip, approaches again and places it once more. An object not
+seen near the release (it fell off) is left.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
 from placebench.perception.views import robot_free_points
+from placebench.placing.back_off import all_seen, back_off
 from placebench.placing.pick_up import pick_up
 from placebench.placing.placed_look import look_at_placed
 from placebench.placing.placer import PlaceResult
@@ -65,4 +68,9 @@ class PickUpTipped(Recoverer):
         if look.as_planned:
             return Recovery(False, carry, True, "it stands as planned")
         attempt = pick_up(robot, side, surface, look.points, view, carry, self.planner, rng, self.restarts)
-        return Recovery(attempt.held, carry, False, f"it tipped: {attempt.message}")
+        if not attempt.held:
+            return Recovery(False, carry, False, f"it tipped: {attempt.message}")
+        backed = back_off(robot, all_seen(context.seen, view))
+        return Recovery(
+            True, carry, False, f"it tipped: {attempt.message}; backed off {backed:.1f} m", backed > 0
+        )

@@ -35,12 +35,14 @@ class Recovery:
         carry: The holding arm's carrying joints, shape (7,), radians.
         as_planned: Whether the object was seen standing as planned (None: not looked at).
         message: What happened.
+        moved_base: Whether the base moved (the pipeline then approaches the surface again).
     """
 
     picked_up: bool
     carry: NDArray[np.float64]
     as_planned: bool | None = None
     message: str = ""
+    moved_base: bool = False
 
 
 class Recoverer(abc.ABC):
