@@ -4,16 +4,16 @@ After the release the head looks at the release point and takes one self-filtere
 object's points are the cluster standing on the surface nearest where the model says the
 object should be: points over the plane (past the free-space map's standing band), not within
 :data:`SEEN_BEFORE` of anything seen before the release, grouped into connected cells of
-:data:`CELL`. The robot measures how far the cluster's points lie from its model in the planned
-release pose (the nearer of the model's hull faces and its points, so that the concave parts
-count too): an object that tipped over onto another face lies off it. The tops are recorded
-too, not judged. Everything read is the robot's own: its head view,
-its model and its plan.
+:data:`CELL`. The robot aligns its model, from the planned release pose, to the cluster
+(:func:`align`): an object that tipped over onto another face needs the model turned far, fits
+it badly, stands higher than the model's top, or lies far from where the model should be.
+Everything read is the robot's own: its head view, its model and its plan.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,10 +38,20 @@ SEARCH_RADIUS = 0.25
 MIN_POINTS = 30
 #: The cluster's top: this percentile of its points' heights above the plane.
 TOP_PERCENTILE = 95.0
-#: A median distance from the seen points to the model in the planned pose over this means the
-#: object does not stand as planned, metres (over 100 trials of objects placed as planned, the
-#: largest was 9.7 mm: an object shifts a little in the fingers between its scan and the release).
+#: Iterations of the alignment of the model to the seen points.
+ALIGN_ITERATIONS = 20
+#: The object does not stand as planned where the model, aligned to the seen points from the
+#: planned pose, had to turn more than this (radians), or where its points stay a median
+#: distance over :data:`SHAPE_TOLERANCE` (metres) from the seen ones.
+TURN_TOLERANCE = math.radians(20.0)
 SHAPE_TOLERANCE = 0.012
+#: Nor does one whose seen top stands this much higher than the model's top in the planned pose,
+#: metres (a top seen lower says nothing: something hid it, or the object slid down in the
+#: fingers).
+TOP_RISE = 0.02
+#: Nor does one whose seen points lie a median distance over this from the model in the planned
+#: pose (before the alignment), metres: it rolled away, and the alignment may fit it turned less.
+AWAY_TOLERANCE = 0.05
 
 
 @dataclass(frozen=True)
@@ -52,14 +62,20 @@ class PlacedLook:
         points: The object's seen points, world frame, shape (N, 3) (empty: none found).
         expected_top: The model's top above the plane in the planned pose, metres.
         seen_top: The cluster's top above the plane, metres (NaN: no cluster).
-        off_model: Median distance from the seen points to the model's hull (its faces' planes)
-            in the planned pose, metres (NaN: no cluster).
+        off_model: Median distance from the seen points to the model aligned to them, metres
+            (NaN: no cluster).
+        turned: How far the model turned to align with the seen points from the planned pose,
+            radians (NaN: no cluster).
+        off_plan: Median distance from the seen points to the model in the planned pose, before
+            the alignment, metres (NaN: no cluster).
     """
 
     points: NDArray[np.float64]
     expected_top: float
     seen_top: float
     off_model: float = float("nan")
+    turned: float = float("nan")
+    off_plan: float = float("nan")
 
     @property
     def found(self) -> bool:
@@ -68,12 +84,19 @@ class PlacedLook:
 
     @property
     def as_planned(self) -> bool:
-        """Whether the seen points lie on the model in the planned pose (False: none found).
+        """Whether the model, aligned to the seen points, stands turned as planned (False: none found).
 
-        Only the shape is judged, not the top: a board over a shelf or the clutter in front
-        hides the top of an object standing as planned.
+        A top seen lower than the model's is not judged: a board over a shelf or the clutter in
+        front hides the top of an object standing as planned, and an object that slid down in
+        the fingers stands lower than planned, upright. A top seen higher is.
         """
-        return self.found and self.off_model <= SHAPE_TOLERANCE
+        return (
+            self.found
+            and self.turned <= TURN_TOLERANCE
+            and self.off_model <= SHAPE_TOLERANCE
+            and self.seen_top - self.expected_top <= TOP_RISE
+            and self.off_plan <= AWAY_TOLERANCE
+        )
 
 
 def object_cluster(
@@ -119,6 +142,35 @@ def object_cluster(
     return pts[point_labels == best] if best else empty
 
 
+def align(
+    model: NDArray[np.float64], seen: NDArray[np.float64], iterations: int = ALIGN_ITERATIONS
+) -> tuple[NDArray[np.float64], float, float]:
+    """Rigidly moves ``model`` onto ``seen`` (each seen point to its nearest model point, Kabsch).
+
+    Args:
+        model: The model's points, shape (N, 3).
+        seen: The seen points (a partial view), shape (M, 3).
+        iterations: Rounds of matching and fitting.
+
+    Returns:
+        The rotation, shape (3, 3), the angle it turns, radians, and the median distance of the
+        seen points to the moved model, metres.
+    """
+    rotation = np.eye(3)
+    moved = model
+    centre_seen = seen.mean(axis=0)
+    for _ in range(iterations):
+        matched = moved[cKDTree(moved).query(seen)[1]]
+        centre = matched.mean(axis=0)
+        u, _, vt = np.linalg.svd((matched - centre).T @ (seen - centre_seen))
+        step = vt.T @ np.diag([1.0, 1.0, float(np.sign(np.linalg.det(vt.T @ u.T)))]) @ u.T
+        moved = (moved - centre) @ step.T + centre_seen
+        rotation = step @ rotation
+    distance = cKDTree(moved).query(seen)[0]
+    angle = math.acos(float(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)))
+    return rotation, angle, float(np.median(distance))
+
+
 def look_at_placed(
     view: NDArray[np.float64],
     surface: Surface,
@@ -142,18 +194,16 @@ def look_at_placed(
     if len(cluster) == 0:
         return PlacedLook(cluster, expected_top, float("nan"))
     seen_top = float(np.percentile(surface.plane.distances(cluster), TOP_PERCENTILE))
-    hull = model.hull
-    local = release.inverse().transform_points(cluster)
-    to_hull = np.abs(np.max(local @ hull.normals.T + hull.offsets, axis=1))
-    to_points = cKDTree(model.points).query(local)[0]
-    distance = np.minimum(to_hull, to_points)
-    off_model = float(np.median(distance))
+    off_plan = float(np.median(cKDTree(planned).query(cluster)[0]))
+    _, turned, off_model = align(planned, cluster)
     logger.info(
-        "placed: %d points seen, top %.3f m (model %.3f m), off the model: median %.4f m, %.0f %% over 1 cm",
+        "placed: %d points seen, top %.3f m (model %.3f m), median distance %.4f m; the model "
+        "aligned to them turned %.1f deg, median distance %.4f m",
         len(cluster),
         seen_top,
         expected_top,
+        off_plan,
+        math.degrees(turned),
         off_model,
-        100 * float(np.mean(distance > 0.01)),
     )
-    return PlacedLook(cluster, expected_top, seen_top, off_model)
+    return PlacedLook(cluster, expected_top, seen_top, off_model, turned, off_plan)
