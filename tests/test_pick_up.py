@@ -1,4 +1,4 @@
-"""``recover=pick-up``'s geometry: the look at what was set down, and grasps from above."""
+"""``recover=pick-up``'s geometry: the look at what was set down, grasps from above, the back-off."""
 
 from __future__ import annotations
 
@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 
-from placebench.geometry.pose import Pose
+from placebench.geometry.pose import PlanarPose, Pose
 from placebench.perception.object_model import ObjectModel
+from placebench.placing.back_off import DISTANCES, back_off
 from placebench.placing.placed_look import look_at_placed, object_cluster
 from placebench.placing.top_grasp import TILTS, TIP_LOWEST, TIP_TO_TOOL, top_grasps
 from placebench.robot.limits import GRIPPER_GAP_RANGE
@@ -104,3 +105,37 @@ def test_grasps_from_above_close_across_the_narrow_side_clear_of_the_table() -> 
 def test_no_grasp_from_above_where_the_object_is_wider_than_the_gripper_every_way() -> None:
     pts = box_surface(np.array([0.06, 0.06, 0.02]), np.array([0.8, 0.0, HEIGHT + 0.02]))
     assert top_grasps(pts, table().plane, np.array([1.0, 0.0, 0.0])) == []
+
+
+class _Base:
+    def __init__(self) -> None:
+        self.goals: list[PlanarPose] = []
+
+    def pose(self) -> PlanarPose:
+        return PlanarPose(1.0, 2.0, math.pi / 2)  # facing +y
+
+    def go_to(self, goal: PlanarPose) -> None:
+        self.goals.append(goal)
+
+
+class _Robot:
+    def __init__(self) -> None:
+        self.base = _Base()
+
+
+def test_the_base_backs_off_as_far_as_is_clear_behind_it() -> None:
+    robot = _Robot()
+    table_in_front = np.array([[1.0, 2.2, 0.7], [1.2, 2.3, 0.7]])  # over the base: not behind it
+    assert back_off(robot, table_in_front) == DISTANCES[0]
+    goal = robot.base.goals[-1]
+    assert math.isclose(goal.x, 1.0, abs_tol=1e-9)
+    assert math.isclose(goal.y, 2.0 - DISTANCES[0], abs_tol=1e-9)
+    assert math.isclose(goal.yaw, math.pi / 2)
+    # A drum 0.75 m behind: only the shortest back-off keeps the base's square clear of it.
+    drum = np.array([[1.0, 1.25, 0.5]])
+    assert back_off(robot, np.vstack([table_in_front, drum])) == DISTANCES[-1]
+    # Right behind: it stays.
+    wall = np.array([[1.0, 1.55, 0.5]])
+    robot.base.goals.clear()
+    assert back_off(robot, wall) == 0.0
+    assert robot.base.goals == []
