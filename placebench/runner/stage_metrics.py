@@ -33,6 +33,10 @@ from placebench.stable_pose.stable_pose import StablePose, StablePoseAlgorithm
 #: Called as each stage starts with the stage and the row so far (the runner keeps the last).
 ProgressHook = Callable[[Stage, dict[str, Any]], None]
 
+#: Stages run again after the recover stage took the object again, whose metrics stay their first
+#: run's: the second time, the surface had chosen the object's face.
+_FIRST_RUN_ONLY = (Stage.MODEL_OBJECT, Stage.STABLE_POSE, Stage.APPROACH)
+
 #: Failures of ``find_surface`` that are answers ("nothing here"), judged like any answer.
 _ANSWERS = (FailureReason.SURFACE_NOT_FOUND, FailureReason.NO_ROOM)
 
@@ -67,8 +71,8 @@ class StageJudge:
         self.surface_body: str | None = None
         #: The gripper holding the object (it changes where the object is handed over).
         self.side = world.side
-        #: Whether the recover stage took the object again: Modules 1 and 2 then run once more,
-        #: but their metrics stay their first run's (the table chose the face the second time).
+        #: Whether the recover stage took the object again: Modules 1, 2 (and 4) then run once
+        #: more, but their metrics stay their first run's (:data:`_FIRST_RUN_ONLY`).
         self.picked_up = False
 
     def started(self, stage: Stage) -> None:
@@ -87,7 +91,7 @@ class StageJudge:
             self.row["handed_over"] = bool(product.handed_over)
         elif stage is Stage.FIND_SURFACE:
             self._found(product)
-        elif stage is Stage.APPROACH:
+        elif stage is Stage.APPROACH and not self.picked_up:
             self.row["base_approach"] = bool(product.reached)
         elif stage is Stage.RECOVER:
             self.picked_up = bool(product.picked_up)
@@ -101,7 +105,7 @@ class StageJudge:
         if record.stage is Stage.RECOVER:
             self.row["recovery"] = f"{record.failure.value if record.failure else ''}: {record.message}"[:300]
         metric = STAGE_METRIC.get(record.stage)
-        if metric is None or (self.picked_up and record.stage in (Stage.MODEL_OBJECT, Stage.STABLE_POSE)):
+        if metric is None or (self.picked_up and record.stage in _FIRST_RUN_ONLY):
             return
         if record.stage is Stage.FIND_SURFACE and record.failure in _ANSWERS:
             self._found(None)
