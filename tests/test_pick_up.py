@@ -9,7 +9,7 @@ import numpy as np
 from placebench.geometry.pose import PlanarPose, Pose
 from placebench.perception.object_model import ObjectModel
 from placebench.placing.back_off import DISTANCES, back_off
-from placebench.placing.placed_look import look_at_placed, object_cluster
+from placebench.placing.placed_look import MIN_ALIGNED, PlacedLook, look_at_placed, object_cluster
 from placebench.placing.top_grasp import TILTS, TIP_LOWEST, TIP_TO_TOOL, top_grasps
 from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
@@ -139,3 +139,14 @@ def test_the_base_backs_off_as_far_as_is_clear_behind_it() -> None:
     robot.base.goals.clear()
     assert back_off(robot, wall) == 0.0
     assert robot.base.goals == []
+
+
+def test_the_alignment_of_a_small_patch_is_not_judged() -> None:
+    def look(n: int, turned: float, off_plan: float = 0.003, rise: float = 0.0) -> PlacedLook:
+        return PlacedLook(np.zeros((n, 3)), 0.1, 0.1 + rise, 0.002, turned, off_plan)
+
+    assert look(MIN_ALIGNED, 0.1).as_planned
+    assert not look(MIN_ALIGNED, 1.0).as_planned  # turned 57 deg to fit
+    assert look(MIN_ALIGNED - 1, 1.0).as_planned  # too few points to say
+    assert not look(MIN_ALIGNED - 1, 0.1, off_plan=0.08).as_planned  # rolled away
+    assert not look(MIN_ALIGNED - 1, 0.1, rise=0.03).as_planned  # stands higher than the model

@@ -52,6 +52,9 @@ TOP_RISE = 0.02
 #: Nor does one whose seen points lie a median distance over this from the model in the planned
 #: pose (before the alignment), metres: it rolled away, and the alignment may fit it turned less.
 AWAY_TOLERANCE = 0.05
+#: Fewest seen points the alignment is judged on: a small patch fits a model turned any way
+#: (``basic`` 132: 67 points of a chips can standing as planned, fitted tilted by 58 deg).
+MIN_ALIGNED = 150
 
 
 @dataclass(frozen=True)
@@ -88,14 +91,13 @@ class PlacedLook:
 
         A top seen lower than the model's is not judged: a board over a shelf or the clutter in
         front hides the top of an object standing as planned, and an object that slid down in
-        the fingers stands lower than planned, upright. A top seen higher is.
+        the fingers stands lower than planned, upright. A top seen higher is. The alignment is
+        judged only on :data:`MIN_ALIGNED` points or more.
         """
-        return (
-            self.found
-            and self.turned <= TURN_TOLERANCE
-            and self.off_model <= SHAPE_TOLERANCE
-            and self.seen_top - self.expected_top <= TOP_RISE
-            and self.off_plan <= AWAY_TOLERANCE
+        if not self.found or self.off_plan > AWAY_TOLERANCE or self.seen_top - self.expected_top > TOP_RISE:
+            return False
+        return len(self.points) < MIN_ALIGNED or (
+            self.turned <= TURN_TOLERANCE and self.off_model <= SHAPE_TOLERANCE
         )
 
 
