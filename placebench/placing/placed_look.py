@@ -5,7 +5,7 @@ object's points are the cluster standing on the surface nearest where the model 
 object should be: points over the plane (past the free-space map's standing band), not within
 :data:`SEEN_BEFORE` of anything seen before the release, grouped into connected cells of
 :data:`CELL`. The robot aligns its model, from the planned release pose, to the cluster
-(:func:`align`): an object that tipped over onto another face needs the model turned far, fits
+(:func:`align`): an object that tipped over onto another face needs the model tilted far, fits
 it badly, stands higher than the model's top, or lies far from where the model should be.
 Everything read is the robot's own: its head view, its model and its plan.
 """
@@ -41,8 +41,8 @@ TOP_PERCENTILE = 95.0
 #: Iterations of the alignment of the model to the seen points.
 ALIGN_ITERATIONS = 20
 #: The object does not stand as planned where the model, aligned to the seen points from the
-#: planned pose, had to turn more than this (radians), or where its points stay a median
-#: distance over :data:`SHAPE_TOLERANCE` (metres) from the seen ones.
+#: planned pose, had its vertical tilted more than this (radians), or where its points stay a
+#: median distance over :data:`SHAPE_TOLERANCE` (metres) from the seen ones.
 TURN_TOLERANCE = math.radians(20.0)
 SHAPE_TOLERANCE = 0.012
 #: Nor does one whose seen top stands this much higher than the model's top in the planned pose,
@@ -67,8 +67,9 @@ class PlacedLook:
         seen_top: The cluster's top above the plane, metres (NaN: no cluster).
         off_model: Median distance from the seen points to the model aligned to them, metres
             (NaN: no cluster).
-        turned: How far the model turned to align with the seen points from the planned pose,
-            radians (NaN: no cluster).
+        turned: How far the alignment tilted the model's vertical (the surface's normal in the
+            planned pose), radians (NaN: no cluster): a turn about the vertical is not counted (a
+            can or a box spun about it looks the same, and the alignment may spin it).
         off_plan: Median distance from the seen points to the model in the planned pose, before
             the alignment, metres (NaN: no cluster).
     """
@@ -87,7 +88,7 @@ class PlacedLook:
 
     @property
     def as_planned(self) -> bool:
-        """Whether the model, aligned to the seen points, stands turned as planned (False: none found).
+        """Whether the model, aligned to the seen points, stands upright as planned (False: none found).
 
         A top seen lower than the model's is not judged: a board over a shelf or the clutter in
         front hides the top of an object standing as planned, and an object that slid down in
@@ -197,10 +198,12 @@ def look_at_placed(
         return PlacedLook(cluster, expected_top, float("nan"))
     seen_top = float(np.percentile(surface.plane.distances(cluster), TOP_PERCENTILE))
     off_plan = float(np.median(cKDTree(planned).query(cluster)[0]))
-    _, turned, off_model = align(planned, cluster)
+    rotation, _, off_model = align(planned, cluster)
+    up = surface.plane.oriented(np.array([0.0, 0.0, 1.0])).normal
+    turned = math.acos(float(np.clip((rotation @ up) @ up / float(up @ up), -1.0, 1.0)))
     logger.info(
         "placed: %d points seen, top %.3f m (model %.3f m), median distance %.4f m; the model "
-        "aligned to them turned %.1f deg, median distance %.4f m",
+        "aligned to them tilted %.1f deg, median distance %.4f m",
         len(cluster),
         seen_top,
         expected_top,
