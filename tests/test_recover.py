@@ -22,8 +22,8 @@ def test_a_banana_that_tipped_over_is_picked_up_from_above_and_placed_again() ->
     # `full` trial 185: `best` sets a banana down on a shelf, on a face its grasp spares, and it
     # tips over (`wrong_pose`, turned 114 deg). Seen lying so, it is picked up from above; the
     # base backs off the shelf before the scan (beside it, the shelf filled the scan's box).
-    left = _trial("full", 185)
-    result = _trial("full", 185, "recover=pick-up")
+    left = _trial("full", 185, "recover=none")
+    result = _trial("full", 185)  # `best` picks it up
     row: dict[str, Any] = result.row
     assert row["object"] == "banana"
     assert (left.row["outcome"], left.row["failure_reason"]) == (FAILURE, "wrong_pose")
