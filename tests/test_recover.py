@@ -9,6 +9,7 @@ import numpy as np
 from placebench.config import load_suite
 from placebench.outcomes import Stage
 from placebench.pipeline.stacks import load_stack
+from placebench.placing.recover import Recoverer
 from placebench.runner.trial import run_trial
 from placebench.runner.trial_spec import FAILURE, SUCCESS, TrialResult, TrialSpec
 
@@ -53,3 +54,22 @@ def test_a_banana_that_tipped_over_is_picked_up_from_above_and_placed_again() ->
     assert row["sim_model_object"] > left.row["sim_model_object"] + 5.0
     # The first release is the same in both: everything before the look is shared.
     assert row["sim_find_surface"] == left.row["sim_find_surface"]
+
+
+class Broken(Recoverer):
+    """A recoverer with a bug."""
+
+    name = "broken"
+
+    def run(self, robot, context, surface, place, model, rng):  # type: ignore[no-untyped-def]
+        raise RuntimeError("a bug in the recoverer")
+
+
+def test_a_recoverer_that_raises_ends_the_trial_at_its_stage_and_nothing_is_judged() -> None:
+    result = _trial("basic", 0, f"recover={__name__}:Broken")
+    row = result.row
+    assert (row["outcome"], row["failure_stage"], row["failure_reason"]) == ("error", "recover", "error")
+    assert "a bug in the recoverer" in row["message"]
+    assert row["recovery"].startswith("error: RuntimeError")
+    assert result.pipeline is not None
+    assert result.pipeline.place is None  # the release is not judged: the object may have moved

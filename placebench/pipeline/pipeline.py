@@ -259,7 +259,8 @@ class Pipeline:
             a.recover,
             lambda: self.recover.run(robot, context, surface, place, scan.model, rngs[Stage.RECOVER]),
         )
-        if recovery is None:
+        if recovery is None:  # it failed: the trial ends there, its object perhaps moved
+            del products["place"]
             return result()
         products["recovery"] = recovery
         if not recovery.picked_up:

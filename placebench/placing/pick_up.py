@@ -22,11 +22,12 @@ from scipy.spatial import cKDTree
 from placebench.geometry.pose import Pose
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
-from placebench.motion.rrt import Planner
+from placebench.motion.rrt import PlanFailure, Planner, PlanResult
+from placebench.outcomes import FailureReason, StageError
 from placebench.perception.object_model import ObjectModel, ObjectModelError
 from placebench.perception.surface import Surface
 from placebench.perception.views import obstacle_points
-from placebench.placing.arm_moves import plan_with_room, straight_path
+from placebench.placing.arm_moves import straight_path
 from placebench.placing.top_grasp import TopGrasp, top_grasps
 from placebench.placing.world_model import planning_world, roof
 from placebench.robot.names import Side
@@ -105,6 +106,24 @@ def _reachable(
     return first.q, down
 
 
+def _planned(
+    planner: Planner,
+    world: PlanningWorld,
+    start: NDArray[np.float64],
+    goal: NDArray[np.float64],
+    rng: np.random.Generator,
+) -> PlanResult:
+    """A plan from ``start`` to ``goal``; the planner's wall-clock safety net ends the stage.
+
+    Raises:
+        StageError: ``wall_timeout`` (an outcome no wall clock may decide).
+    """
+    plan = planner.plan(world, start, goal, rng)
+    if plan.failure is PlanFailure.WALL_TIMEOUT:
+        raise StageError(FailureReason.WALL_TIMEOUT, "the planner's wall-clock safety net fired")
+    return plan
+
+
 def pick_up(
     robot: RobotInterface,
     side: Side,
@@ -128,6 +147,9 @@ def pick_up(
         planner: The arm planner.
         rng: The stage's generator.
         restarts: IK restarts per target.
+
+    Raises:
+        StageError: ``wall_timeout`` where the planner's wall-clock safety net fired.
     """
     plane = surface.plane.oriented(np.array([0.0, 0.0, 1.0]))
     away = cluster.mean(axis=0) - robot.arm(side).tool_pose().position
@@ -152,7 +174,7 @@ def pick_up(
         return PickUpAttempt(False, None, f"no IK from above at {min(len(grasps), MAX_TRIED)} grasps")
     grasp, world, ik, q_pre, down = chosen
     gripper.open(grasp.gap)
-    plan = plan_with_room(planner, world, None, arm.joints.clip(arm.joint_positions()), q_pre, rng)
+    plan = _planned(planner, world, arm.joints.clip(arm.joint_positions()), q_pre, rng)
     if not plan.success:
         return PickUpAttempt(False, grasp, f"no plan to the pre-grasp ({plan.failure})")
     robot.follow_path(side, plan.path, TRANSFER)
@@ -175,7 +197,7 @@ def pick_up(
     back = planning_world(
         robot, side, surface, obstacles, attached, VOXEL, fine_voxel=FINE_VOXEL, board=board
     )
-    plan = plan_with_room(planner, back, None, arm.joints.clip(arm.joint_positions()), q_carry, rng)
+    plan = _planned(planner, back, arm.joints.clip(arm.joint_positions()), q_carry, rng)
     if plan.success:
         robot.follow_path(side, plan.path, TRANSFER)
     else:
