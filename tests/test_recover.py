@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pytest
 
 from placebench.config import load_suite
 from placebench.outcomes import Stage
@@ -19,6 +20,7 @@ def _trial(suite: str, index: int, *choices: str) -> TrialResult:
     return run_trial(TrialSpec(load_suite(suite), index, 0, algorithms, stack="best"))
 
 
+@pytest.mark.slow  # two whole trials with a rescan each (about 40 s); the faster test below runs the stage
 def test_a_banana_that_tipped_over_is_picked_up_from_above_and_placed_again() -> None:
     # `full` trial 185: `best` sets a banana down on a shelf, on a face its grasp spares, and it
     # tips over (`wrong_pose`, turned 114 deg). Seen lying so, it is picked up from above; the

@@ -237,7 +237,7 @@ def test_ctrl_c_in_a_command_is_status_130_without_traceback(
 def test_a_closed_pipe_is_not_an_error() -> None:
     shell = f"{sys.executable} -m placebench list algorithms | head -n 1"
     done = subprocess.run(shell, shell=True, cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert done.stdout.strip().startswith("8 plug-in points")
+    assert done.stdout.strip().startswith("9 plug-in points")
     assert done.stderr == ""
 
 
