@@ -45,16 +45,8 @@ def back_off(robot: RobotInterface, seen: NDArray[np.float64]) -> float:
     obstacles = obstacles[(obstacles - (start.x, start.y)) @ heading < 0.0]
     tree = cKDTree(obstacles) if len(obstacles) else None
     for distance in DISTANCES:
-        goal = PlanarPose(
-            start.x - distance * math.cos(start.yaw), start.y - distance * math.sin(start.yaw), start.yaw
-        )
+        goal = PlanarPose(start.x - distance * heading[0], start.y - distance * heading[1], start.yaw)
         if tree is None or sweep_clear(leg_poses(start, goal), tree):
             robot.base.go_to(goal)
             return distance
     return 0.0
-
-
-def all_seen(*clouds: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The clouds stacked (empty ones left out), shape (N, 3)."""
-    kept = [c for c in clouds if len(c)]
-    return np.vstack(kept) if kept else np.zeros((0, 3))

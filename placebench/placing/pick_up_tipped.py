@@ -21,7 +21,7 @@ from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
 from placebench.perception.views import robot_free_points
-from placebench.placing.back_off import all_seen, back_off
+from placebench.placing.back_off import back_off
 from placebench.placing.pick_up import pick_up
 from placebench.placing.placed_look import look_at_placed
 from placebench.placing.placer import PlaceResult
@@ -70,7 +70,7 @@ class PickUpTipped(Recoverer):
         attempt = pick_up(robot, side, surface, look.points, view, carry, self.planner, rng, self.restarts)
         if not attempt.held:
             return Recovery(False, carry, False, f"it tipped: {attempt.message}")
-        backed = back_off(robot, all_seen(context.seen, view))
+        backed = back_off(robot, np.vstack([context.seen, view]))
         return Recovery(
             True, carry, False, f"it tipped: {attempt.message}; backed off {backed:.1f} m", backed > 0
         )

@@ -147,7 +147,7 @@ def object_cluster(
 
 def align(
     model: NDArray[np.float64], seen: NDArray[np.float64], iterations: int = ALIGN_ITERATIONS
-) -> tuple[NDArray[np.float64], float, float]:
+) -> tuple[NDArray[np.float64], float]:
     """Rigidly moves ``model`` onto ``seen`` (each seen point to its nearest model point, Kabsch).
 
     Args:
@@ -156,8 +156,8 @@ def align(
         iterations: Rounds of matching and fitting.
 
     Returns:
-        The rotation, shape (3, 3), the angle it turns, radians, and the median distance of the
-        seen points to the moved model, metres.
+        The rotation, shape (3, 3), and the median distance of the seen points to the moved
+        model, metres.
     """
     rotation = np.eye(3)
     moved = model
@@ -170,8 +170,7 @@ def align(
         moved = (moved - centre) @ step.T + centre_seen
         rotation = step @ rotation
     distance = cKDTree(moved).query(seen)[0]
-    angle = math.acos(float(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)))
-    return rotation, angle, float(np.median(distance))
+    return rotation, float(np.median(distance))
 
 
 def look_at_placed(
@@ -198,7 +197,7 @@ def look_at_placed(
         return PlacedLook(cluster, expected_top, float("nan"))
     seen_top = float(np.percentile(surface.plane.distances(cluster), TOP_PERCENTILE))
     off_plan = float(np.median(cKDTree(planned).query(cluster)[0]))
-    rotation, _, off_model = align(planned, cluster)
+    rotation, off_model = align(planned, cluster)
     up = surface.plane.oriented(np.array([0.0, 0.0, 1.0])).normal
     turned = math.acos(float(np.clip((rotation @ up) @ up / float(up @ up), -1.0, 1.0)))
     logger.info(
