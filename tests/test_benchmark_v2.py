@@ -89,7 +89,7 @@ def test_a_plug_in_that_raises_on_some_objects_keeps_them_in_the_denominator(tmp
 
 
 def test_a_hang_is_charged_to_its_stage_and_keeps_what_was_judged_before() -> None:
-    row = run_isolated(_spec("basic", 0, f"stable_pose={PLUGINS}:Hangs"), TrialLimits(time_limit=25.0))
+    row = run_isolated(_spec("basic", 0, f"stable_pose={PLUGINS}:Hangs"), TrialLimits(time_limit=15.0))
     assert row["failure_reason"] == FailureReason.TIMEOUT.value
     assert row["failure_stage"] == Stage.STABLE_POSE.value
     assert row["object_model"] is True  # judged before the hang, sent before it, kept
