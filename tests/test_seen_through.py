@@ -74,6 +74,15 @@ def test_what_hides_the_model_does_not_count_against_it() -> None:
     assert seen_through(f, model, points(f)) < 0.02
 
 
+def test_a_model_nearer_than_the_kinects_range_is_not_seen_through() -> None:
+    # A Kinect returns nothing nearer than its range: the box's pixels have no return, and the
+    # wall beside its outline is no evidence that the box is not there.
+    f = frame(box=True)
+    depth = np.where(f.depth < WALL, 0.0, f.depth)
+    near = DepthFrame(depth, f.rays, f.camera_pose, 0.0)
+    assert np.isnan(seen_through(near, box_surface(HALF, CENTRE), points(near)))  # nothing to say
+
+
 def test_an_object_that_slid_a_little_is_not_seen_through() -> None:
     model = box_surface(HALF, CENTRE + np.array([0.01, 0.0, 0.0]))  # the plan 1 cm off
     f = frame(box=True)

@@ -67,8 +67,10 @@ SEEN_NEAR = 0.015
 FRONT_BLOCK = 4
 #: Nor does one whose model, in the planned pose, the camera sees through at more than this
 #: fraction of its points that it would see there: what is not there cannot hide the background,
-#: while an occluder in front of it only makes the depth shorter.
-SEEN_THROUGH_TOLERANCE = 0.2
+#: while an occluder in front of it only makes the depth shorter. Chosen on 160 looks of the
+#: four suites (README, "Look, and pick a tipped object up again"): over it, 10 of the 13 objects
+#: tipped more than 25 deg that the other tests took for standing, and 2 of 137 placed ones.
+SEEN_THROUGH_TOLERANCE = 0.25
 #: Fewest seen points the alignment is judged on: a small patch fits a model turned any way
 #: (``basic`` 132: 67 points of a chips can standing as planned, fitted tilted by 58 deg).
 MIN_ALIGNED = 150
@@ -233,18 +235,19 @@ def seen_through(frame: DepthFrame, planned: NDArray[np.float64], view: NDArray[
 
 
 def _nearest_return(depth: NDArray[np.float64], pixel: NDArray[np.int_]) -> NDArray[np.float64]:
-    """The shortest return at each pixel and its 8 neighbours (inf: none), shape (N,).
+    """The shortest depth at each pixel and its 8 neighbours, shape (N,), metres (NaN: none there).
 
-    A model point at the object's outline falls, rounded, on either side of it.
+    A model point at the object's outline falls, rounded, on either side of it. A pixel without
+    a return says nothing (NaN); a neighbour without one counts as 0: it may be a surface nearer
+    than the Kinect's range, and what hides the model does not count against it.
     """
     h, w = depth.shape
     v, u = np.divmod(pixel, w)
-    best = np.full(len(pixel), np.inf)
+    best = depth[v, u].copy()
     for dv in (-1, 0, 1):
         for du in (-1, 0, 1):
-            d = depth[np.clip(v + dv, 0, h - 1), np.clip(u + du, 0, w - 1)]
-            best = np.minimum(best, np.where(d > 0, d, np.inf))
-    return best
+            best = np.minimum(best, depth[np.clip(v + dv, 0, h - 1), np.clip(u + du, 0, w - 1)])
+    return np.where(depth[v, u] > 0, best, np.nan)
 
 
 def look_at_placed(
