@@ -19,7 +19,7 @@ from placebench.geometry.pose import Pose
 from placebench.geometry.ransac import Plane
 from placebench.perception.free_space import STANDING_BAND
 from placebench.perception.self_filter import RobotSelfModel, self_filter_mask
-from placebench.robot.kinect import DepthFrame, DepthMode
+from placebench.robot.kinect import DepthMode
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
@@ -36,17 +36,10 @@ BASE_CEILING = 2.0
 
 def robot_free_points(robot: RobotInterface, self_model: RobotSelfModel) -> NDArray[np.float64]:
     """One head view (world frame, shape (N, 3)) with the robot's own body filtered out."""
-    return robot_free_view(robot, self_model)[1]
-
-
-def robot_free_view(
-    robot: RobotInterface, self_model: RobotSelfModel
-) -> tuple[DepthFrame, NDArray[np.float64]]:
-    """One head capture, and its points (world frame, shape (N, 3)) without the robot's body."""
     frame = robot.capture(DepthMode.NORMAL)
     pts, _ = frame.world_points()
     self_model.update(robot.joint_states())
-    return frame, pts[self_filter_mask(self_model, pts)]
+    return pts[self_filter_mask(self_model, pts)]
 
 
 def without_hands(robot: RobotInterface, pts: NDArray[np.float64]) -> NDArray[np.float64]:

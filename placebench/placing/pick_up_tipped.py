@@ -20,7 +20,7 @@ from placebench.motion.rrt import Planner, PlannerConfig, RRTConnect
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
-from placebench.perception.views import robot_free_view
+from placebench.perception.views import robot_free_points
 from placebench.placing.back_off import back_off
 from placebench.placing.pick_up import pick_up
 from placebench.placing.placed_look import look_at_placed
@@ -61,8 +61,8 @@ class PickUpTipped(Recoverer):
         if place.tool_pose is None:
             return Recovery(False, carry, None, "nothing was set down")
         robot.head.look_at(place.tool_pose.position)
-        frame, view = robot_free_view(robot, RobotSelfModel())
-        look = look_at_placed(view, surface, place.tool_pose, model, context.seen, frame)
+        view = robot_free_points(robot, RobotSelfModel())
+        look = look_at_placed(view, surface, place.tool_pose, model, context.seen)
         if not look.found:
             return Recovery(False, carry, False, "nothing seen where the object was set down")
         if look.as_planned:

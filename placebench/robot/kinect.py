@@ -80,30 +80,6 @@ class DepthFrame:
         points[self.depth <= 0] = np.nan
         return points
 
-    def project(self, world: NDArray[np.float64]) -> tuple[NDArray[np.int_], NDArray[np.float64]]:
-        """Where world points fall in the image, and how deep.
-
-        Args:
-            world: Points in the world frame, shape (N, 3).
-
-        Returns:
-            Each point's flat pixel index (-1: behind the camera or outside the image), shape
-            (N,), and its depth along the optical axis, shape (N,), metres.
-        """
-        h, w = self.depth.shape
-        # The rays are scaled to z = 1 and laid out row by row: their x and y step by 1 / f.
-        x0, y0 = self.rays[0, 0], self.rays[0, 1]
-        fx = 1.0 / (self.rays[1, 0] - x0)
-        fy = 1.0 / (self.rays[w, 1] - y0)
-        local = self.camera_pose.inverse().transform_points(world)
-        z = local[:, 2]
-        ahead = z > 1e-6
-        safe = np.where(ahead, z, 1.0)
-        u = np.rint((local[:, 0] / safe - x0) * fx).astype(int)
-        v = np.rint((local[:, 1] / safe - y0) * fy).astype(int)
-        inside = ahead & (u >= 0) & (u < w) & (v >= 0) & (v < h)
-        return np.where(inside, v * w + u, -1), z
-
     def world_points(self) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
         """The valid points in the world frame, shape (N, 3), and their flat pixel indices."""
         flat = np.flatnonzero(self.valid.reshape(-1))
