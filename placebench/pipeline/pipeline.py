@@ -3,16 +3,14 @@
 Each stage is timed (wall and simulated seconds) and ends either with its product or with a named
 :class:`~placebench.outcomes.FailureReason`, which ends the pipeline. An exception inside a
 stage (a bug in a plug-in, a diverging simulation) is caught and recorded as ``error`` with the
-stage it happened in: a failing trial is data, never a crash.
+stage it happened in: a failing trial is data, never a crash
+(:class:`~placebench.pipeline.stage_runner.StageRunner`).
 """
 
 from __future__ import annotations
 
 import json
 import logging
-import time
-import traceback
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -58,9 +56,9 @@ from placebench.pipeline.pipeline_result import (
     StageRecord,
     StartObserver,
     first_context,
-    log_end,
 )
 from placebench.pipeline.product_facts import product_facts
+from placebench.pipeline.stage_runner import StageRunner
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.placing.recover import Recoverer, Recovery
 from placebench.placing.regrasp import Regrasp, Regrasper
@@ -122,51 +120,14 @@ class Pipeline:
                 environment chooses the pose, site and roll itself, :mod:`placebench.env`). The
                 result is then the stages before it, none of them failed.
         """
-        records: list[StageRecord] = []
         products: dict[str, Any] = {}
         a = self.algorithms
         rngs = {s: child_rng(seed, s.value) for s in Stage}
-
-        def stage(which: Stage, name: str, body: Callable[[], Any]) -> Any:
-            if which is stop_before:
-                return None  # each caller returns the result so far on None
-            if on_start is not None:
-                on_start(which)
-            robot.begin_stage(which.value)
-            wall0, sim0 = time.perf_counter(), robot.time
-            logger.info("%s started (%s) at sim %.2f s", which.value, name or "fixed stage", sim0)
-            failure: FailureReason | None = None
-            message = ""
-            value = None
-            try:
-                value = body()
-            except StageError as exc:
-                failure, message = exc.reason, exc.message
-            except Exception as exc:  # a plug-in's bug is recorded, not raised
-                failure = FailureReason.ERROR
-                message = (
-                    f"{type(exc).__name__}: {exc} | "
-                    + "".join(traceback.format_exception(exc, limit=-3)).replace("\n", " ")[-600:]
-                )
-                logger.error("%s raised", which.value, exc_info=True)
-            records.append(
-                StageRecord(
-                    which,
-                    name,
-                    time.perf_counter() - wall0,
-                    robot.time - sim0,
-                    failure is None,
-                    failure,
-                    message,
-                )
-            )
-            log_end(records[-1], value)
-            if failure is None and observer is not None:
-                observer(which, value)
-            return value if failure is None else None
+        runner = StageRunner(robot, observer, on_start, stop_before)
+        stage = runner.run
 
         def result() -> PipelineResult:
-            return PipelineResult(tuple(records), **products)
+            return PipelineResult(tuple(runner.records), **products)
 
         # Stage 0: the robot holds the object, torso up, the other arm aside (the start keyframe).
         q_carry = stage(Stage.PREPARE, "", lambda: self._prepare(robot, side))
