@@ -11,7 +11,8 @@ stepping (goal <= 1.7), raw stepping being the trial's simulated duration steppe
 and the trial processes' peak resident memory (goal < 1.5 GiB).
 With Ray installed (``pip install 'placebench[ray]'``), the same trials also run on a local Ray
 instance with 2 CPUs, and ``ray_vs_local_2w`` is its throughput over the local pool's (goal: within
-10 %). Prints one JSON line as its last line.
+10 %). One untimed trial runs first (the fork server's start and imports are not a trial's).
+Prints one JSON line as its last line.
 
 Usage: MUJOCO_GL=egl python benchmarks/bench_runner.py [--trials 4] [--suites basic,clutter]
        [--depths raycast,render] [--no-ray]
@@ -126,6 +127,10 @@ def main() -> None:
 
         # One local instance for every suite, started before timing (its start-up is not a trial's).
         ray_module.init(num_cpus=2, log_to_driver=False, include_dashboard=False)
+    # The fork server, its imports and the first scene's caches, before timing: otherwise the
+    # first 1-worker run pays them (a 2-worker speed-up of 2.3 on 6 trials).
+    with tempfile.TemporaryDirectory() as tmp:
+        run_suite(RunOptions(args.suites.split(",")[0], Path(tmp) / "warm", trials=1, workers=1))
     figures: dict[str, Any] = {
         "benchmark": "runner",
         "trials": args.trials,
