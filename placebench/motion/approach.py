@@ -27,7 +27,13 @@ from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.arm_sweep import ArmSweep
-from placebench.motion.base_planner import BasePathError, drive_along, plan_base_path
+from placebench.motion.base_planner import (
+    BasePathError,
+    SweepsSeenError,
+    drive_along,
+    plan_base_path,
+    sweeping_legs,
+)
 from placebench.motion.carried_sweep import CARRIED_MARGIN, CarriedCheck
 from placebench.perception.surface import Surface
 from placebench.perception.views import base_obstacles
@@ -122,6 +128,7 @@ def drive_to(
     obstacles: NDArray[np.float64],
     radius: float = PATH_CLEARANCE,
     carried: CarriedCheck | None = None,
+    refuse_sweeping: bool = False,
 ) -> None:
     """Plans a base path to ``goal`` around ``obstacles`` (shape (K, 2)) and drives it.
 
@@ -133,11 +140,16 @@ def drive_to(
             stand-off, so that a stand-off goal can be reached).
         carried: The carried object's check, for the drive's legs
             (:func:`~placebench.motion.base_planner.drive_along`); None: not checked.
+        refuse_sweeping: Refuse, before the base moves, a path with a leg that every way of
+            driving sweeps through what was seen (else it is driven as planned).
 
     Raises:
         BasePathError: If no path exists in the seen map.
+        SweepsSeenError: With ``refuse_sweeping``, if a leg sweeps what was seen.
     """
     path = plan_base_path(robot.base.pose(), goal, obstacles, robot_radius=radius)
+    if refuse_sweeping and sweeping_legs(robot.base.pose(), path, obstacles, carried):
+        raise SweepsSeenError(f"every way to ({goal.x:.2f}, {goal.y:.2f}) sweeps what was seen")
     drive_along(robot.base, path, obstacles, carried)
 
 
@@ -168,6 +180,7 @@ def drive_in(
     obstacles: NDArray[np.float64],
     direct: bool = False,
     carried: CarriedCheck | None = None,
+    refuse_sweeping: bool = False,
 ) -> None:
     """Drives to ``goal``'s :func:`turning_point`, then the last :data:`TURN_DISTANCE` straight in.
 
@@ -184,21 +197,27 @@ def drive_in(
             on the way) instead of raising.
         carried: The carried object's check (:func:`carried_check`): the legs keep it clear of
             what was seen where they can; None: not checked.
+        refuse_sweeping: Refuse the goal, before the base moves, where a leg of the way there
+            sweeps what was seen however it is driven (:func:`drive_to`).
 
     Raises:
         BasePathError: If no way was found.
+        SweepsSeenError: With ``refuse_sweeping``, if every way found sweeps what was seen.
     """
     back = turning_point(goal)
     way_in = plan_base_path(back, goal, obstacles, robot_radius=PATH_CLEARANCE)
+    refuse = refuse_sweeping
+    if refuse and sweeping_legs(back, way_in, obstacles, carried):
+        raise SweepsSeenError(f"the way in to ({goal.x:.2f}, {goal.y:.2f}) sweeps what was seen")
     try:
         try:
-            drive_to(robot, back, obstacles, CORNER_CLEARANCE, carried)
-        except BasePathError:  # no way with that much room: the stand-off's
-            drive_to(robot, back, obstacles, carried=carried)
+            drive_to(robot, back, obstacles, CORNER_CLEARANCE, carried, refuse)
+        except BasePathError:  # no way with that much room (or only a sweeping one): the stand-off's
+            drive_to(robot, back, obstacles, carried=carried, refuse_sweeping=refuse)
     except BasePathError:
         if not direct:
             raise
-        drive_to(robot, goal, obstacles, carried=carried)
+        drive_to(robot, goal, obstacles, carried=carried, refuse_sweeping=refuse)
         return
     drive_along(robot.base, way_in, obstacles, carried)
 
@@ -208,6 +227,7 @@ def drive_to_stand_off(
     goal: PlanarPose,
     obstacles: NDArray[np.float64],
     carried: CarriedCheck | None = None,
+    refuse_sweeping: bool = False,
 ) -> bool:
     """Drives in to ``goal`` (:func:`drive_in`, planning straight to it as a last resort).
 
@@ -221,7 +241,7 @@ def drive_to_stand_off(
     """
     if already_at(robot.base.pose(), goal):
         return True
-    drive_in(robot, goal, obstacles, direct=True, carried=carried)
+    drive_in(robot, goal, obstacles, direct=True, carried=carried, refuse_sweeping=refuse_sweeping)
     return False
 
 

@@ -38,6 +38,10 @@ class BasePathError(PlacebenchError):
     """No collision-free base path exists in the seen map."""
 
 
+class SweepsSeenError(BasePathError):
+    """Every way to drive a leg of the path sweeps the base or the carried object through what was seen."""
+
+
 def plan_base_path(
     start: PlanarPose,
     goal: PlanarPose,
@@ -162,6 +166,11 @@ def drive_along(
     for waypoint in path:
         checked = tree is not None or carried is not None
         legs = _clear_legs(base.pose(), waypoint, tree, carried) if checked else [waypoint]
+        if legs is None:
+            logger.debug(
+                "every way to (%.2f, %.2f) sweeps what was seen: driven as planned", waypoint.x, waypoint.y
+            )
+            legs = [waypoint]
         for leg in legs:
             result = base.go_to(leg)
             if not result.reached:
@@ -176,14 +185,32 @@ def _clear(poses: np.ndarray, tree: cKDTree | None, carried: CarriedCheck | None
     return carried is None or carried.clear(poses)
 
 
+def sweeping_legs(
+    start: PlanarPose, path: list[PlanarPose], seen: ArrayLike, carried: CarriedCheck | None = None
+) -> int:
+    """How many legs of ``path`` from ``start`` no way of driving keeps clear (:func:`drive_along`).
+
+    Each leg starts where the one before it ends; nothing moves.
+    """
+    pts = np.asarray(seen, dtype=float).reshape(-1, 2)
+    tree = cKDTree(pts) if len(pts) else None
+    if tree is None and carried is None:
+        return 0
+    count, here = 0, start
+    for waypoint in path:
+        count += _clear_legs(here, waypoint, tree, carried) is None
+        here = waypoint
+    return count
+
+
 def _clear_legs(
     here: PlanarPose, goal: PlanarPose, tree: cKDTree | None, carried: CarriedCheck | None = None
-) -> list[PlanarPose]:
+) -> list[PlanarPose] | None:
     """The goals to drive through: ``[goal]`` if clear, else turning first or last, if clear.
 
     Where neither is, the base (which drives sideways as well as ahead) turns on the spot to one of
     :data:`LEG_HEADINGS` headings, drives there at it and turns to the goal's heading at the end:
-    the first of these that is clear, nearest the present heading first. ``[goal]`` where none is.
+    the first of these that is clear, nearest the present heading first. None where none is.
     """
     if _clear(leg_poses(here, goal), tree, carried):
         return [goal]
@@ -208,5 +235,4 @@ def _clear_legs(
                 math.degrees(yaw),
             )
             return legs
-    logger.debug("every way to (%.2f, %.2f) sweeps what was seen: driven as planned", goal.x, goal.y)
-    return [goal]
+    return None

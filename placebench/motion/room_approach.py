@@ -53,7 +53,7 @@ from placebench.motion.approach import (
     drive_to_stand_off,
     turning_point,
 )
-from placebench.motion.base_planner import BasePathError
+from placebench.motion.base_planner import BasePathError, SweepsSeenError
 from placebench.motion.carried_sweep import CarriedCheck
 from placebench.perception.free_space import clearance_map, clearance_rank, fitting_cells
 from placebench.perception.self_filter import RobotSelfModel
@@ -235,13 +235,13 @@ class RoomApproach(Approacher):
         try:
             if carried is not None and not carried.clear_at(first):
                 raise CarriedInTheWayError(first)
-            drive_to_stand_off(robot, first, obstacles, carried)
+            drive_to_stand_off(robot, first, obstacles, carried, refuse_sweeping=True)
         except BasePathError as exc:
             # The thesis's goal is ruled out (beside other furniture, or the carried object in
             # what stands on the surface there): a goal beside room already seen, else before
             # another edge of the outline.
             others = first_room_goals(surface, footprints, here, side) + edge_goals(surface, here)
-            refused = [first] if isinstance(exc, CarriedInTheWayError) else []
+            refused = [first] if isinstance(exc, (CarriedInTheWayError, SweepsSeenError)) else []
             goal = first = self._drive(robot, others, obstacles, carried, refused)
         # From afar, what stands on a crowded table hides much of its top: look again here.
         updated = self.look_again(robot, surface, rng)
@@ -270,9 +270,11 @@ class RoomApproach(Approacher):
         """Drives in (:func:`~placebench.motion.approach.drive_in`) to the first of ``goals`` with a path.
 
         With ``carried``, a goal where the carried object would stand in what was seen is passed
-        over; where every other goal fails too, the first goal passed over (``refused`` first:
-        goals passed over before) is driven to all the same (the check's margins are cautious,
-        and the approach does not fail for them).
+        over, and so is one whose way there has a leg that sweeps the base or the carried object
+        through what was seen however it is driven (``full`` 78, 166 and 177 drove such legs into
+        a shelf); where every other goal fails too, the first goal passed over (``refused``
+        first: goals passed over before) is driven to all the same (the checks' margins are
+        cautious, and the approach does not fail for them).
 
         Returns:
             The goal driven to.
@@ -291,7 +293,13 @@ class RoomApproach(Approacher):
                 refused.append(goal)
                 continue
             try:
-                drive_in(robot, goal, obstacles, carried=carried)
+                drive_in(robot, goal, obstacles, carried=carried, refuse_sweeping=True)
+            except SweepsSeenError:
+                logger.debug(
+                    "base goal (%.2f, %.2f) passed over: every way there sweeps what was seen", goal.x, goal.y
+                )
+                refused.append(goal)
+                continue
             except BasePathError as exc:
                 error = exc
                 continue
