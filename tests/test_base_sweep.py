@@ -10,7 +10,13 @@ import pytest
 from scipy.spatial import cKDTree
 
 from placebench.geometry.pose import PlanarPose
-from placebench.motion.base_planner import BasePathError, _clear_legs, drive_along, plan_base_path
+from placebench.motion.base_planner import (
+    BasePathError,
+    _clear_legs,
+    drive_along,
+    plan_base_path,
+    sweeping_legs,
+)
 from placebench.motion.base_sweep import BASE_HALF_SIDE, SWEEP_MARGIN, leg_poses, sweep_clear
 from placebench.robot.driver import RobotDriver
 from placebench.robot.limits import BASE_MAX_ANGULAR_SPEED, BASE_MAX_LINEAR_SPEED
@@ -59,6 +65,16 @@ def test_a_leg_whose_turn_sweeps_a_point_turns_where_it_is_clear() -> None:
     legs = _clear_legs(START, GOAL, tree)
     assert legs == [PlanarPose(2.0, 0.0, 0.0), GOAL]
     assert _clear_legs(START, GOAL, cKDTree([[1.0, 2.0]])) == [GOAL]  # nothing near: as planned
+
+
+def test_a_leg_no_way_of_driving_keeps_clear_is_counted_before_anything_moves() -> None:
+    """A point on the leg's line sweeps every way of driving it; a point far away, none."""
+    on_the_way = np.array([[1.0, 0.0]])
+    assert _clear_legs(START, GOAL, cKDTree(on_the_way)) is None
+    path = [PlanarPose(1.0, 1.0, 0.0), PlanarPose(3.0, 1.0, 0.0)]  # the second leg passes (2, 1)
+    assert sweeping_legs(START, path, np.array([[2.0, 1.0]])) == 1
+    assert sweeping_legs(START, path, np.array([[9.0, 9.0]])) == 0
+    assert sweeping_legs(START, path, np.zeros((0, 2))) == 0
 
 
 class _Track:

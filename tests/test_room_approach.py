@@ -10,7 +10,7 @@ import pytest
 from placebench.geometry.footprint import Footprint
 from placebench.geometry.pose import PlanarPose
 from placebench.motion.approach import STANDOFF
-from placebench.motion.room_approach import nearest_edge, room_goals
+from placebench.motion.room_approach import RoomApproach, nearest_edge, room_goals
 from placebench.pipeline.catalog import APPROACH
 from placebench.robot.limits import ROOM_MAX_DEPTH, SHOULDER_OFFSET
 from placebench.robot.names import Side
@@ -134,3 +134,50 @@ def test_the_pipeline_hands_the_approach_the_footprints_of_the_poses_the_placer_
         assert got.margin == want.margin
     assert first_context(Side.LEFT, model, poses, 0).alternatives == ()
     assert np.array_equal(context.carried, model.hull.vertices)  # what the drives keep clear
+
+
+class _Arrived:
+    reached = True
+
+
+class _Base:
+    """A base that arrives wherever it is sent, and remembers where."""
+
+    def __init__(self) -> None:
+        self.at = PlanarPose(0.0, 0.0, 0.0)
+        self.visited: list[PlanarPose] = []
+
+    def pose(self) -> PlanarPose:
+        return self.at
+
+    def go_to(self, goal: PlanarPose) -> _Arrived:
+        self.at = goal
+        self.visited.append(goal)
+        return _Arrived()
+
+
+class _Robot:
+    def __init__(self) -> None:
+        self.base = _Base()
+
+
+class _Carried:
+    """A carried object that would strike something standing at (1, 0) on any drive past it."""
+
+    def clear(self, poses: np.ndarray) -> bool:
+        return bool(np.all(np.hypot(poses[:, 0] - 1.0, poses[:, 1]) > 0.3))
+
+    def clear_at(self, goal: PlanarPose) -> bool:
+        return True
+
+
+def test_a_goal_whose_every_way_sweeps_what_was_seen_is_passed_over_for_one_that_does_not() -> None:
+    ahead, aside = PlanarPose(2.0, 0.0, 0.0), PlanarPose(0.0, 2.0, math.pi / 2)
+    robot = _Robot()
+    chosen = RoomApproach._drive(robot, [ahead, aside], np.zeros((0, 2)), _Carried())  # type: ignore[arg-type]
+    assert chosen == aside
+    assert all(abs(p.y) > 0.0 or p.x < 0.7 for p in robot.base.visited)  # it never drove past (1, 0)
+    # With no other goal, it is driven to all the same (the check's margins are cautious).
+    robot = _Robot()
+    assert RoomApproach._drive(robot, [ahead], np.zeros((0, 2)), _Carried()) == ahead  # type: ignore[arg-type]
+    assert robot.base.visited[-1] == ahead
