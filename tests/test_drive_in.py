@@ -57,6 +57,7 @@ class _Planner:
         obstacles: object,
         radius: float | None = None,
         carried: object = None,
+        refuse_sweeping: bool = False,  # its ways sweep nothing
     ) -> None:
         if radius in self.blocked:
             self.blocked.remove(radius)
@@ -180,7 +181,11 @@ def test_when_the_closest_point_goal_is_ruled_out_room_drives_to_another_edge(
     refused: list[PlanarPose] = []
 
     def drive_to_stand_off(
-        robot: object, goal: PlanarPose, obstacles: object, carried: object = None
+        robot: object,
+        goal: PlanarPose,
+        obstacles: object,
+        carried: object = None,
+        refuse_sweeping: bool = False,
     ) -> bool:
         refused.append(goal)
         raise BasePathError("the base goal is within 0.4 m of an obstacle")

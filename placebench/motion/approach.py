@@ -211,7 +211,7 @@ def drive_in(
         raise SweepsSeenError(f"the way in to ({goal.x:.2f}, {goal.y:.2f}) sweeps what was seen")
     try:
         try:
-            drive_to(robot, back, obstacles, CORNER_CLEARANCE, carried, refuse)
+            drive_to(robot, back, obstacles, CORNER_CLEARANCE, carried, refuse_sweeping=refuse)
         except BasePathError:  # no way with that much room (or only a sweeping one): the stand-off's
             drive_to(robot, back, obstacles, carried=carried, refuse_sweeping=refuse)
     except BasePathError:
