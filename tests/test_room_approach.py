@@ -14,6 +14,7 @@ from placebench.motion.room_approach import RoomApproach, nearest_edge, room_goa
 from placebench.pipeline.catalog import APPROACH
 from placebench.robot.limits import ROOM_MAX_DEPTH, SHOULDER_OFFSET
 from placebench.robot.names import Side
+from tests.test_carried_sweep import _Base
 from tests.test_placing import table
 
 HERE = PlanarPose(0.0, 0.0, 0.0)
@@ -136,29 +137,9 @@ def test_the_pipeline_hands_the_approach_the_footprints_of_the_poses_the_placer_
     assert np.array_equal(context.carried, model.hull.vertices)  # what the drives keep clear
 
 
-class _Arrived:
-    reached = True
-
-
-class _Base:
-    """A base that arrives wherever it is sent, and remembers where."""
-
-    def __init__(self) -> None:
-        self.at = PlanarPose(0.0, 0.0, 0.0)
-        self.visited: list[PlanarPose] = []
-
-    def pose(self) -> PlanarPose:
-        return self.at
-
-    def go_to(self, goal: PlanarPose) -> _Arrived:
-        self.at = goal
-        self.visited.append(goal)
-        return _Arrived()
-
-
 class _Robot:
     def __init__(self) -> None:
-        self.base = _Base()
+        self.base = _Base()  # starts at the origin, facing +x, and arrives wherever it is sent
 
 
 class _Carried:
@@ -176,8 +157,8 @@ def test_a_goal_whose_every_way_sweeps_what_was_seen_is_passed_over_for_one_that
     robot = _Robot()
     chosen = RoomApproach._drive(robot, [ahead, aside], np.zeros((0, 2)), _Carried())  # type: ignore[arg-type]
     assert chosen == aside
-    assert all(abs(p.y) > 0.0 or p.x < 0.7 for p in robot.base.visited)  # it never drove past (1, 0)
+    assert all(abs(p.y) > 0.0 or p.x < 0.7 for p in robot.base.goals)  # it never drove past (1, 0)
     # With no other goal, it is driven to all the same (the check's margins are cautious).
     robot = _Robot()
     assert RoomApproach._drive(robot, [ahead], np.zeros((0, 2)), _Carried()) == ahead  # type: ignore[arg-type]
-    assert robot.base.visited[-1] == ahead
+    assert robot.base.goals[-1] == ahead
