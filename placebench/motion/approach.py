@@ -206,18 +206,17 @@ def drive_in(
     """
     back = turning_point(goal)
     way_in = plan_base_path(back, goal, obstacles, robot_radius=PATH_CLEARANCE)
-    refuse = refuse_sweeping
-    if refuse and sweeping_legs(back, way_in, obstacles, carried):
+    if refuse_sweeping and sweeping_legs(back, way_in, obstacles, carried):
         raise SweepsSeenError(f"the way in to ({goal.x:.2f}, {goal.y:.2f}) sweeps what was seen")
     try:
         try:
-            drive_to(robot, back, obstacles, CORNER_CLEARANCE, carried, refuse_sweeping=refuse)
+            drive_to(robot, back, obstacles, CORNER_CLEARANCE, carried, refuse_sweeping=refuse_sweeping)
         except BasePathError:  # no way with that much room (or only a sweeping one): the stand-off's
-            drive_to(robot, back, obstacles, carried=carried, refuse_sweeping=refuse)
+            drive_to(robot, back, obstacles, carried=carried, refuse_sweeping=refuse_sweeping)
     except BasePathError:
         if not direct:
             raise
-        drive_to(robot, goal, obstacles, carried=carried, refuse_sweeping=refuse)
+        drive_to(robot, goal, obstacles, carried=carried, refuse_sweeping=refuse_sweeping)
         return
     drive_along(robot.base, way_in, obstacles, carried)
 

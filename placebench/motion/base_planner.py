@@ -160,8 +160,7 @@ def drive_along(
         carried: Where given, a leg must also keep the carried object clear of what was seen
             (:class:`~placebench.motion.carried_sweep.CarriedCheck`), likewise.
     """
-    pts = np.asarray(seen, dtype=float).reshape(-1, 2) if seen is not None else np.zeros((0, 2))
-    tree = cKDTree(pts) if len(pts) else None
+    tree = _seen_tree(seen)
     result = None
     for waypoint in path:
         checked = tree is not None or carried is not None
@@ -178,6 +177,12 @@ def drive_along(
     return result is None or result.reached
 
 
+def _seen_tree(seen: ArrayLike | None) -> cKDTree | None:
+    """A k-d tree of the seen points (x, y) (None: none seen)."""
+    pts = np.asarray(seen, dtype=float).reshape(-1, 2) if seen is not None else np.zeros((0, 2))
+    return cKDTree(pts) if len(pts) else None
+
+
 def _clear(poses: np.ndarray, tree: cKDTree | None, carried: CarriedCheck | None) -> bool:
     """Whether the base's square and the carried object miss what was seen at every pose."""
     if tree is not None and not sweep_clear(poses, tree):
@@ -192,8 +197,7 @@ def sweeping_legs(
 
     Each leg starts where the one before it ends; nothing moves.
     """
-    pts = np.asarray(seen, dtype=float).reshape(-1, 2)
-    tree = cKDTree(pts) if len(pts) else None
+    tree = _seen_tree(seen)
     if tree is None and carried is None:
         return 0
     count, here = 0, start
