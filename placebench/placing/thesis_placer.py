@@ -308,10 +308,15 @@ class ThesisPlacer(Placer):
         """Backs out along the approach axis, lifts, and moves the arm aside (best effort).
 
         The ways out, in order: back out rising a little, then lift; lift, then back out; back out
-        only. The first that keeps :attr:`PlaceConfig.retreat_clearance` from everything seen is
-        taken, else the first that touches nothing seen; where none is free, the arm makes no
-        straight move (a move known to touch something is never made) and only the planner may
-        take it away.
+        only; slide off sideways (along the tool's z, either way), then lift. Those that keep the
+        opened gripper clear of the object's modelled points where it was let go come first: a
+        finger under a lying handle lifts the object with it (`full` trials 6 and 99: hammers
+        dragged off their tops), and backing out along a handle drives the fingers into its head.
+        Of those, the first that keeps :attr:`PlaceConfig.retreat_clearance` from everything else
+        seen is taken, else the first that touches nothing seen; where none spares the object
+        (or the opened gripper already touches its points), the same order over every way. Where
+        none is free, the arm makes no straight move (a move known to touch something is never
+        made) and only the planner may take it away.
         """
         cfg = self.config
         robot, side, surface, obstacles, ik, rng = ex.robot, ex.side, ex.surface, ex.obstacles, ex.ik, ex.rng
@@ -320,19 +325,30 @@ class ThesisPlacer(Placer):
         back = -cfg.retreat * here.rotation[:, 0]
         away = back + cfg.retreat_rise * candidate.site.normal
         up = cfg.lift * candidate.site.normal
+        aside = cfg.retreat * here.rotation[:, 2]
         q_here = arm.joints.clip(arm.joint_positions())
         paths = [
             straight_path(ik, q_here, here, moves, cfg.descent_steps, rng, max_step=cfg.max_waypoint_step)
-            for moves in ((away, up), (up, away), (back,))
+            for moves in ((away, up), (up, away), (back,), (aside, up), (-aside, up))
         ]
         paths = [p for p in paths if len(p) > 1]
         resolution = self.planner.config.resolution
+
+        def free_in(world: PlanningWorld, path: list[NDArray[np.float64]]) -> bool:
+            return all(world.segment_free(a, b, resolution) for a, b in pairwise(path))
+
+        # The fingers still surround the object just placed: its points, as modelled where it was
+        # let go, are checked apart from the rest (its hull would hold the opened fingers).
+        placed = candidate.release.transform_points(ex.model.points)
+        own = self._world(robot, side, surface, placed, ex.board, None, gap=robot.gripper(side).gap())
+        sparing = [p for p in paths if free_in(own, p)]
         chosen = None
-        # The fingers still surround the object just placed: check the way out against the rest.
-        for pad in (cfg.retreat_clearance, 0.0):
-            around = self._world(robot, side, surface, obstacles, ex.board, None, pad=pad)
-            free = (p for p in paths if all(around.segment_free(a, b, resolution) for a, b in pairwise(p)))
-            chosen = next(free, None)
+        for ways in (sparing, paths):
+            for pad in (cfg.retreat_clearance, 0.0):
+                around = self._world(robot, side, surface, obstacles, ex.board, None, pad=pad)
+                chosen = next((p for p in ways if free_in(around, p)), None)
+                if chosen is not None:
+                    break
             if chosen is not None:
                 break
         if chosen is not None:

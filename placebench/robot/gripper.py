@@ -10,7 +10,7 @@ import mujoco
 from placebench.constants import DRIVER, DriverTolerance
 from placebench.exceptions import DriverError
 from placebench.robot.grasp import GraspMode, grasp_weld_name, set_weld_to_current
-from placebench.robot.limits import GRIPPER_GAP_RANGE
+from placebench.robot.limits import GRIPPER_GAP_RANGE, GRIPPER_GAP_VELOCITY
 from placebench.robot.names import ArmNames, Side
 from placebench.sim.controller import Controller
 from placebench.sim.mjcf import element_id
@@ -45,7 +45,14 @@ class _GripMode(Enum):
 
 
 class GripperController(Controller):
-    """Position control of the finger gap, or a constant squeeze force when closing."""
+    """Position control of the finger gap, or a constant squeeze force when closing.
+
+    In position mode the commanded gap moves toward the target at the PR2's gap velocity
+    (:data:`~placebench.robot.limits.GRIPPER_GAP_VELOCITY`), from the gap the fingers had when
+    the target was set. A step to the target would let the model's servo (kp 3000 on the gap
+    tendon, finger damping 20) overshoot by about a quarter of the step: opening 4 cm to let go,
+    each finger swung 9 mm past its target (`full` trial 99: into the table under the object).
+    """
 
     def __init__(self, model: mujoco.MjModel, names: ArmNames) -> None:
         self.actuator = element_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, names.gripper_actuator)
@@ -53,6 +60,7 @@ class GripperController(Controller):
         self.kp = float(model.actuator_gainprm[self.actuator, 0])
         self.mode = _GripMode.POSITION
         self.target_gap: float | None = None
+        self.command: float | None = None  # the ramped gap command (None: start from the gap)
         self.force = 0.0
 
     def update(self, sim: Simulation) -> None:
@@ -62,7 +70,11 @@ class GripperController(Controller):
             gap = float(d.ten_length[self.tendon])
             d.ctrl[self.actuator] = gap - self.force / self.kp
         elif self.target_gap is not None:
-            d.ctrl[self.actuator] = self.target_gap
+            if self.command is None:
+                self.command = float(d.ten_length[self.tendon])
+            step = GRIPPER_GAP_VELOCITY * sim.control_period
+            self.command += min(max(self.target_gap - self.command, -step), step)
+            d.ctrl[self.actuator] = self.command
 
 
 class Gripper:
@@ -127,6 +139,7 @@ class Gripper:
         self.last_open_time = self._sim.time
         self.controller.mode = _GripMode.POSITION
         self.controller.target_gap = gap
+        self.controller.command = None
         if wait:
             self._sim.run_until(lambda: abs(self.gap() - gap) < self._tol.gripper_gap, timeout)
         return self.state()
