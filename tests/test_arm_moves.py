@@ -1,5 +1,6 @@
 """The placer's moves near the surface: straight paths stay on one arm branch, the release spares
-the surface from the opening fingers, and the back-out never makes a move known to touch."""
+the surface from the opening fingers, and the back-out never makes a move known to touch and
+spares the object just placed where a way out does."""
 
 from __future__ import annotations
 
@@ -120,6 +121,11 @@ class _Arm:
         return _q(0.0)
 
 
+class _Gripper:
+    def gap(self) -> float:
+        return 0.07
+
+
 class _Robot:
     def __init__(self) -> None:
         self.moves: list[list[np.ndarray]] = []
@@ -127,32 +133,37 @@ class _Robot:
     def arm(self, side: object) -> _Arm:
         return _Arm()
 
+    def gripper(self, side: object) -> _Gripper:
+        return _Gripper()
+
     def follow_path(self, side: object, path: list[np.ndarray], speed: float) -> None:
         self.moves.append(path)
 
 
 class _World:
-    def __init__(self, free: bool) -> None:
+    def __init__(self, free: bool, free_ends: tuple[float, ...] | None = None) -> None:
         self.free = free
+        self.free_ends = free_ends  # where given: free only toward these ends (the path's number)
 
     def segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
-        return self.free
+        return self.free if self.free_ends is None else float(b[0]) in self.free_ends
 
 
-@pytest.mark.parametrize(
-    ("padded", "unpadded", "moved"), [(True, True, 1), (False, True, 1), (False, False, 0)]
-)
-def test_the_back_out_is_never_a_move_known_to_touch(
-    monkeypatch: pytest.MonkeyPatch, padded: bool, unpadded: bool, moved: int
-) -> None:
-    """Before, when neither way out was free the last one was made anyway (the arm swept the table)."""
+def _retreat(
+    monkeypatch: pytest.MonkeyPatch, worlds: dict[float, _World], own: _World
+) -> list[list[np.ndarray]]:
+    """Runs the placer's retreat with stand-ins; returns the straight moves it made.
+
+    Each straight way out is ``[q(0), q(k)]``, ``k`` its number in the placer's order (1-5);
+    ``worlds`` are the seen obstacles by pad, ``own`` the placed object's points.
+    """
     from types import SimpleNamespace
 
     import placebench.placing.thesis_placer as tp
 
-    monkeypatch.setattr(tp, "straight_path", lambda *a, **k: [_q(0.0), _q(0.1)])
+    made = iter(range(1, 100))
+    monkeypatch.setattr(tp, "straight_path", lambda *a, **k: [_q(0.0), _q(float(next(made)))])
     placer = tp.ThesisPlacer(config=PlaceConfig(transfer_clearance=0.0))  # the way back: planned at contact
-    worlds = {placer.config.retreat_clearance: _World(padded), 0.0: _World(unpadded)}
 
     def world(
         robot: object,
@@ -163,13 +174,16 @@ def test_the_back_out_is_never_a_move_known_to_touch(
         attached: object,
         **kw: object,
     ) -> object:
-        return worlds[kw.get("pad", 0.0)] if "pad" in kw else _World(True)  # type: ignore[index]
+        if "pad" in kw:
+            return worlds[kw["pad"]]  # type: ignore[index]
+        return own if "gap" in kw else _World(True)
 
     monkeypatch.setattr(placer, "_world", world)
     monkeypatch.setattr(placer.planner, "plan", lambda *a: SimpleNamespace(success=False))
     robot = _Robot()
     normal = np.array([0.0, 0.0, 1.0])
-    candidate = SimpleNamespace(site=SimpleNamespace(normal=normal))
+    release = Pose.from_matrix(np.zeros(3), np.eye(3))
+    candidate = SimpleNamespace(site=SimpleNamespace(normal=normal), release=release)
     ex = SimpleNamespace(
         robot=robot,
         side=None,
@@ -178,8 +192,47 @@ def test_the_back_out_is_never_a_move_known_to_touch(
         board=None,
         ik=None,
         rng=None,
-        model=None,
+        model=SimpleNamespace(points=np.zeros((4, 3))),
         q_carry=None,
     )
     placer._retreat(ex, candidate)  # type: ignore[arg-type]
-    assert len(robot.moves) == moved
+    return robot.moves
+
+
+@pytest.mark.parametrize(
+    ("padded", "unpadded", "moved"), [(True, True, 1), (False, True, 1), (False, False, 0)]
+)
+def test_the_back_out_is_never_a_move_known_to_touch(
+    monkeypatch: pytest.MonkeyPatch, padded: bool, unpadded: bool, moved: int
+) -> None:
+    """Before, when neither way out was free the last one was made anyway (the arm swept the table)."""
+    worlds = {PlaceConfig().retreat_clearance: _World(padded), 0.0: _World(unpadded)}
+    assert len(_retreat(monkeypatch, worlds, own=_World(True))) == moved
+
+
+@pytest.mark.parametrize(
+    ("sparing", "taken"),
+    [
+        ((1.0, 2.0, 3.0, 4.0, 5.0), 1.0),  # every way spares the object: the first, as before
+        ((4.0,), 4.0),  # only sliding off sideways spares it (a finger under a lying handle)
+        ((3.0, 5.0), 3.0),  # backing out does, of those the first
+        ((), 1.0),  # none does (or the opened fingers touch it already): the first of all
+    ],
+)
+def test_the_way_out_spares_the_object_just_placed(
+    monkeypatch: pytest.MonkeyPatch, sparing: tuple[float, ...], taken: float
+) -> None:
+    """`full` 6 and 99: rising out of the grasp, a finger under a hammer's handle dragged it off."""
+    worlds = {PlaceConfig().retreat_clearance: _World(True), 0.0: _World(True)}
+    moves = _retreat(monkeypatch, worlds, own=_World(False, sparing))
+    assert len(moves) == 1
+    assert moves[0][-1][0] == taken
+
+
+def test_a_way_that_spares_the_object_but_grazes_the_clutter_comes_after_clear_ones(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Sparing the object first; among those, the room from everything else as before."""
+    worlds = {PlaceConfig().retreat_clearance: _World(False, (5.0,)), 0.0: _World(True)}
+    moves = _retreat(monkeypatch, worlds, own=_World(False, (4.0, 5.0)))
+    assert moves[0][-1][0] == 5.0
