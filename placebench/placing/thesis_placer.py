@@ -327,11 +327,19 @@ class ThesisPlacer(Placer):
         up = cfg.lift * candidate.site.normal
         aside = cfg.retreat * here.rotation[:, 2]
         q_here = arm.joints.clip(arm.joint_positions())
-        paths = [
-            straight_path(ik, q_here, here, moves, cfg.descent_steps, rng, max_step=cfg.max_waypoint_step)
-            for moves in ((away, up), (up, away), (back,), (aside, up), (-aside, up))
-        ]
-        paths = [p for p in paths if len(p) > 1]
+        ways = {
+            "back out rising, then lift": (away, up),
+            "lift, then back out": (up, away),
+            "back out": (back,),
+            "slide off along +z, then lift": (aside, up),
+            "slide off along -z, then lift": (-aside, up),
+        }
+        step = cfg.max_waypoint_step
+        named = {
+            name: straight_path(ik, q_here, here, moves, cfg.descent_steps, rng, max_step=step)
+            for name, moves in ways.items()
+        }
+        paths = [p for p in named.values() if len(p) > 1]
         resolution = self.planner.config.resolution
 
         def free_in(world: PlanningWorld, path: list[NDArray[np.float64]]) -> bool:
@@ -343,15 +351,17 @@ class ThesisPlacer(Placer):
         own = self._world(robot, side, surface, placed, ex.board, None, gap=robot.gripper(side).gap())
         sparing = [p for p in paths if free_in(own, p)]
         chosen = None
-        for ways in (sparing, paths):
+        for order in (sparing, paths):
             for pad in (cfg.retreat_clearance, 0.0):
                 around = self._world(robot, side, surface, obstacles, ex.board, None, pad=pad)
-                chosen = next((p for p in ways if free_in(around, p)), None)
+                chosen = next((p for p in order if free_in(around, p)), None)
                 if chosen is not None:
                     break
             if chosen is not None:
                 break
         if chosen is not None:
+            way = next(name for name, p in named.items() if p is chosen)
+            logger.debug("the way out: %s (%d of %d spare the object)", way, len(sparing), len(paths))
             robot.follow_path(side, chosen, cfg.descent_speed)
         else:
             logger.debug("every straight way out touches something seen: none is taken")
