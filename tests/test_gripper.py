@@ -10,7 +10,7 @@ import pytest
 from placebench.exceptions import DriverError
 from placebench.geometry.pose import quat_angle
 from placebench.robot.grasp import GraspMode
-from placebench.robot.limits import GRIPPER_GAP_VELOCITY
+from placebench.robot.limits import GRIPPER_COMMAND_RATE
 from placebench.robot.names import Side
 from placebench.robot.trajectory import JointTrajectory
 
@@ -111,7 +111,7 @@ def test_squeeze_force_is_the_commanded_force() -> None:
     assert state.gap == pytest.approx(0.05, abs=0.002)
 
 
-def test_opening_moves_at_the_gap_velocity_without_overshoot(sim, driver) -> None:
+def test_opening_moves_at_the_command_rate_without_overshoot(sim, driver) -> None:
     """Opening 4 cm to let go: the fingers do not swing past the target (a step overshot 9 mm each)."""
     gripper = driver.gripper("right")
     gripper.open(0.02)
@@ -125,10 +125,10 @@ def test_opening_moves_at_the_gap_velocity_without_overshoot(sim, driver) -> Non
     gaps_a = np.asarray(gaps)
     assert gaps_a.max() < target + 0.002, f"overshoot {(gaps_a.max() - target) * 1000:.1f} mm"
     assert gaps_a[-1] == pytest.approx(target, abs=0.001)
-    # Never faster than the PR2's gap velocity (with the servo's lag, a little under it).
+    # Never faster than the command's rate (with the servo's lag, a little under it).
     reached = times[int(np.argmax(gaps_a > target - 0.002))]
-    assert reached >= 0.9 * (target - 0.002 - start) / GRIPPER_GAP_VELOCITY
-    assert reached < 2.0 * (target - start) / GRIPPER_GAP_VELOCITY
+    assert reached >= 0.9 * (target - 0.002 - start) / GRIPPER_COMMAND_RATE
+    assert reached < 2.0 * (target - start) / GRIPPER_COMMAND_RATE
 
 
 def test_open_waits_for_the_ramped_gap(driver) -> None:

@@ -10,7 +10,7 @@ import mujoco
 from placebench.constants import DRIVER, DriverTolerance
 from placebench.exceptions import DriverError
 from placebench.robot.grasp import GraspMode, grasp_weld_name, set_weld_to_current
-from placebench.robot.limits import GRIPPER_GAP_RANGE, GRIPPER_GAP_VELOCITY
+from placebench.robot.limits import GRIPPER_COMMAND_RATE, GRIPPER_GAP_RANGE
 from placebench.robot.names import ArmNames, Side
 from placebench.sim.controller import Controller
 from placebench.sim.mjcf import element_id
@@ -47,8 +47,8 @@ class _GripMode(Enum):
 class GripperController(Controller):
     """Position control of the finger gap, or a constant squeeze force when closing.
 
-    In position mode the commanded gap moves toward the target at the PR2's gap velocity
-    (:data:`~placebench.robot.limits.GRIPPER_GAP_VELOCITY`), from the gap the fingers had when
+    In position mode the commanded gap moves toward the target at
+    :data:`~placebench.robot.limits.GRIPPER_COMMAND_RATE`, from the gap the fingers had when
     the target was set. A step to the target would let the model's servo (kp 3000 on the gap
     tendon, finger damping 20) overshoot by about a quarter of the step: opening 4 cm to let go,
     each finger swung 9 mm past its target (`full` trial 99: into the table under the object).
@@ -72,7 +72,7 @@ class GripperController(Controller):
         elif self.target_gap is not None:
             if self.command is None:
                 self.command = float(d.ten_length[self.tendon])
-            step = GRIPPER_GAP_VELOCITY * sim.control_period
+            step = GRIPPER_COMMAND_RATE * sim.control_period
             self.command += min(max(self.target_gap - self.command, -step), step)
             d.ctrl[self.actuator] = self.command
 
