@@ -24,12 +24,13 @@ VELOCITY_LIMITS = MappingProxyType(
     }
 )
 
-#: Speed of the finger-tip gap, in m/s (the PR2 URDF's gripper joint limit).
+#: Speed of the finger-tip gap, in m/s (declared with the limits above; the driver does not
+#: enforce it: :data:`GRIPPER_COMMAND_RATE`).
 GRIPPER_GAP_VELOCITY = 0.2
 #: Fastest change of the gripper's commanded gap in position control (opening), in m/s. A step
-#: to the target lets the model's servo overshoot by a quarter of the step; a ramp at the URDF's
-#: 0.2 m/s lets lying cans roll off the slowly parting pads in this model (README, "The release
-#: without overshoot"), so the command ramps at twice that.
+#: to the target lets the model's servo overshoot by a quarter of the step; a ramp at the declared
+#: gap velocity (0.2 m/s) lets lying cans roll off the slowly parting pads in this model (README,
+#: "The release without overshoot"), so the command ramps at twice that.
 GRIPPER_COMMAND_RATE = 0.4
 #: The finger-tip gap range, in metres.
 GRIPPER_GAP_RANGE = (0.0, 0.09)
