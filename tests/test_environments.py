@@ -201,12 +201,13 @@ def test_place_env_runs_vectorized() -> None:
 
 def test_the_decision_environments_thesis_action_is_the_runners_verdict() -> None:
     suite = load_suite("basic")
-    # Trial 0 is placed; trial 7 is released and rolls (unstable_after_release).
-    rows = {t: run_trial(TrialSpec(suite, t, suite.seed)).row for t in (0, 7)}  # what a worker runs
+    # Trial 0 is placed; trial 5 is released and rolls (unstable_after_release: a tuna can; trial 7,
+    # a chips can, rolled too until the gripper stopped overshooting as it opened).
+    rows = {t: run_trial(TrialSpec(suite, t, suite.seed)).row for t in (0, 5)}  # what a worker runs
     table = pd.DataFrame.from_dict(rows, orient="index")
     assert table["placing"].tolist() == [True, False]
     env = gym.make("placebench/PlaceDecision-v0", suite="basic")
-    for trial in (0, 7):
+    for trial in (0, 5):
         obs, info = env.reset(seed=trial)
         assert info["ready"]
         assert env.observation_space.contains(obs)
