@@ -5,6 +5,7 @@ spares the object just placed where a way out does."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -147,6 +148,9 @@ class _World:
 
     def segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
         return self.free if self.free_ends is None else float(b[0]) in self.free_ends
+
+    def path_free(self, path: list[np.ndarray], resolution: float) -> bool:
+        return all(self.segment_free(a, b, resolution) for a, b in pairwise(path))
 
 
 def _retreat(

@@ -12,8 +12,9 @@ from __future__ import annotations
 import copy
 import functools
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 import mujoco
 import numpy as np
@@ -222,6 +223,10 @@ class PlanningWorld:
         n = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / resolution)))
         # The end first, then coarse-to-fine (bisection order): a blocked segment fails early.
         return all(not self.in_collision(qa + (qb - qa) * (i / n)) for i in _bisection_order(n))
+
+    def path_free(self, path: Iterable[ArrayLike], resolution: float) -> bool:
+        """Whether every segment of ``path`` (joint waypoints, in order) is free (:meth:`segment_free`)."""
+        return all(self.segment_free(a, b, resolution) for a, b in pairwise(path))
 
 
 def _bisection_order(n: int) -> list[int]:

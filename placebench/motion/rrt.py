@@ -11,7 +11,6 @@ Every random choice comes from the caller's generator, so a plan is deterministi
 from __future__ import annotations
 
 import abc
-import itertools
 import time
 from dataclasses import dataclass
 from enum import Enum
@@ -231,7 +230,7 @@ class RRTConnect(Planner):
                     i_first, i_second = (new, idx) if a is trees[0] else (idx, new)
                     path = np.array(first.branch(i_first)[::-1] + second.branch(i_second)[1:])
                     path = shortcut(world, path, rng, cfg.shortcut_iterations, cfg.resolution)
-                    if not all(world.segment_free(p, q, cfg.resolution) for p, q in itertools.pairwise(path)):
+                    if not world.path_free(path, cfg.resolution):
                         break  # cannot happen with exact checks; kept as the final check
                     return result(True, path, it, None)
         return result(False, empty, cfg.max_iterations, PlanFailure.ITERATION_LIMIT)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from itertools import pairwise
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -101,7 +100,7 @@ def _reachable(
     if not first.success or world.in_collision(first.q):
         return None
     down = _straight(ik, first.q, pre, PRE_GRASP * grasp.tool.rotation[:, 0], rng)
-    if not down or not all(world.segment_free(a, b, RESOLUTION) for a, b in pairwise(down)):
+    if not down or not world.path_free(down, RESOLUTION):
         return None
     return first.q, down
 

@@ -23,7 +23,6 @@ import logging
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from itertools import pairwise
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -341,20 +340,16 @@ class ThesisPlacer(Placer):
         }
         paths = [p for p in named.values() if len(p) > 1]
         resolution = self.planner.config.resolution
-
-        def free_in(world: PlanningWorld, path: list[NDArray[np.float64]]) -> bool:
-            return all(world.segment_free(a, b, resolution) for a, b in pairwise(path))
-
         # The fingers still surround the object just placed: its points, as modelled where it was
         # let go, are checked apart from the rest (its hull would hold the opened fingers).
         placed = candidate.release.transform_points(ex.model.points)
         own = self._world(robot, side, surface, placed, ex.board, None, gap=robot.gripper(side).gap())
-        sparing = [p for p in paths if free_in(own, p)]
+        sparing = [p for p in paths if own.path_free(p, resolution)]
         chosen = None
         for order in (sparing, paths):
             for pad in (cfg.retreat_clearance, 0.0):
                 around = self._world(robot, side, surface, obstacles, ex.board, None, pad=pad)
-                chosen = next((p for p in order if free_in(around, p)), None)
+                chosen = next((p for p in order if around.path_free(p, resolution)), None)
                 if chosen is not None:
                     break
             if chosen is not None:
