@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import logging
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -42,6 +42,7 @@ from placebench.placing.candidates import Candidate, CandidateSearch
 from placebench.placing.place_config import PlaceConfig
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.placing.site_selection import AnyReachable, SiteSelector
+from placebench.placing.way_out import choose_way_out
 from placebench.placing.world_model import planning_world, roof, sensed_view
 from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
@@ -307,15 +308,11 @@ class ThesisPlacer(Placer):
         """Backs out along the approach axis, lifts, and moves the arm aside (best effort).
 
         The ways out, in order: back out rising a little, then lift; lift, then back out; back out
-        only; slide off sideways (along the tool's z, either way), then lift. Those that keep the
-        opened gripper clear of the object's modelled points where it was let go come first: a
-        finger under a lying handle lifts the object with it (`full` trials 6 and 99: hammers
-        dragged off their tops), and backing out along a handle drives the fingers into its head.
-        Of those, the first that keeps :attr:`PlaceConfig.retreat_clearance` from everything else
-        seen is taken, else the first that touches nothing seen; where none spares the object
-        (or the opened gripper already touches its points), the same order over every way. Where
-        none is free, the arm makes no straight move (a move known to touch something is never
-        made) and only the planner may take it away.
+        only; slide off sideways (along the tool's z, either way), then lift. The choice among them
+        (sparing the object's modelled points where it was let go first: `full` trials 6 and 99,
+        hammers dragged off their tops) is :func:`~placebench.placing.way_out.choose_way_out`'s.
+        Where none is free, the arm makes no straight move (a move known to touch something is
+        never made) and only the planner may take it away.
         """
         cfg = self.config
         robot, side, surface, obstacles, ik, rng = ex.robot, ex.side, ex.surface, ex.obstacles, ex.ik, ex.rng
@@ -326,38 +323,40 @@ class ThesisPlacer(Placer):
         up = cfg.lift * candidate.site.normal
         aside = cfg.retreat * here.rotation[:, 2]
         q_here = arm.joints.clip(arm.joint_positions())
-        ways = {
-            "back out rising, then lift": (away, up),
-            "lift, then back out": (up, away),
-            "back out": (back,),
-            "slide off along +z, then lift": (aside, up),
-            "slide off along -z, then lift": (-aside, up),
-        }
-        step = cfg.max_waypoint_step
-        named = {
-            name: straight_path(ik, q_here, here, moves, cfg.descent_steps, rng, max_step=step)
-            for name, moves in ways.items()
-        }
-        paths = [p for p in named.values() if len(p) > 1]
-        resolution = self.planner.config.resolution
+        step, resolution = cfg.max_waypoint_step, self.planner.config.resolution
+
+        def way(*moves: NDArray[np.float64]) -> Callable[[], list[NDArray[np.float64]]]:
+            return lambda: straight_path(ik, q_here, here, moves, cfg.descent_steps, rng, max_step=step)
+
         # The fingers still surround the object just placed: its points, as modelled where it was
         # let go, are checked apart from the rest (its hull would hold the opened fingers).
         placed = candidate.release.transform_points(ex.model.points)
         own = self._world(robot, side, surface, placed, ex.board, None, gap=robot.gripper(side).gap())
-        sparing = [p for p in paths if own.path_free(p, resolution)]
-        chosen = None
-        for order in (sparing, paths):
-            for pad in (cfg.retreat_clearance, 0.0):
-                around = self._world(robot, side, surface, obstacles, ex.board, None, pad=pad)
-                chosen = next((p for p in order if around.path_free(p, resolution)), None)
-                if chosen is not None:
-                    break
-            if chosen is not None:
-                break
-        if chosen is not None:
-            way = next(name for name, p in named.items() if p is chosen)
-            logger.debug("the way out: %s (%d of %d spare the object)", way, len(sparing), len(paths))
-            robot.follow_path(side, chosen, cfg.descent_speed)
+        rooms: dict[float, PlanningWorld] = {}
+
+        def free(path: list[NDArray[np.float64]], pad: float) -> bool:
+            if pad not in rooms:
+                rooms[pad] = self._world(robot, side, surface, obstacles, ex.board, None, pad=pad)
+            return rooms[pad].path_free(path, resolution)
+
+        taken = choose_way_out(
+            {
+                "back out rising, then lift": way(away, up),
+                "lift, then back out": way(up, away),
+                "back out": way(back),
+            },
+            {
+                "slide off along +z, then lift": way(aside, up),
+                "slide off along -z, then lift": way(-aside, up),
+            },
+            lambda path: own.path_free(path, resolution),
+            free,
+            (cfg.retreat_clearance, 0.0),
+        )
+        if taken is not None:
+            name, path, n_sparing, n_ways = taken
+            logger.debug("the way out: %s (%d of %d spare the object)", name, n_sparing, n_ways)
+            robot.follow_path(side, path, cfg.descent_speed)
         else:
             logger.debug("every straight way out touches something seen: none is taken")
         world = self._world(robot, side, surface, obstacles, ex.board, ex.model, placed=candidate)
