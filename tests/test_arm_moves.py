@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import pairwise
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -154,15 +155,14 @@ class _World:
 
 
 def _retreat(
-    monkeypatch: pytest.MonkeyPatch, worlds: dict[float, _World], own: _World
+    monkeypatch: pytest.MonkeyPatch, worlds: dict[float, _World], own: _World, plan: object = None
 ) -> list[list[np.ndarray]]:
     """Runs the placer's retreat with stand-ins; returns the straight moves it made.
 
     Each straight way out is ``[q(0), q(k)]``, ``k`` its number in the placer's order (1-5);
-    ``worlds`` are the seen obstacles by pad, ``own`` the placed object's points.
+    ``worlds`` are the seen obstacles by pad, ``own`` the placed object's points, ``plan`` what
+    the planner answers for the way back (default: no plan).
     """
-    from types import SimpleNamespace
-
     import placebench.placing.thesis_placer as tp
 
     made = iter(range(1, 100))
@@ -183,7 +183,8 @@ def _retreat(
         return own if "gap" in kw else _World(True)
 
     monkeypatch.setattr(placer, "_world", world)
-    monkeypatch.setattr(placer.planner, "plan", lambda *a: SimpleNamespace(success=False))
+    answer = SimpleNamespace(success=False, failure=None) if plan is None else plan
+    monkeypatch.setattr(placer.planner, "plan", lambda *a: answer)
     robot = _Robot()
     normal = np.array([0.0, 0.0, 1.0])
     release = Pose.from_matrix(np.zeros(3), np.eye(3))
@@ -240,3 +241,61 @@ def test_a_way_that_spares_the_object_but_grazes_the_clutter_comes_after_clear_o
     worlds = {PlaceConfig().retreat_clearance: _World(False, (5.0,)), 0.0: _World(True)}
     moves = _retreat(monkeypatch, worlds, own=_World(False, (4.0, 5.0)))
     assert moves[0][-1][0] == 5.0
+
+
+class _LatePlanner:
+    """A planner whose wall-clock safety net fires on the ``late``-th query (1-based)."""
+
+    def __init__(self, late: int) -> None:
+        self.late, self.queries = late, 0
+
+    def plan(self, world: object, start: np.ndarray, goal: np.ndarray, rng: object) -> object:
+        from types import SimpleNamespace
+
+        from placebench.motion.rrt import PlanFailure
+
+        self.queries += 1
+        if self.queries == self.late:
+            return SimpleNamespace(success=False, failure=PlanFailure.WALL_TIMEOUT, path=None)
+        return SimpleNamespace(success=False, failure=PlanFailure.CHECK_LIMIT, path=None)
+
+
+class _Roomy:
+    """A planning world stand-in with ``room`` metres everywhere."""
+
+    def __init__(self, room: float) -> None:
+        self._room = room
+
+    def room(self, q: np.ndarray) -> float:
+        return self._room
+
+    def with_clearance(self, clearance: float) -> _Roomy:
+        return self
+
+
+@pytest.mark.parametrize("late", [1, 2])
+def test_the_wall_clock_safety_net_ends_the_stage_wherever_it_fires(late: int) -> None:
+    """Before, a transfer's room plan that timed out was returned as a failed plan by one caller
+    and a failure by another, and the retreat's way back ignored it (the arm stayed where it
+    was): an outcome the wall clock decided. Now every arm plan ends the stage ``wall_timeout``."""
+    from placebench.outcomes import FailureReason, StageError
+    from placebench.placing.arm_moves import plan_with_room
+
+    planner = _LatePlanner(late)  # 1: the plan keeping room; 2: the plan at contact after it
+    with pytest.raises(StageError) as raised:
+        plan_with_room(planner, _Roomy(0.0), _Roomy(0.01), _q(0.0), _q(1.0), None)  # type: ignore[arg-type]
+    assert raised.value.reason is FailureReason.WALL_TIMEOUT
+    assert planner.queries == late
+
+
+def test_the_retreats_way_back_ends_the_stage_when_the_safety_net_fires(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from placebench.motion.rrt import PlanFailure
+    from placebench.outcomes import FailureReason, StageError
+
+    worlds = {PlaceConfig().retreat_clearance: _World(True), 0.0: _World(True)}
+    late = SimpleNamespace(success=False, failure=PlanFailure.WALL_TIMEOUT, path=None)
+    with pytest.raises(StageError) as raised:
+        _retreat(monkeypatch, worlds, own=_World(True), plan=late)
+    assert raised.value.reason is FailureReason.WALL_TIMEOUT

@@ -13,6 +13,7 @@ from placebench.geometry.pose import Pose
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
 from placebench.motion.rrt import PlanFailure, Planner, PlanResult
+from placebench.outcomes import FailureReason, StageError
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
@@ -25,6 +26,28 @@ logger = logging.getLogger(__name__)
 LEAST_CLEARANCE = 0.002
 #: What a transfer's plan keeps less than its ends' room, metres.
 ROOM_SLACK = 0.001
+
+
+def planned(
+    planner: Planner,
+    world: PlanningWorld,
+    start: NDArray[np.float64],
+    goal: NDArray[np.float64],
+    rng: np.random.Generator,
+) -> PlanResult:
+    """A plan from ``start`` to ``goal`` (shape (7,), radians); the wall-clock safety net ends the stage.
+
+    Every arm plan of the place and recover stages goes through here: where the planner's
+    wall-clock limit fired, what follows (a plan found or not, an arm moved away or left where it
+    is) would be the wall clock's decision, which no outcome may be.
+
+    Raises:
+        StageError: ``wall_timeout``.
+    """
+    plan = planner.plan(world, start, goal, rng)
+    if plan.failure is PlanFailure.WALL_TIMEOUT:
+        raise StageError(FailureReason.WALL_TIMEOUT, "the planner's wall-clock safety net fired")
+    return plan
 
 
 def plan_with_room(
@@ -50,17 +73,20 @@ def plan_with_room(
         start: The arm's joints now.
         goal: The goal joints.
         rng: The stage's generator.
+
+    Raises:
+        StageError: ``wall_timeout`` where the planner's wall-clock safety net fired (:func:`planned`).
     """
     if clear is not None:
         keep = min(clear.room(start), clear.room(goal)) - ROOM_SLACK  # room is at most the clearance
         if keep >= LEAST_CLEARANCE:
-            plan = planner.plan(clear.with_clearance(keep), start, goal, rng)
-            if plan.success or plan.failure is PlanFailure.WALL_TIMEOUT:
+            plan = planned(planner, clear.with_clearance(keep), start, goal, rng)
+            if plan.success:
                 return plan
             logger.debug("no plan keeping %.3f m from everything seen (%s)", keep, plan.failure)
         else:
             logger.debug("the ends have %.3f m of room: planned at contact", keep + ROOM_SLACK)
-    return planner.plan(world, start, goal, rng)
+    return planned(planner, world, start, goal, rng)
 
 
 def straight_path(

@@ -21,12 +21,11 @@ from scipy.spatial import cKDTree
 from placebench.geometry.pose import Pose
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
-from placebench.motion.rrt import PlanFailure, Planner, PlanResult
-from placebench.outcomes import FailureReason, StageError
+from placebench.motion.rrt import Planner
 from placebench.perception.object_model import ObjectModel, ObjectModelError
 from placebench.perception.surface import Surface
 from placebench.perception.views import obstacle_points
-from placebench.placing.arm_moves import straight_path
+from placebench.placing.arm_moves import planned, straight_path
 from placebench.placing.top_grasp import TopGrasp, top_grasps
 from placebench.placing.world_model import planning_world, roof
 from placebench.robot.names import Side
@@ -105,24 +104,6 @@ def _reachable(
     return first.q, down
 
 
-def _planned(
-    planner: Planner,
-    world: PlanningWorld,
-    start: NDArray[np.float64],
-    goal: NDArray[np.float64],
-    rng: np.random.Generator,
-) -> PlanResult:
-    """A plan from ``start`` to ``goal``; the planner's wall-clock safety net ends the stage.
-
-    Raises:
-        StageError: ``wall_timeout`` (an outcome no wall clock may decide).
-    """
-    plan = planner.plan(world, start, goal, rng)
-    if plan.failure is PlanFailure.WALL_TIMEOUT:
-        raise StageError(FailureReason.WALL_TIMEOUT, "the planner's wall-clock safety net fired")
-    return plan
-
-
 def pick_up(
     robot: RobotInterface,
     side: Side,
@@ -173,7 +154,7 @@ def pick_up(
         return PickUpAttempt(False, None, f"no IK from above at {min(len(grasps), MAX_TRIED)} grasps")
     grasp, world, ik, q_pre, down = chosen
     gripper.open(grasp.gap)
-    plan = _planned(planner, world, arm.joints.clip(arm.joint_positions()), q_pre, rng)
+    plan = planned(planner, world, arm.joints.clip(arm.joint_positions()), q_pre, rng)
     if not plan.success:
         return PickUpAttempt(False, grasp, f"no plan to the pre-grasp ({plan.failure})")
     robot.follow_path(side, plan.path, TRANSFER)
@@ -196,7 +177,7 @@ def pick_up(
     back = planning_world(
         robot, side, surface, obstacles, attached, VOXEL, fine_voxel=FINE_VOXEL, board=board
     )
-    plan = _planned(planner, back, arm.joints.clip(arm.joint_positions()), q_carry, rng)
+    plan = planned(planner, back, arm.joints.clip(arm.joint_positions()), q_carry, rng)
     if plan.success:
         robot.follow_path(side, plan.path, TRANSFER)
     else:

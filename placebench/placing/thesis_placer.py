@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
-from placebench.motion.rrt import PlanFailure, Planner, PlannerConfig, RRTConnect
+from placebench.motion.rrt import Planner, PlannerConfig, RRTConnect
 from placebench.outcomes import FailureReason
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
@@ -186,13 +186,6 @@ class ThesisPlacer(Placer):
         for candidate in found:
             start = arm.joints.clip(arm.joint_positions())
             plan = plan_with_room(self.planner, world, clear, start, candidate.q_pre, rng)
-            if plan.failure is PlanFailure.WALL_TIMEOUT:
-                return PlaceResult.not_released(
-                    tried,
-                    dict(failures),
-                    FailureReason.WALL_TIMEOUT,
-                    "the planner's wall-clock safety net fired",
-                )
             if not plan.success:
                 failures[FailureReason.PLAN_FAILED.value] += 1
                 continue
