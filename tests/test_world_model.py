@@ -7,12 +7,16 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from placebench.geometry.hull import distance_to_outline
 from placebench.placing.world_model import (
     NEAR_SURFACE_HEIGHT,
+    REMEMBERED_BAND,
+    REMEMBERED_EDGE,
     ROOF_POINTS,
     ROOF_THICKNESS,
     near_surface,
     planning_world,
+    remembered,
     roof,
 )
 from placebench.robot.names import ArmNames, Side
@@ -120,3 +124,31 @@ def test_the_board_is_in_the_planning_world_when_given() -> None:
     plain = planning_world(robot, Side.RIGHT, surface, seen, None, 0.03)  # type: ignore[arg-type]
     roofed = planning_world(robot, Side.RIGHT, surface, seen, None, 0.03, board=roof(seen, surface))  # type: ignore[arg-type]
     assert _obstacle_meshes(roofed) == _obstacle_meshes(plain) + 1
+
+
+def test_the_distance_to_an_outline_inside_and_out() -> None:
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    points = np.array([[0.5, 0.5], [0.1, 0.5], [1.2, 0.5], [1.3, 1.4], [0.0, 0.3]])
+    np.testing.assert_allclose(distance_to_outline(points, square), [0.5, 0.1, 0.2, 0.5, 0.0], atol=1e-12)
+    assert distance_to_outline(np.zeros((0, 2)), square).shape == (0,)
+
+
+def test_what_the_search_saw_around_the_surface_but_not_on_its_top_is_remembered() -> None:
+    """`surfaces` 168: the upper part of a shelf's side panel, beside the outline and 0.28 m above
+    the top, was in the search's cloud and in none of the views from beside the shelf."""
+    surface = table()  # 0.8 m square from (0.6, -0.4), at HEIGHT
+    edge = REMEMBERED_EDGE
+    seen = np.array(
+        [
+            [0.58, 0.0, HEIGHT + 0.28],  # a side panel just outside the outline: kept
+            [0.6 + edge / 2, 0.0, HEIGHT + 0.28],  # the same panel, the outline reaching into it: kept
+            [0.9, 0.0, HEIGHT + 0.05 + REMEMBERED_BAND],  # clutter on the top: the fresh views'
+            [0.6 + 2 * edge, 0.0, HEIGHT + 0.1],  # by the edge, but well inside: the fresh views'
+            [0.9, 0.0, HEIGHT + NEAR_SURFACE_HEIGHT + 0.05],  # the board over it: kept
+            [0.55, 0.0, HEIGHT + REMEMBERED_BAND / 2],  # the top's noisy edge seen from afar: not
+            [0.2, 0.0, HEIGHT + 0.2],  # another table 0.4 m away: not
+            [0.9, 0.0, 0.05],  # the floor below: not
+        ]
+    )
+    np.testing.assert_array_equal(remembered(seen, surface), seen[[0, 1, 4]])
+    assert remembered(np.zeros((0, 3)), surface).shape == (0, 3)

@@ -128,3 +128,22 @@ def points_in_polygon(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.bool_
     crosses = ((y1 > y) != (y2 > y)) & (x < (x2 - x1) * (y - y1) / np.where(y2 == y1, 1e-30, y2 - y1) + x1)
     inside = (crosses.sum(axis=1) % 2) == 1
     return inside | on_edge
+
+
+def distance_to_outline(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.float64]:
+    """Distance of 2-D points to the nearest edge of a closed polygon (inside or out).
+
+    Args:
+        points: Points, shape (N, 2).
+        polygon: Vertices, shape (K, 2), either orientation.
+
+    Returns:
+        Distances, shape (N,), in the points' units.
+    """
+    pts = as_points(points, dim=2, minimum=0)
+    poly = as_points(polygon, dim=2, minimum=2, what="polygon")
+    a = poly[None, :, :]
+    seg = np.roll(poly, -1, axis=0)[None, :, :] - a
+    rel = pts[:, None, :] - a
+    t = np.clip((rel * seg).sum(axis=2) / np.maximum((seg**2).sum(axis=2), 1e-30), 0.0, 1.0)
+    return np.sqrt(((rel - t[..., None] * seg) ** 2).sum(axis=2).min(axis=1))

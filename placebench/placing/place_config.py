@@ -63,6 +63,10 @@ class PlaceConfig:
         roof: Take a board seen over the surface (a shelf's upper board) as spanning the
             surface's whole outline (:func:`~placebench.placing.world_model.roof`): the head
             sees only its far part, and the arm struck the part it did not see.
+        remembered: Add what the surface search saw around the surface, but not on its top
+            (:func:`~placebench.placing.world_model.remembered`), to the obstacles: from beside
+            the surface the head sees nothing nearer than 0.8 m, and the arm struck the upper
+            parts of shelves' side panels it had not seen from there.
         release_wait: Seconds to wait with the fingers open before retreating.
         contact_imbalance: Change of the difference between the pads' normal forces that means
             the object touched, newtons.
@@ -100,6 +104,7 @@ class PlaceConfig:
     near_surface_voxel: float | None = 0.015
     object_margin: float = 0.03
     roof: bool = True
+    remembered: bool = True
     release_wait: float = 0.3
     contact_imbalance: float = 6.0
     transfer_tolerance: float = 0.03

@@ -43,7 +43,7 @@ from placebench.placing.place_config import PlaceConfig
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.placing.site_selection import AnyReachable, SiteSelector
 from placebench.placing.way_out import choose_way_out
-from placebench.placing.world_model import planning_world, roof, sensed_view
+from placebench.placing.world_model import planning_world, remembered, roof, sensed_view
 from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
 from placebench.stable_pose.stable_pose import StablePose
@@ -136,6 +136,8 @@ class ThesisPlacer(Placer):
         q_carry = arm.joint_positions()
         view = sensed_view(robot, side, surface, model, self._self_model, cfg.views, cfg.object_margin)
         obstacles = obstacle_points(view, surface.plane)
+        if cfg.remembered:
+            obstacles = np.vstack([obstacles, remembered(context.seen, surface)])
         # What the robot sees from here updates the surface's free-space map before sites are chosen.
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
         board = roof(obstacles, surface) if cfg.roof else None

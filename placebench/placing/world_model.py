@@ -14,7 +14,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-from placebench.geometry.hull import points_in_polygon
+from placebench.geometry.hull import distance_to_outline, points_in_polygon
 from placebench.geometry.pose import Pose
 from placebench.motion.planning_world import PlanningWorld, voxel_obstacles
 from placebench.perception.object_model import ObjectModel
@@ -116,6 +116,49 @@ def roof(points: NDArray[np.float64], surface: Surface) -> trimesh.Trimesh | Non
     face = surface.height + float(np.percentile(height[over][inside], 5))
     top = np.column_stack([surface.polygon, np.full(len(surface.polygon), face)])
     return trimesh.Trimesh(np.vstack([top, top - np.array([0.0, 0.0, ROOF_THICKNESS])])).convex_hull
+
+
+#: Points the search saw within this of the surface's plane are its top, whatever their height
+#: (seen from 2-3 m, a top's points spread about 1 cm across it), metres.
+REMEMBERED_BAND = 0.05
+#: Points the search saw over the surface's top, this far inside its outline or more, are left to
+#: the fresh views (the clutter and the site), metres.
+REMEMBERED_EDGE = 0.03
+
+
+def remembered(seen: NDArray[np.float64], surface: Surface) -> NDArray[np.float64]:
+    """What the search saw around the surface that the views from beside it cannot see.
+
+    From beside the surface the head sees nothing nearer than the Kinect's 0.8 m and little above
+    the top: the upper part of a shelf's side panel, by the shoulder, is out of every view, and
+    the forearm and the fingers struck it on the way in and back (`surfaces` 125 and 168, `full`
+    133 and 171). The search saw the shelf whole from afar. Its points stand for what is around
+    the surface (within :data:`NEAR_SURFACE_REACH` of the outline's bounding box, from that far
+    below the plane to :data:`ROOF_REACH` above it), except the top itself (within
+    :data:`REMEMBERED_BAND` of the plane) and what stands on it (over the outline, more than
+    :data:`REMEMBERED_EDGE` inside, up to :data:`ROOF_CLEARANCE`): the fresh views see those
+    better, and they decide where the object goes.
+
+    Args:
+        seen: Every point the robot has seen of the room, world frame, shape (N, 3).
+        surface: The surface.
+
+    Returns:
+        The points kept, shape (M, 3).
+    """
+    if len(seen) == 0:
+        return seen
+    lo = surface.polygon.min(axis=0) - NEAR_SURFACE_REACH
+    hi = surface.polygon.max(axis=0) + NEAR_SURFACE_REACH
+    around = np.all((seen[:, :2] >= lo) & (seen[:, :2] <= hi), axis=1)
+    pts = seen[around]
+    height = surface.plane.distances(pts)
+    keep = (height > -NEAR_SURFACE_REACH) & (height < ROOF_REACH) & (np.abs(height) > REMEMBERED_BAND)
+    pts, height = pts[keep], height[keep]
+    over = points_in_polygon(pts[:, :2], surface.polygon) & (height < ROOF_CLEARANCE)
+    inner = over.copy()
+    inner[over] = distance_to_outline(pts[over, :2], surface.polygon) > REMEMBERED_EDGE
+    return pts[~inner]
 
 
 def planning_world(
