@@ -152,3 +152,28 @@ def test_what_the_search_saw_around_the_surface_but_not_on_its_top_is_remembered
     )
     np.testing.assert_array_equal(remembered(seen, surface), seen[[0, 1, 4]])
     assert remembered(np.zeros((0, 3)), surface).shape == (0, 3)
+
+
+def test_the_pick_up_plans_around_what_the_search_saw_beside_the_surface(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """`full` 143 and 172: a tipped object's pick-up touched a shelf it had not seen from beside it."""
+    import placebench.placing.pick_up_tipped as tipped
+    from placebench.geometry.pose import Pose
+
+    view = np.array([[0.9, 0.1, HEIGHT + 0.05]])  # what the head sees where the object was set down
+    monkeypatch.setattr(tipped, "robot_free_points", lambda robot, model: view)
+    look = SimpleNamespace(found=True, as_planned=False, points=np.zeros((3, 3)))
+    monkeypatch.setattr(tipped, "look_at_placed", lambda *args: look)
+    handed: dict[str, np.ndarray] = {}
+
+    def pick_up(robot, side, surface, cluster, around, *rest):  # type: ignore[no-untyped-def]
+        handed["around"] = around
+        return SimpleNamespace(held=False, message="no grasp from above fits the seen object")
+
+    monkeypatch.setattr(tipped, "pick_up", pick_up)
+    arm = SimpleNamespace(joint_positions=lambda: np.zeros(7))
+    robot = SimpleNamespace(arm=lambda side: arm, head=SimpleNamespace(look_at=lambda target: None))
+    panel, clutter = [0.58, 0.0, HEIGHT + 0.28], [0.9, 0.0, HEIGHT + 0.1]
+    context = SimpleNamespace(side=Side.RIGHT, seen=np.array([panel, clutter]))
+    place = SimpleNamespace(tool_pose=Pose.from_matrix(np.array([0.9, 0.0, HEIGHT + 0.1]), np.eye(3)))
+    tipped.PickUpTipped().run(robot, context, table(), place, None, None)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(handed["around"], np.vstack([view, [panel]]))

@@ -122,7 +122,8 @@ def pick_up(
         side: The empty gripper's arm, at its carrying joints.
         surface: The surface the object stands on.
         cluster: The object's seen points, world frame, shape (N, 3).
-        view: Everything the head saw there, world frame, shape (M, 3).
+        view: Everything the head saw there, and what the search saw around the surface, world
+            frame, shape (M, 3).
         q_carry: The carrying joints to go back to, shape (7,), radians.
         planner: The arm planner.
         rng: The stage's generator.

@@ -26,6 +26,7 @@ from placebench.placing.pick_up import pick_up
 from placebench.placing.placed_look import look_at_placed
 from placebench.placing.placer import PlaceResult
 from placebench.placing.recover import Recoverer, Recovery
+from placebench.placing.world_model import remembered
 
 if TYPE_CHECKING:
     from placebench.perception.context import StageContext
@@ -67,7 +68,9 @@ class PickUpTipped(Recoverer):
             return Recovery(False, carry, False, "nothing seen where the object was set down")
         if look.as_planned:
             return Recovery(False, carry, True, "it stands as planned")
-        attempt = pick_up(robot, side, surface, look.points, view, carry, self.planner, rng, self.restarts)
+        # The side panels by the shoulder are in no view from here; the search saw them.
+        around = np.vstack([view, remembered(context.seen, surface)])
+        attempt = pick_up(robot, side, surface, look.points, around, carry, self.planner, rng, self.restarts)
         if not attempt.held:
             return Recovery(False, carry, False, f"it tipped: {attempt.message}")
         backed = back_off(robot, np.vstack([context.seen, view]))
