@@ -120,14 +120,20 @@ def points_in_polygon(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.bool_
     x1, y1 = poly[:, 0], poly[:, 1]
     x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
     # Boundary: on a segment within tolerance.
-    seg = np.stack([x2 - x1, y2 - y1], axis=1)
-    length_sq = np.maximum((seg**2).sum(axis=1), 1e-30)
-    t = np.clip(((x - x1) * seg[:, 0] + (y - y1) * seg[:, 1]) / length_sq, 0.0, 1.0)
-    dist_sq = (x - (x1 + t * seg[:, 0])) ** 2 + (y - (y1 + t * seg[:, 1])) ** 2
-    on_edge = (dist_sq < 1e-18).any(axis=1)
+    on_edge = (_edge_distances_sq(pts, poly) < 1e-18).any(axis=1)
     crosses = ((y1 > y) != (y2 > y)) & (x < (x2 - x1) * (y - y1) / np.where(y2 == y1, 1e-30, y2 - y1) + x1)
     inside = (crosses.sum(axis=1) % 2) == 1
     return inside | on_edge
+
+
+def _edge_distances_sq(pts: NDArray[np.float64], poly: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Squared distance of each point (N, 2) to each closed polygon edge (K vertices), (N, K)."""
+    x, y = pts[:, 0:1], pts[:, 1:2]
+    x1, y1 = poly[:, 0], poly[:, 1]
+    seg = np.stack([np.roll(x1, -1) - x1, np.roll(y1, -1) - y1], axis=1)
+    length_sq = np.maximum((seg**2).sum(axis=1), 1e-30)
+    t = np.clip(((x - x1) * seg[:, 0] + (y - y1) * seg[:, 1]) / length_sq, 0.0, 1.0)
+    return np.asarray((x - (x1 + t * seg[:, 0])) ** 2 + (y - (y1 + t * seg[:, 1])) ** 2)
 
 
 def distance_to_outline(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.float64]:
@@ -142,8 +148,6 @@ def distance_to_outline(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.flo
     """
     pts = as_points(points, dim=2, minimum=0)
     poly = as_points(polygon, dim=2, minimum=2, what="polygon")
-    a = poly[None, :, :]
-    seg = np.roll(poly, -1, axis=0)[None, :, :] - a
-    rel = pts[:, None, :] - a
-    t = np.clip((rel * seg).sum(axis=2) / np.maximum((seg**2).sum(axis=2), 1e-30), 0.0, 1.0)
-    return np.sqrt(((rel - t[..., None] * seg) ** 2).sum(axis=2).min(axis=1))
+    if len(pts) == 0:
+        return np.zeros(0)
+    return np.asarray(np.sqrt(_edge_distances_sq(pts, poly).min(axis=1)))

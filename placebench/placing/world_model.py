@@ -68,13 +68,22 @@ def near_surface(points: NDArray[np.float64], surface: Surface) -> NDArray[np.bo
     Within :data:`NEAR_SURFACE_REACH` of the outline's bounding box and from that far below the
     plane to :data:`NEAR_SURFACE_HEIGHT` above it: the clutter between which the object goes down.
     """
+    return _around(points, surface, NEAR_SURFACE_HEIGHT)
+
+
+def _around(points: NDArray[np.float64], surface: Surface, up_to: float) -> NDArray[np.bool_]:
+    """Which points lie around the surface, shape (N,).
+
+    Within :data:`NEAR_SURFACE_REACH` of the outline's bounding box (x, y), from that far below the
+    plane to ``up_to`` above it, metres.
+    """
     if len(points) == 0:
         return np.zeros(0, dtype=bool)
     lo = surface.polygon.min(axis=0) - NEAR_SURFACE_REACH
     hi = surface.polygon.max(axis=0) + NEAR_SURFACE_REACH
     height = surface.plane.distances(points)
     inside = np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1)
-    return np.asarray(inside & (height > -NEAR_SURFACE_REACH) & (height < NEAR_SURFACE_HEIGHT))
+    return np.asarray(inside & (height > -NEAR_SURFACE_REACH) & (height < up_to))
 
 
 #: Seen points over a surface, within its outline, from this high above its plane to
@@ -148,13 +157,10 @@ def remembered(seen: NDArray[np.float64], surface: Surface) -> NDArray[np.float6
     """
     if len(seen) == 0:
         return seen
-    lo = surface.polygon.min(axis=0) - NEAR_SURFACE_REACH
-    hi = surface.polygon.max(axis=0) + NEAR_SURFACE_REACH
-    around = np.all((seen[:, :2] >= lo) & (seen[:, :2] <= hi), axis=1)
-    pts = seen[around]
+    pts = seen[_around(seen, surface, ROOF_REACH)]
     height = surface.plane.distances(pts)
-    keep = (height > -NEAR_SURFACE_REACH) & (height < ROOF_REACH) & (np.abs(height) > REMEMBERED_BAND)
-    pts, height = pts[keep], height[keep]
+    off_top = np.abs(height) > REMEMBERED_BAND
+    pts, height = pts[off_top], height[off_top]
     over = points_in_polygon(pts[:, :2], surface.polygon) & (height < ROOF_CLEARANCE)
     inner = over.copy()
     inner[over] = distance_to_outline(pts[over, :2], surface.polygon) > REMEMBERED_EDGE
