@@ -15,6 +15,7 @@ from placebench.geometry.pose import Pose
 from placebench.placing.arm_moves import straight_path
 from placebench.placing.candidates import release_lift
 from placebench.placing.place_config import PlaceConfig
+from placebench.robot.names import Side
 from placebench.stable_pose.gripper_model import FINGER_THICKNESS, PALM_HALF_Y, PALM_HALF_Z, GripperModel
 from placebench.stable_pose.stable_pose import StablePose, support_frame
 
@@ -143,6 +144,8 @@ class _Robot:
 
 
 class _World:
+    clearance = 0.0
+
     def __init__(self, free: bool, free_ends: tuple[float, ...] | None = None) -> None:
         self.free = free
         self.free_ends = free_ends  # where given: free only toward these ends (the path's number)
@@ -152,6 +155,9 @@ class _World:
 
     def path_free(self, path: list[np.ndarray], resolution: float) -> bool:
         return all(self.segment_free(a, b, resolution) for a, b in pairwise(path))
+
+    def room(self, q: np.ndarray) -> float:
+        return 0.0
 
 
 def _retreat(
@@ -264,7 +270,7 @@ class _Roomy:
     """A planning world stand-in with ``room`` metres everywhere."""
 
     def __init__(self, room: float) -> None:
-        self._room = room
+        self._room = self.clearance = room
 
     def room(self, q: np.ndarray) -> float:
         return self._room
@@ -299,3 +305,62 @@ def test_the_retreats_way_back_ends_the_stage_when_the_safety_net_fires(
     with pytest.raises(StageError) as raised:
         _retreat(monkeypatch, worlds, own=_World(True), plan=late)
     assert raised.value.reason is FailureReason.WALL_TIMEOUT
+
+
+class _Tolerant:
+    """A planning world stand-in whose start has ``room`` metres (negative: that deep)."""
+
+    def __init__(self, room: float, tolerance: float = 0.0) -> None:
+        self.clearance, self._room, self.tolerance = 0.0, room, tolerance
+
+    def room(self, q: np.ndarray) -> float:
+        return self._room
+
+    def tolerating(self, shortfall: float) -> _Tolerant:
+        return _Tolerant(self._room, shortfall)
+
+
+class _Recording:
+    def __init__(self) -> None:
+        self.worlds: list[object] = []
+
+    def plan(self, world: object, start: np.ndarray, goal: np.ndarray, rng: object) -> object:
+        from placebench.motion.rrt import PlanFailure
+
+        self.worlds.append(world)
+        return SimpleNamespace(success=False, failure=PlanFailure.CHECK_LIMIT, path=None)
+
+
+@pytest.mark.parametrize(("room", "tolerated"), [(-0.001, True), (0.0, False), (-0.02, False)])
+def test_a_start_a_millimetre_deep_in_the_model_is_planned_from(room: float, tolerated: bool) -> None:
+    """`full` 66: the carried bottle, at its carrying joints, 1 mm deep in a voxel of a shelf's
+    board; every plan from there failed as starting in collision. The arm is there: a start at
+    most `START_SHORTFALL` short of the world's clearance is planned from, tolerating that."""
+    from placebench.placing.arm_moves import ROOM_SLACK, START_SHORTFALL, planned
+
+    assert START_SHORTFALL < 0.02
+    planner = _Recording()
+    planned(planner, _Tolerant(room), _q(0.0), _q(1.0), None)  # type: ignore[arg-type]
+    world = planner.worlds[0]
+    assert world.tolerance == (pytest.approx(-room + ROOM_SLACK) if tolerated else 0.0)  # type: ignore[attr-defined]
+
+
+def test_a_tolerating_world_lets_a_start_that_deep_be_free() -> None:
+    from placebench.placing.world_model import planning_world
+    from tests.test_motion import _home_states
+    from tests.test_placing import table
+
+    states = _home_states()
+    robot = SimpleNamespace(joint_states=lambda: states)
+    probe = planning_world(robot, Side.RIGHT, table(), np.zeros((0, 3)), None, 0.03)  # type: ignore[arg-type]
+    q = np.array([states.positions[list(states.names).index(j)] for j in probe.names.joints])
+    tool = probe.tool_pose(q)
+    palm = tool.position - 0.1 * tool.rotation[:, 0]  # 10 cm behind the tool point, in the palm
+    world = planning_world(robot, Side.RIGHT, table(), palm[None, :], None, 0.03)  # type: ignore[arg-type]
+    depth = -world.room(q)
+    assert depth > 0
+    assert world.in_collision(q)
+    assert not world.tolerating(depth + 1e-4).in_collision(q)
+    assert world.tolerating(depth + 1e-4).tolerance == pytest.approx(depth + 1e-4)
+    with pytest.raises(ValueError, match="shortfall"):
+        world.tolerating(-0.001)

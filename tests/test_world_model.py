@@ -6,6 +6,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from placebench.geometry.hull import distance_to_outline
 from placebench.placing.world_model import (
@@ -171,9 +172,69 @@ def test_the_pick_up_plans_around_what_the_search_saw_beside_the_surface(monkeyp
 
     monkeypatch.setattr(tipped, "pick_up", pick_up)
     arm = SimpleNamespace(joint_positions=lambda: np.zeros(7))
-    robot = SimpleNamespace(arm=lambda side: arm, head=SimpleNamespace(look_at=lambda target: None))
+    states = _home_states()
+    robot = SimpleNamespace(
+        arm=lambda side: arm, head=SimpleNamespace(look_at=lambda target: None), joint_states=lambda: states
+    )
     panel, clutter = [0.58, 0.0, HEIGHT + 0.28], [0.9, 0.0, HEIGHT + 0.1]
     context = SimpleNamespace(side=Side.RIGHT, seen=np.array([panel, clutter]))
     place = SimpleNamespace(tool_pose=Pose.from_matrix(np.array([0.9, 0.0, HEIGHT + 0.1]), np.eye(3)))
     tipped.PickUpTipped().run(robot, context, table(), place, None, None)  # type: ignore[arg-type]
     np.testing.assert_array_equal(handed["around"], np.vstack([view, [panel]]))
+
+
+def test_a_convex_polygon_clipped_by_a_half_plane() -> None:
+    from placebench.geometry.hull import clip_polygon, polygon_area
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    kept = clip_polygon(square, np.array([1.0, 0.0]), 0.25)  # x <= 0.25
+    np.testing.assert_allclose(kept.min(axis=0), [0.0, 0.0])
+    np.testing.assert_allclose(kept.max(axis=0), [0.25, 1.0])
+    assert polygon_area(kept) == pytest.approx(0.25)
+    np.testing.assert_allclose(clip_polygon(square, np.array([1.0, 0.0]), 2.0), square)
+    assert clip_polygon(square, np.array([1.0, 0.0]), -0.5).shape == (0, 2)
+
+
+def test_a_board_is_cut_back_short_of_what_the_robot_holds_in_its_slab() -> None:
+    """`full` 66: a bottle carried just before a shelf's upper board, at its height, was 4 cm deep
+    in a slab over the whole found outline (which reached past the board), and no plan could
+    start. A board cannot stand where the robot holds its object now."""
+    from placebench.placing.world_model import ROOF_ROBOT_ROOM
+
+    surface = table()  # x from 0.61 to 1.39; the robot at the origin
+    seen = _board(0.42, (1.1, 1.39))
+    face = HEIGHT + 0.42
+    held = np.array([[x, y, face + dz] for x in (0.55, 0.66) for y in (-0.03, 0.03) for dz in (-0.05, 0.05)])
+    board = roof(seen, surface, held)
+    assert board is not None
+    lo, hi = board.bounds
+    assert lo[0] == pytest.approx(0.66 + ROOF_ROBOT_ROOM)  # the near edge, short of the object
+    np.testing.assert_allclose(hi[:2], surface.polygon.max(axis=0))
+    # Held below the board, or nowhere near it: the slab spans the whole outline as before.
+    for elsewhere in (held - [0.0, 0.0, 0.2], held - [2.0, 0.0, 0.0]):
+        whole = roof(seen, surface, elsewhere)
+        assert whole is not None
+        np.testing.assert_allclose(whole.bounds[0][:2], surface.polygon.min(axis=0))
+
+
+def test_what_the_robot_and_its_object_occupy_now_is_not_remembered_as_an_obstacle() -> None:
+    """Points the search saw from afar lie up to a depth step off (2.6 cm at 3 m): those within
+    `REMEMBERED_ROBOT_ROOM` of the robot's body or the held object where they are now are dropped."""
+    from placebench.geometry.pose import Pose
+    from placebench.perception.self_filter import RobotSelfModel
+    from placebench.placing.world_model import REMEMBERED_ROBOT_ROOM, unoccupied
+    from tests.test_placing import box_model
+
+    robot = _robot()
+    self_model = RobotSelfModel()
+    self_model.update(robot.joint_states())
+    on_robot = self_model.data.geom_xpos[self_model.geoms[0]].copy()  # a collision geom's centre
+    tool = Pose.from_matrix(np.array([3.0, 0.0, 1.0]), np.eye(3))
+    model = box_model()
+    in_object = tool.transform_points(model.points.mean(axis=0, keepdims=True))[0]
+    far = np.array([3.0, 2.0, 1.0])
+    beside = in_object + np.array([0.0, 0.0, 0.08 + 0.04 + REMEMBERED_ROBOT_ROOM + 0.05])  # above the box
+    points = np.array([on_robot, in_object, far, beside])
+    np.testing.assert_array_equal(unoccupied(points, robot, self_model, (tool, model)), points[[2, 3]])  # type: ignore[arg-type]
+    np.testing.assert_array_equal(unoccupied(points, robot, self_model), points[[1, 2, 3]])  # type: ignore[arg-type]
+    assert unoccupied(np.zeros((0, 3)), robot, self_model).shape == (0, 3)  # type: ignore[arg-type]

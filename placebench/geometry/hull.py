@@ -151,3 +151,29 @@ def distance_to_outline(points: ArrayLike, polygon: ArrayLike) -> NDArray[np.flo
     if len(pts) == 0:
         return np.zeros(0)
     return np.asarray(np.sqrt(_edge_distances_sq(pts, poly).min(axis=1)))
+
+
+def clip_polygon(polygon: ArrayLike, normal: ArrayLike, offset: float) -> NDArray[np.float64]:
+    """The part of a convex 2-D polygon where ``normal . x <= offset`` (Sutherland-Hodgman).
+
+    Args:
+        polygon: The polygon's vertices in order, shape (K, 2).
+        normal: The half-plane's outward normal, shape (2,).
+        offset: Its offset, metres.
+
+    Returns:
+        The clipped polygon's vertices in the same order, shape (M, 2); empty (0, 2) where
+        nothing is left.
+    """
+    poly = np.asarray(polygon, dtype=float).reshape(-1, 2)
+    n = np.asarray(normal, dtype=float)
+    side = poly @ n - offset
+    out: list[NDArray[np.float64]] = []
+    for i in range(len(poly)):
+        j = (i + 1) % len(poly)
+        if side[i] <= 0.0:
+            out.append(poly[i])
+        if (side[i] <= 0.0) != (side[j] <= 0.0):
+            t = side[i] / (side[i] - side[j])
+            out.append(poly[i] + t * (poly[j] - poly[i]))
+    return np.array(out, dtype=float).reshape(-1, 2)

@@ -88,6 +88,8 @@ class PlanningWorld:
         self.side = side
         #: Room kept from every obstacle, metres.
         self.clearance = float(clearance)
+        #: Shortfall of that room tolerated everywhere (:meth:`tolerating`), metres.
+        self.tolerance = 0.0
         self.names = ArmNames.of(side)
         values = dict(zip(states.names, states.positions, strict=True))
         #: The moving arm's finger gap (from its finger joints), metres.
@@ -179,7 +181,7 @@ class PlanningWorld:
         if np.any(qq < self.lower - 1e-9) or np.any(qq > self.upper + 1e-9):
             return True
         n = self._contacts(qq)
-        return n > 0 and bool(np.any(self.data.contact.dist[:n] < self.clearance - margin))
+        return n > 0 and bool(np.any(self.data.contact.dist[:n] < self.clearance - self.tolerance - margin))
 
     def room(self, q: ArrayLike) -> float:
         """The room between configuration ``q`` and the nearest obstacle, metres.
@@ -210,6 +212,21 @@ class PlanningWorld:
             raise ValueError(f"clearance must be within [0, {self.clearance}] m, got {clearance}")
         kept = copy.copy(self)
         kept.clearance = float(clearance)
+        kept.checks = 0
+        return kept
+
+    def tolerating(self, shortfall: float) -> PlanningWorld:
+        """This world, its configurations checked ``shortfall`` short of its clearance, metres.
+
+        For a plan from where the arm already is: its model's voxels reach up to a voxel's
+        half-diagonal past the points they stand for, and a start a millimetre deep in one could
+        not be planned from (:func:`placebench.placing.arm_moves.planned`). Shares the model
+        and data, as :meth:`with_clearance`.
+        """
+        if shortfall < 0:
+            raise ValueError(f"shortfall must be >= 0 m, got {shortfall}")
+        kept = copy.copy(self)
+        kept.tolerance = float(shortfall)
         kept.checks = 0
         return kept
 

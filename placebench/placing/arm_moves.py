@@ -26,6 +26,8 @@ logger = logging.getLogger(__name__)
 LEAST_CLEARANCE = 0.002
 #: What a transfer's plan keeps less than its ends' room, metres.
 ROOM_SLACK = 0.001
+#: Most a plan's start may lack of its world's clearance and still be planned from, metres.
+START_SHORTFALL = 0.005
 
 
 def planned(
@@ -41,9 +43,19 @@ def planned(
     wall-clock limit fired, what follows (a plan found or not, an arm moved away or left where it
     is) would be the wall clock's decision, which no outcome may be.
 
+    The start is where the arm is. Where the planning world's model of what was seen (voxels,
+    a board's slab) comes within its clearance of it by at most :data:`START_SHORTFALL`, the
+    plan tolerates that shortfall (:meth:`PlanningWorld.tolerating`), plus :data:`ROOM_SLACK`;
+    deeper, the planner reports the start in collision (``full`` 66: the carried bottle 1 mm
+    deep in a voxel of a shelf's board, and no plan from its carrying joints could start).
+
     Raises:
         StageError: ``wall_timeout``.
     """
+    short = world.clearance - world.room(start)
+    if 0.0 < short <= START_SHORTFALL:
+        logger.debug("the start is %.4f m short of the world's clearance: tolerated", short)
+        world = world.tolerating(short + ROOM_SLACK)
     plan = planner.plan(world, start, goal, rng)
     if plan.failure is PlanFailure.WALL_TIMEOUT:
         raise StageError(FailureReason.WALL_TIMEOUT, "the planner's wall-clock safety net fired")

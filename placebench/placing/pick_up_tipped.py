@@ -26,7 +26,7 @@ from placebench.placing.pick_up import pick_up
 from placebench.placing.placed_look import look_at_placed
 from placebench.placing.placer import PlaceResult
 from placebench.placing.recover import Recoverer, Recovery
-from placebench.placing.world_model import remembered
+from placebench.placing.world_model import remembered, unoccupied
 
 if TYPE_CHECKING:
     from placebench.perception.context import StageContext
@@ -62,14 +62,15 @@ class PickUpTipped(Recoverer):
         if place.tool_pose is None:
             return Recovery(False, carry, None, "nothing was set down")
         robot.head.look_at(place.tool_pose.position)
-        view = robot_free_points(robot, RobotSelfModel())
+        self_model = RobotSelfModel()
+        view = robot_free_points(robot, self_model)
         look = look_at_placed(view, surface, place.tool_pose, model, context.seen)
         if not look.found:
             return Recovery(False, carry, False, "nothing seen where the object was set down")
         if look.as_planned:
             return Recovery(False, carry, True, "it stands as planned")
         # The side panels by the shoulder are in no view from here; the search saw them.
-        around = np.vstack([view, remembered(context.seen, surface)])
+        around = np.vstack([view, unoccupied(remembered(context.seen, surface), robot, self_model)])
         attempt = pick_up(robot, side, surface, look.points, around, carry, self.planner, rng, self.restarts)
         if not attempt.held:
             return Recovery(False, carry, False, f"it tipped: {attempt.message}")

@@ -43,7 +43,7 @@ from placebench.placing.place_config import PlaceConfig
 from placebench.placing.placer import Placer, PlaceResult
 from placebench.placing.site_selection import AnyReachable, SiteSelector
 from placebench.placing.way_out import choose_way_out
-from placebench.placing.world_model import planning_world, remembered, roof, sensed_view
+from placebench.placing.world_model import planning_world, remembered, roof, sensed_view, unoccupied
 from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
 from placebench.stable_pose.stable_pose import StablePose
@@ -137,10 +137,13 @@ class ThesisPlacer(Placer):
         view = sensed_view(robot, side, surface, model, self._self_model, cfg.views, cfg.object_margin)
         obstacles = obstacle_points(view, surface.plane)
         if cfg.remembered:
-            obstacles = np.vstack([obstacles, remembered(context.seen, surface)])
+            held = (arm.tool_pose(), model)
+            far = unoccupied(remembered(context.seen, surface), robot, self._self_model, held)
+            obstacles = np.vstack([obstacles, far])
         # What the robot sees from here updates the surface's free-space map before sites are chosen.
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
-        board = roof(obstacles, surface) if cfg.roof else None
+        carried = arm.tool_pose().transform_points(np.asarray(model.hull.vertices, dtype=float))
+        board = roof(obstacles, surface, carried) if cfg.roof else None
         world = self._world(robot, side, surface, obstacles, board, model)
         room = cfg.transfer_clearance  # the transfer and the way back keep room where they can
         clear = (

@@ -14,7 +14,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-from placebench.geometry.hull import distance_to_outline, points_in_polygon
+from placebench.geometry.hull import clip_polygon, distance_to_outline, points_in_polygon
 from placebench.geometry.pose import Pose
 from placebench.motion.planning_world import PlanningWorld, voxel_obstacles
 from placebench.perception.object_model import ObjectModel
@@ -95,23 +95,34 @@ ROOF_POINTS = 50
 #: How far below its lowest seen face a board over the surface is taken to reach, metres (the
 #: scenes' boards are 2 cm thick).
 ROOF_THICKNESS = 0.03
+#: Room a board over the surface is cut back to from what the robot holds in its slab, metres.
+ROOF_ROBOT_ROOM = 0.01
 
 
-def roof(points: NDArray[np.float64], surface: Surface) -> trimesh.Trimesh | None:
+def roof(
+    points: NDArray[np.float64], surface: Surface, occupied: NDArray[np.float64] | None = None
+) -> trimesh.Trimesh | None:
     """The board over the surface, if the robot sees one, as a slab over the whole outline.
 
     Looking down into a shelf's compartment, the head sees the far part of the board above it;
     the near part, under which the arm reaches in, is out of view, and the arm struck it. The
     boards of a shelf or a cabinet span the same outline: the slab spans the surface's outline,
     from the lowest seen face over it (the 5th percentile of the points' heights) down
-    :data:`ROOF_THICKNESS`.
+    :data:`ROOF_THICKNESS`. The found outline can reach a few centimetres past the board above
+    it, and a board cannot stand where the robot holds its object now: where the ``occupied``
+    solid reaches the slab's height, it is cut back, square to the way from the outline's centre
+    to it, to :data:`ROOF_ROBOT_ROOM` short of its nearest vertex (``full`` 66: a bottle carried just before a
+    shelf's upper board was 4 cm deep in a slab over the whole outline, and no plan could start).
 
     Args:
         points: Seen points, world frame, shape (N, 3).
         surface: The surface.
+        occupied: The vertices of a solid the robot occupies now (the held object's hull),
+            world frame, shape (K, 3); None: none.
 
     Returns:
-        The slab (convex), or None where fewer than :data:`ROOF_POINTS` points are over it.
+        The slab (convex), or None where fewer than :data:`ROOF_POINTS` points are over it, or
+        nothing of it is left.
     """
     if len(points) < ROOF_POINTS:
         return None
@@ -123,8 +134,35 @@ def roof(points: NDArray[np.float64], surface: Surface) -> trimesh.Trimesh | Non
     if np.count_nonzero(inside) < ROOF_POINTS:
         return None
     face = surface.height + float(np.percentile(height[over][inside], 5))
-    top = np.column_stack([surface.polygon, np.full(len(surface.polygon), face)])
+    outline = surface.polygon
+    if occupied is not None and len(occupied):
+        outline = _short_of(outline, occupied, face)
+        if len(outline) < 3:
+            return None
+    top = np.column_stack([outline, np.full(len(outline), face)])
     return trimesh.Trimesh(np.vstack([top, top - np.array([0.0, 0.0, ROOF_THICKNESS])])).convex_hull
+
+
+def _short_of(
+    outline: NDArray[np.float64], occupied: NDArray[np.float64], face: float
+) -> NDArray[np.float64]:
+    """The board's outline cut back short of the ``occupied`` solid where it reaches the slab (:func:`roof`).
+
+    The solid's vertices may all lie above and below the slab: its height range is what counts.
+    """
+    z = occupied[:, 2]
+    if z.max() <= face - ROOF_THICKNESS - ROOF_ROBOT_ROOM or z.min() >= face + ROOF_ROBOT_ROOM:
+        return outline
+    xy = occupied[:, :2]
+    way = xy.mean(axis=0) - outline.mean(axis=0)
+    norm = float(np.linalg.norm(way))
+    if norm < 1e-9:
+        return outline
+    way /= norm
+    cut = float(np.min(xy @ way)) - ROOF_ROBOT_ROOM
+    if cut >= float(np.max(outline @ way)):
+        return outline
+    return clip_polygon(outline, way, cut)
 
 
 #: Points the search saw within this of the surface's plane are its top, whatever their height
@@ -165,6 +203,38 @@ def remembered(seen: NDArray[np.float64], surface: Surface) -> NDArray[np.float6
     inner = over.copy()
     inner[over] = distance_to_outline(pts[over, :2], surface.polygon) > REMEMBERED_EDGE
     return pts[~inner]
+
+
+#: The search's points within this of the robot's body or the held object as they are now are
+#: dropped, metres: the robot stands there. Seen from 2-3 m a point lies up to a depth step
+#: (2.6 cm at 3 m) off, and its 3 cm voxel reaches 2.6 cm further: in ``full`` 66 such points
+#: of a shelf's upper board put the carried bottle, at its carrying joints, 4 cm deep in the
+#: planning world, and no plan could start.
+REMEMBERED_ROBOT_ROOM = 0.05
+
+
+def unoccupied(
+    points: NDArray[np.float64],
+    robot: RobotInterface,
+    self_model: RobotSelfModel,
+    held: tuple[Pose, ObjectModel] | None = None,
+) -> NDArray[np.float64]:
+    """``points`` less those within :data:`REMEMBERED_ROBOT_ROOM` of the robot or what it holds now.
+
+    Args:
+        points: Points seen from afar (:func:`remembered`), world frame, shape (N, 3).
+        robot: The robot (its joint states now).
+        self_model: The robot's self-filter (updated here).
+        held: The holding gripper's tool pose and the held object's model (None: nothing held).
+
+    Returns:
+        The points kept, shape (M, 3).
+    """
+    if len(points) == 0:
+        return points
+    self_model.update(robot.joint_states())
+    kept = points[~self_model.within(points, REMEMBERED_ROBOT_ROOM)]
+    return kept if held is None else without_held(kept, held[0], held[1], REMEMBERED_ROBOT_ROOM)
 
 
 def planning_world(
