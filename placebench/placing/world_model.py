@@ -68,22 +68,24 @@ def near_surface(points: NDArray[np.float64], surface: Surface) -> NDArray[np.bo
     Within :data:`NEAR_SURFACE_REACH` of the outline's bounding box and from that far below the
     plane to :data:`NEAR_SURFACE_HEIGHT` above it: the clutter between which the object goes down.
     """
-    return _around(points, surface, NEAR_SURFACE_HEIGHT)
+    return _around(points, surface, NEAR_SURFACE_HEIGHT)[0]
 
 
-def _around(points: NDArray[np.float64], surface: Surface, up_to: float) -> NDArray[np.bool_]:
-    """Which points lie around the surface, shape (N,).
+def _around(
+    points: NDArray[np.float64], surface: Surface, up_to: float
+) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """Which points lie around the surface, and every point's height over its plane, shapes (N,).
 
     Within :data:`NEAR_SURFACE_REACH` of the outline's bounding box (x, y), from that far below the
     plane to ``up_to`` above it, metres.
     """
     if len(points) == 0:
-        return np.zeros(0, dtype=bool)
+        return np.zeros(0, dtype=bool), np.zeros(0)
     lo = surface.polygon.min(axis=0) - NEAR_SURFACE_REACH
     hi = surface.polygon.max(axis=0) + NEAR_SURFACE_REACH
     height = surface.plane.distances(points)
     inside = np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1)
-    return np.asarray(inside & (height > -NEAR_SURFACE_REACH) & (height < up_to))
+    return np.asarray(inside & (height > -NEAR_SURFACE_REACH) & (height < up_to)), height
 
 
 #: Seen points over a surface, within its outline, from this high above its plane to
@@ -195,8 +197,8 @@ def remembered(seen: NDArray[np.float64], surface: Surface) -> NDArray[np.float6
     """
     if len(seen) == 0:
         return seen
-    pts = seen[_around(seen, surface, ROOF_REACH)]
-    height = surface.plane.distances(pts)
+    around, height = _around(seen, surface, ROOF_REACH)
+    pts, height = seen[around], height[around]
     off_top = np.abs(height) > REMEMBERED_BAND
     pts, height = pts[off_top], height[off_top]
     over = points_in_polygon(pts[:, :2], surface.polygon) & (height < ROOF_CLEARANCE)
