@@ -181,6 +181,8 @@ def test_the_pick_up_plans_around_what_the_search_saw_beside_the_surface(monkeyp
     place = SimpleNamespace(tool_pose=Pose.from_matrix(np.array([0.9, 0.0, HEIGHT + 0.1]), np.eye(3)))
     tipped.PickUpTipped().run(robot, context, table(), place, None, None)  # type: ignore[arg-type]
     np.testing.assert_array_equal(handed["around"], np.vstack([view, [panel]]))
+    tipped.PickUpTipped(remembered=False).run(robot, context, table(), place, None, None)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(handed["around"], view)
 
 
 def test_a_convex_polygon_clipped_by_a_half_plane() -> None:

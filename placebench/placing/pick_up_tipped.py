@@ -39,13 +39,17 @@ class PickUpTipped(Recoverer):
     Args:
         planner: The arm planner (default ``rrt-connect``).
         restarts: IK restarts per target.
+        remembered: Plan around what the surface search saw beside the surface too
+            (:func:`~placebench.placing.world_model.remembered`), as the placer does with
+            ``PlaceConfig.remembered``.
     """
 
     name = "pick-up"
 
-    def __init__(self, planner: Planner | None = None, restarts: int = 5) -> None:
+    def __init__(self, planner: Planner | None = None, restarts: int = 5, remembered: bool = True) -> None:
         self.planner = planner if planner is not None else RRTConnect(PlannerConfig())
         self.restarts = restarts
+        self.remembered = remembered
 
     def run(
         self,
@@ -70,7 +74,9 @@ class PickUpTipped(Recoverer):
         if look.as_planned:
             return Recovery(False, carry, True, "it stands as planned")
         # The side panels by the shoulder are in no view from here; the search saw them.
-        around = np.vstack([view, unoccupied(remembered(context.seen, surface), robot, self_model)])
+        around = view
+        if self.remembered:
+            around = np.vstack([view, unoccupied(remembered(context.seen, surface), robot, self_model)])
         attempt = pick_up(robot, side, surface, look.points, around, carry, self.planner, rng, self.restarts)
         if not attempt.held:
             return Recovery(False, carry, False, f"it tipped: {attempt.message}")
