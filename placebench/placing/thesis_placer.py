@@ -136,13 +136,13 @@ class ThesisPlacer(Placer):
         q_carry = arm.joint_positions()
         view = sensed_view(robot, side, surface, model, self._self_model, cfg.views, cfg.object_margin)
         obstacles = obstacle_points(view, surface.plane)
+        tool = arm.tool_pose()
         if cfg.remembered:
-            held = (arm.tool_pose(), model)
-            far = unoccupied(remembered(context.seen, surface), robot, self._self_model, held)
+            far = unoccupied(remembered(context.seen, surface), robot, self._self_model, (tool, model))
             obstacles = np.vstack([obstacles, far])
         # What the robot sees from here updates the surface's free-space map before sites are chosen.
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
-        carried = arm.tool_pose().transform_points(np.asarray(model.hull.vertices, dtype=float))
+        carried = tool.transform_points(np.asarray(model.hull.vertices, dtype=float))
         board = roof(obstacles, surface, carried) if cfg.roof else None
         world = self._world(robot, side, surface, obstacles, board, model)
         room = cfg.transfer_clearance  # the transfer and the way back keep room where they can
