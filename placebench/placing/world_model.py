@@ -18,7 +18,7 @@ from placebench.geometry.hull import clip_polygon, distance_to_outline, points_i
 from placebench.geometry.pose import Pose
 from placebench.motion.planning_world import PlanningWorld, voxel_obstacles
 from placebench.perception.object_model import ObjectModel
-from placebench.perception.self_filter import RobotSelfModel
+from placebench.perception.self_filter import RobotSelfModel, self_filter_mask
 from placebench.perception.surface import Surface
 from placebench.perception.views import robot_free_points, without_held
 from placebench.robot.names import ArmNames, Side
@@ -210,8 +210,8 @@ def remembered(seen: NDArray[np.float64], surface: Surface) -> NDArray[np.float6
 #: The search's points within this of the robot's body or the held object as they are now are
 #: dropped, metres: the robot stands there. Seen from 2-3 m a point lies up to a depth step
 #: (2.6 cm at 3 m) off, and its 3 cm voxel reaches 2.6 cm further: in ``full`` 66 such points
-#: of a shelf's upper board put the carried bottle, at its carrying joints, 4 cm deep in the
-#: planning world, and no plan could start.
+#: of a shelf's upper board put the carried bottle, at its carrying joints, 2.9 cm deep in their
+#: voxels, and no plan could start.
 REMEMBERED_ROBOT_ROOM = 0.05
 
 
@@ -235,7 +235,7 @@ def unoccupied(
     if len(points) == 0:
         return points
     self_model.update(robot.joint_states())
-    kept = points[~self_model.within(points, REMEMBERED_ROBOT_ROOM)]
+    kept = points[self_filter_mask(self_model, points, REMEMBERED_ROBOT_ROOM)]
     return kept if held is None else without_held(kept, held[0], held[1], REMEMBERED_ROBOT_ROOM)
 
 
