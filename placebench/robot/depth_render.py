@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.choices import parse_choice
+from placebench.robot import depth_kernels
 
 logger = logging.getLogger(__name__)
 
@@ -211,13 +212,12 @@ class DepthRenderer:
         self._draw(data)
         raw = np.empty(self._shape, dtype=np.float32)
         mujoco.mjr_readPixels(None, raw, self._rect, self._session.context)
-        raw = np.flipud(raw)
-        # OpenGL's depth buffer to metres (perspective), as mujoco.Renderer does it.
+        # OpenGL's depth buffer to metres (perspective), as mujoco.Renderer does it: the
+        # projection's two constants in float32, the depth in float64, rounded to float32.
         near, far = np.float32(self._session.near), np.float32(self._session.far)
         c = np.float32(-0.5) * (-(far + near) / (far - near)) - np.float32(0.5)
         d = np.float32(-0.5) * (-(np.float32(2) * far * near) / (far - near))
-        depth = (d / (raw.astype(np.float64) + c)).astype(np.float32).astype(np.float64)
-        return np.where(depth <= self._far, depth, 0.0)
+        return depth_kernels.read_back_metres(raw, float(c), float(d), float(self._far))
 
     def labels(self, data: mujoco.MjData) -> NDArray[np.int32]:
         """The geom seen at each pixel (-1: none), shape (H, W): ground truth, for the judge."""
@@ -234,31 +234,6 @@ class DepthRenderer:
         return table[np.clip(segid, 0, len(table) - 1)]
 
 
-def _same_surface_difference(z: NDArray[np.float32], axis: int) -> NDArray[np.float32]:
-    """Per pixel, the depth difference to the neighbour along ``axis`` on the same surface.
-
-    Where the forward and backward slopes are alike (one smooth surface) their mean, the central
-    difference; otherwise the smaller, so a pixel on the near side of a depth edge takes its slope
-    from its own surface, not across the edge. NaN where the pixel has no neighbour with a return.
-    """
-    d = np.diff(z, axis=axis)
-    fwd = np.full_like(z, np.nan)
-    bwd = np.full_like(z, np.nan)
-    if axis == 1:
-        fwd[:, :-1] = d
-        bwd[:, 1:] = d
-    else:
-        fwd[:-1] = d
-        bwd[1:] = d
-    with np.errstate(invalid="ignore"):
-        af, ab = np.abs(fwd), np.abs(bwd)
-        take_bwd = np.isnan(fwd) | (ab < af)
-        one_sided = np.where(take_bwd, bwd, fwd)
-        # Both neighbours on one smooth surface (slopes alike): the central difference.
-        smooth = np.maximum(af, ab) <= 2.0 * np.minimum(af, ab) + 1e-4 * z
-        return np.where(smooth, 0.5 * (fwd + bwd), one_sided)
-
-
 def cos_incidence_from_depth(
     depth: NDArray[np.float64], ray_x: NDArray[np.float64], ray_y: NDArray[np.float64]
 ) -> NDArray[np.float64]:
@@ -268,8 +243,11 @@ def cos_incidence_from_depth(
     the tangents ``dP/du`` and ``dP/dv`` give the normal ``n ~ (-Z_u, -Z_v, a Z_u + b Z_v + Z/f)``
     with ``n . r = Z/f``, so ``|cos| = (Z/f) / (|n| |r|)`` from depth differences alone (``f`` in
     pixels, square pixels). The slopes ``Z_u``, ``Z_v`` are taken toward a neighbour on the same
-    surface (:func:`_same_surface_difference`); where there is none (no return, an isolated one)
-    the ray counts as head-on (1.0).
+    surface: where the forward and backward slopes are alike (one smooth surface) their mean, the
+    central difference, otherwise the smaller, so a pixel on the near side of a depth edge takes
+    its slope from its own surface, not across the edge. Where there is none (no return, an
+    isolated one) the ray counts as head-on (1.0). Computed in float32, in one compiled pass
+    (:mod:`~placebench.robot.depth_kernels`).
 
     Args:
         depth: Depth along the optical axis, shape (H, W), metres; 0 where no return.
@@ -279,14 +257,8 @@ def cos_incidence_from_depth(
     Returns:
         Shape (H, W).
     """
-    z = np.where(depth > 0, depth, np.nan).astype(np.float32)
-    zu = _same_surface_difference(z, 1)
-    zv = _same_surface_difference(z, 0)
-    f = np.float32(1.0 / (ray_x[1] - ray_x[0]))  # focal length in pixels
-    a = ray_x.astype(np.float32)[None, :]
-    b = ray_y.astype(np.float32)[:, None]
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        zf = z / f
-        nz = a * zu + b * zv + zf
-        cos = zf / np.sqrt((zu * zu + zv * zv + nz * nz) * (a * a + b * b + 1.0))
-    return np.where(np.isfinite(cos), np.clip(cos, 0.0, 1.0), 1.0).astype(np.float64)
+    return depth_kernels.cos_incidence(
+        np.ascontiguousarray(depth, dtype=np.float64),
+        np.ascontiguousarray(ray_x, dtype=np.float64),
+        np.ascontiguousarray(ray_y, dtype=np.float64),
+    )

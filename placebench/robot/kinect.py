@@ -192,9 +192,7 @@ class DepthCamera:
         rng: np.random.Generator,
     ) -> DepthFrame:
         """The noise model and the range window, the same for both backends."""
-        depth = self.noise.apply(true_depth, cos_inc, rng)
-        lo, hi = self.mode.range
-        depth = np.where((depth >= lo) & (depth <= hi), depth, 0.0)
+        depth = self.noise.apply(true_depth, cos_inc, rng, window=self.mode.range)
         return DepthFrame(depth, self._rays_optical, pose, float(data.time))
 
     def _capture_rendered(

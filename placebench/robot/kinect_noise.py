@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from placebench.robot import depth_kernels
+
 
 @dataclass(frozen=True)
 class KinectNoise:
@@ -67,6 +69,7 @@ class KinectNoise:
         depth: NDArray[np.float64],
         cos_incidence: NDArray[np.float64],
         rng: np.random.Generator,
+        window: tuple[float, float] = (0.0, math.inf),
     ) -> NDArray[np.float64]:
         """Noisy depth image from a true one.
 
@@ -74,53 +77,40 @@ class KinectNoise:
             depth: True depth along the optical axis, shape (H, W), metres; 0 where no return.
             cos_incidence: |cos| of the angle between each ray and the surface normal, (H, W).
             rng: The trial's random generator.
+            window: The camera's (min, max) measurable depth, metres: a reading outside it is no
+                return.
 
         Returns:
             The noisy depth, shape (H, W), 0 where the return is missing.
         """
+        lo, hi = window
         if not self.enabled:
-            return depth.copy()
-        # The same arithmetic, in the same order, as the formulas in the docstrings (so the same
-        # numbers bit for bit), computed in place: a capture is 307,200 pixels.
-        flat = np.ascontiguousarray(depth > 0).reshape(-1)
-        valid = flat.reshape(depth.shape)  # a view: writing either writes both
-        z = np.where(valid, depth, 1.0)
-        noisy = rng.standard_normal(size=z.shape)  # rng.normal(0, 1): the same draws
-        sigma = z - self.axial_c
-        np.multiply(sigma, sigma, out=sigma)
-        sigma *= self.axial_b
-        sigma += self.axial_a
-        noisy *= sigma
-        noisy += z
-        fb = self.focal_px * self.baseline
-        disparity = sigma  # reused
-        np.maximum(noisy, 1e-3, out=disparity)
-        np.divide(fb, disparity, out=disparity)
-        disparity /= self.subpixel
-        np.round(disparity, out=disparity)
-        disparity *= self.subpixel
-        np.maximum(disparity, self.subpixel, out=disparity)
-        np.divide(fb, disparity, out=noisy)
+            return np.where((depth >= lo) & (depth <= hi), depth, 0.0)
+        # The formulas of the docstrings, per pixel, compiled (depth_kernels: the same numbers bit
+        # for bit as the array expressions, tests/test_depth_camera.py). Every pixel draws one
+        # standard normal, then one uniform, from the trial's generator, as it always has.
+        depth = np.ascontiguousarray(depth, dtype=np.float64)
+        normal = rng.standard_normal(size=depth.shape)
+        noisy = depth_kernels.noisy_depth(
+            depth,
+            normal,
+            self.axial_a,
+            self.axial_b,
+            self.axial_c,
+            self.focal_px * self.baseline,
+            self.subpixel,
+        )
         # Grazing angles: a return is kept with probability keep_p (1 where the angle is below
-        # the start, so only grazing pixels' uniform draws can drop them; every pixel draws one).
+        # the start, so only grazing pixels' uniform draws can drop them).
         span = max(self.grazing_end - self.grazing_start, 1e-9)
-        uniform = rng.random(size=z.shape)
-        grazing = np.flatnonzero(cos_incidence < math.cos(self.grazing_start))
+        uniform = rng.random(size=depth.shape)
+        valid = depth > 0
+        flat = valid.reshape(-1)  # a view: writing either writes both
+        cos_incidence = np.ascontiguousarray(cos_incidence, dtype=np.float64)
+        grazing = depth_kernels.below(cos_incidence, math.cos(self.grazing_start))
         angle = np.arccos(np.clip(cos_incidence.reshape(-1)[grazing], 0.0, 1.0))
         keep_p = np.clip((self.grazing_end - angle) / span, 0.0, 1.0)
         flat[grazing] &= uniform.reshape(-1)[grazing] < keep_p
-        # Far side of depth edges (4-neighbourhood).
-        for axis in (0, 1):
-            a = depth[1:, :] if axis == 0 else depth[:, 1:]
-            b = depth[:-1, :] if axis == 0 else depth[:, :-1]
-            step = np.subtract(a, b)
-            np.abs(step, out=step)
-            least = np.minimum(a, b)
-            least *= self.edge_jump
-            jump = step > least
-            after = valid[1:, :] if axis == 0 else valid[:, 1:]
-            before = valid[:-1, :] if axis == 0 else valid[:, :-1]
-            after &= ~(jump & (a > b))
-            before &= ~(jump & (b > a))
-        noisy[~valid] = 0.0
+        # The far side of depth edges (4-neighbourhood), then the window.
+        depth_kernels.drop_missing(noisy, depth, valid, self.edge_jump, float(lo), float(hi))
         return noisy

@@ -1,0 +1,240 @@
+"""The depth image's per-pixel arithmetic, compiled (Numba): read-back to metres, incidence, noise.
+
+A 640 x 480 capture is 307,200 pixels, and each of these steps written as NumPy array
+expressions makes 10-40 passes over the image: 8.4 ms of a rendered capture's 11.5 ms on this
+project's 2-core machines went to them, against 1 ms for drawing the view. Each kernel here does
+one pass (two for the incidence's neighbours), in the same IEEE operations, in the same order and
+at the same precision as the array expressions they replace (no ``fastmath``: no reassociation,
+no fused multiply-add), so every pixel comes out the same bit for bit;
+``tests/test_depth_kernels.py`` holds the array expressions as the specification and compares
+them on rendered and ray-cast views.
+
+What the kernels do not do: draw random numbers (the noise model's draws come from the trial's
+generator, in NumPy, as before) and the grazing angle's ``arccos`` (NumPy's vectorized ``arccos``
+may differ from the C library's in the last bits; it runs on the few grazing pixels alone).
+
+Each kernel is compiled for its one signature when this module is imported (C-contiguous
+arrays: the wrappers in ``depth_render`` and ``kinect_noise`` pass nothing else), and cached on
+disk beside this module (``__pycache__``, or where ``NUMBA_CACHE_DIR`` says): the first import on
+a machine compiles them (about 2 s), later ones load them (about 0.3 s). The runner's fork server
+imports this module before it forks a trial, so trials start with them loaded. ``error_model``
+is NumPy's (a division by zero gives inf or NaN, as in NumPy, not an exception): it is what lets
+the loops vectorize.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+_HALF = np.float32(0.5)
+_TWO = np.float32(2.0)
+_SMOOTH_SLACK = np.float32(1e-4)
+_ONE32 = np.float32(1.0)
+_ZERO32 = np.float32(0.0)
+
+
+@njit("float64[:, ::1](float32[:, ::1], float64, float64, float64)", cache=True, error_model="numpy")
+def read_back_metres(
+    raw: NDArray[np.float32], c: float, d: float, far: float
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """OpenGL's depth buffer to depth along the optical axis, metres (0 beyond ``far``).
+
+    Args:
+        raw: The depth buffer as read back (bottom row first), shape (H, W), in [0, 1].
+        c: ``near / (far - near)`` of the projection, as float32 arithmetic gives it.
+        d: ``far * near / (far - near)``, likewise.
+        far: Depths beyond this are no return, metres.
+
+    Returns:
+        Shape (H, W), top row first, each value rounded to float32 (the depth buffer's own
+        precision) and held as float64.
+    """
+    h, w = raw.shape
+    out = np.empty((h, w), dtype=np.float64)
+    for i in range(h):
+        row = h - 1 - i
+        for j in range(w):
+            x = np.float64(np.float32(d / (np.float64(raw[row, j]) + c)))
+            out[i, j] = x if x <= far else 0.0
+    return out
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _same_surface(
+    fwd: np.float32, bwd: np.float32, z: np.float32
+) -> np.float32:  # pragma: no cover - compiled
+    """A pixel's slope from its forward and backward differences (``depth_render``'s rule).
+
+    The central difference where both slopes are alike (``max <= 2 min + 1e-4 z``, false where
+    either is NaN), else the smaller, else (NaN forward) the backward one. ``max(af, ab) <= 2
+    min(af, ab) + t`` is written as both ``af <= 2 ab + t`` and ``ab <= 2 af + t``: the one for
+    the larger is the same float32 expression, and the other holds whenever both are numbers.
+    """
+    af = abs(fwd)
+    ab = abs(bwd)
+    one_sided = bwd if (np.isnan(fwd) | (ab < af)) else fwd
+    t = _SMOOTH_SLACK * z
+    smooth = (af <= _TWO * ab + t) & (ab <= _TWO * af + t)
+    return _HALF * (fwd + bwd) if smooth else one_sided
+
+
+@njit("float64[:, ::1](float64[:, ::1], float64[::1], float64[::1])", cache=True, error_model="numpy")
+def cos_incidence(
+    depth: NDArray[np.float64], ray_x: NDArray[np.float64], ray_y: NDArray[np.float64]
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """|cos| of each ray's angle to the surface normal from the depth image (float32 arithmetic).
+
+    The compiled form of :func:`placebench.robot.depth_render.cos_incidence_from_depth`, which
+    documents the geometry. A first or last row or column has one neighbour, whose difference
+    it takes (NaN if either has no return).
+    """
+    h, w = depth.shape
+    z = np.empty((h, w), dtype=np.float32)
+    for i in range(h):
+        for j in range(w):
+            v = depth[i, j]
+            z[i, j] = np.float32(v) if v > 0 else np.float32(np.nan)
+    zu = np.empty((h, w), dtype=np.float32)
+    zv = np.empty((h, w), dtype=np.float32)
+    for i in range(h):
+        zu[i, 0] = z[i, 1] - z[i, 0]
+        for j in range(1, w - 1):
+            zu[i, j] = _same_surface(z[i, j + 1] - z[i, j], z[i, j] - z[i, j - 1], z[i, j])
+        zu[i, w - 1] = z[i, w - 1] - z[i, w - 2]
+    for j in range(w):
+        zv[0, j] = z[1, j] - z[0, j]
+        zv[h - 1, j] = z[h - 1, j] - z[h - 2, j]
+    for i in range(1, h - 1):
+        for j in range(w):
+            zv[i, j] = _same_surface(z[i + 1, j] - z[i, j], z[i, j] - z[i - 1, j], z[i, j])
+    f = np.float32(1.0 / (ray_x[1] - ray_x[0]))
+    a = ray_x.astype(np.float32)
+    out = np.empty((h, w), dtype=np.float64)
+    for i in range(h):
+        b = np.float32(ray_y[i])
+        for j in range(w):
+            zf = z[i, j] / f
+            u = zu[i, j]
+            v = zv[i, j]
+            nz = a[j] * u + b * v + zf
+            c = zf / np.sqrt((u * u + v * v + nz * nz) * (a[j] * a[j] + b * b + _ONE32))
+            out[i, j] = np.float64(min(max(c, _ZERO32), _ONE32)) if np.isfinite(c) else 1.0
+    return out
+
+
+@njit(
+    "float64[:, ::1](float64[:, ::1], float64[:, ::1], float64, float64, float64, float64, float64)",
+    cache=True,
+    error_model="numpy",
+)
+def noisy_depth(
+    depth: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    axial_a: float,
+    axial_b: float,
+    axial_c: float,
+    fb: float,
+    subpixel: float,
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """Axial noise and disparity quantization of every pixel (float64 arithmetic).
+
+    Args:
+        depth: True depth, shape (H, W), metres; 0 where no return (drawn at 1 m, then dropped).
+        normal: The pixels' standard normal draws, shape (H, W).
+        axial_a: Constant term of the axial standard deviation, metres.
+        axial_b: Its quadratic term, metres per square metre.
+        axial_c: Depth of its minimum, metres.
+        fb: Focal length times baseline, pixel metres.
+        subpixel: Disparity resolution, pixels.
+
+    Returns:
+        The noisy, quantized depth, shape (H, W), metres (missing returns not yet dropped).
+    """
+    h, w = depth.shape
+    out = np.empty((h, w), dtype=np.float64)
+    for i in range(h):
+        for j in range(w):
+            v = depth[i, j]
+            z = v if v > 0 else 1.0
+            sigma = z - axial_c
+            sigma = sigma * sigma
+            sigma = sigma * axial_b
+            sigma = sigma + axial_a
+            noisy = normal[i, j] * sigma + z
+            disparity = max(noisy, 1e-3)
+            disparity = fb / disparity
+            disparity = disparity / subpixel
+            disparity = np.rint(disparity)
+            disparity = disparity * subpixel
+            disparity = max(disparity, subpixel)
+            out[i, j] = fb / disparity
+    return out
+
+
+@njit(
+    "void(float64[:, ::1], float64[:, ::1], boolean[:, ::1], float64, float64, float64)",
+    cache=True,
+    error_model="numpy",
+)
+def drop_missing(
+    noisy: NDArray[np.float64],
+    depth: NDArray[np.float64],
+    valid: NDArray[np.bool_],
+    edge_jump: float,
+    lo: float,
+    hi: float,
+) -> None:  # pragma: no cover - compiled
+    """Zeroes, in place, the returns the projector's shadow hides and those outside the range.
+
+    A pixel loses its return where its true depth is farther, by more than ``edge_jump`` of
+    the nearer, than a 4-neighbour's (the far side of a depth edge), or where ``valid`` is
+    False already (no return, or dropped at a grazing angle); then any depth outside
+    [``lo``, ``hi``] is zeroed. Each pair of neighbours is tested once, row pairs then column
+    pairs, into a mask, and the mask applied in a last flat pass: loops without branches, which
+    vectorize.
+
+    Args:
+        noisy: The noisy depth, shape (H, W), metres; overwritten.
+        depth: The true depth, shape (H, W), metres.
+        valid: Which pixels still have a return, shape (H, W) (not changed).
+        edge_jump: Relative depth jump that counts as an edge.
+        lo: Nearest measurable depth, metres.
+        hi: Farthest measurable depth, metres.
+    """
+    h, w = depth.shape
+    far = np.zeros((h, w), dtype=np.bool_)
+    for i in range(h - 1):
+        a, b = depth[i + 1], depth[i]
+        far_a, far_b = far[i + 1], far[i]
+        for j in range(w):
+            jump = abs(a[j] - b[j]) > min(a[j], b[j]) * edge_jump
+            far_a[j] |= jump & (a[j] > b[j])
+            far_b[j] |= jump & (b[j] > a[j])
+    for i in range(h):
+        row, far_row = depth[i], far[i]
+        for j in range(w - 1):
+            jump = abs(row[j + 1] - row[j]) > min(row[j + 1], row[j]) * edge_jump
+            far_row[j + 1] |= jump & (row[j + 1] > row[j])
+            far_row[j] |= jump & (row[j] > row[j + 1])
+    flat, kept, hidden = noisy.reshape(-1), valid.reshape(-1), far.reshape(-1)
+    for k in range(flat.size):
+        x = flat[k]
+        flat[k] = x if (kept[k] & (lo <= x) & (x <= hi) & ~hidden[k]) else 0.0
+
+
+@njit("int64[::1](float64[:, ::1], float64)", cache=True, error_model="numpy")
+def below(values: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:  # pragma: no cover - compiled
+    """Flat indices of the values under ``threshold``, ascending (``np.flatnonzero(values < t)``)."""
+    flat = values.reshape(-1)
+    count = 0
+    for k in range(flat.size):
+        count += flat[k] < threshold
+    out = np.empty(count, dtype=np.int64)
+    n = 0
+    for k in range(flat.size):
+        if flat[k] < threshold:
+            out[n] = k
+            n += 1
+    return out
