@@ -24,6 +24,8 @@ the loops vectorize.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
@@ -35,7 +37,12 @@ _ONE32 = np.float32(1.0)
 _ZERO32 = np.float32(0.0)
 
 
-@njit("float64[:, ::1](float32[:, ::1], float64, float64, float64)", cache=True, error_model="numpy")
+def _compiled(signature: str) -> Any:
+    """Compiles a kernel for its one signature at import, cached on disk, NumPy's error model."""
+    return njit(signature, cache=True, error_model="numpy")
+
+
+@_compiled("float64[:, ::1](float32[:, ::1], float64, float64, float64)")
 def read_back_metres(
     raw: NDArray[np.float32], c: float, d: float, far: float
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled
@@ -80,7 +87,7 @@ def _same_surface(
     return _HALF * (fwd + bwd) if smooth else one_sided
 
 
-@njit("float64[:, ::1](float64[:, ::1], float64[::1], float64[::1])", cache=True, error_model="numpy")
+@_compiled("float64[:, ::1](float64[:, ::1], float64[::1], float64[::1])")
 def cos_incidence(
     depth: NDArray[np.float64], ray_x: NDArray[np.float64], ray_y: NDArray[np.float64]
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled
@@ -124,11 +131,7 @@ def cos_incidence(
     return out
 
 
-@njit(
-    "float64[:, ::1](float64[:, ::1], float64[:, ::1], float64, float64, float64, float64, float64)",
-    cache=True,
-    error_model="numpy",
-)
+@_compiled("float64[:, ::1](float64[:, ::1], float64[:, ::1], float64, float64, float64, float64, float64)")
 def noisy_depth(
     depth: NDArray[np.float64],
     normal: NDArray[np.float64],
@@ -173,11 +176,7 @@ def noisy_depth(
     return out
 
 
-@njit(
-    "void(float64[:, ::1], float64[:, ::1], boolean[:, ::1], float64, float64, float64)",
-    cache=True,
-    error_model="numpy",
-)
+@_compiled("void(float64[:, ::1], float64[:, ::1], boolean[:, ::1], float64, float64, float64)")
 def drop_missing(
     noisy: NDArray[np.float64],
     depth: NDArray[np.float64],
@@ -224,7 +223,7 @@ def drop_missing(
         flat[k] = x if (kept[k] & (lo <= x) & (x <= hi) & ~hidden[k]) else 0.0
 
 
-@njit("int64[::1](float64[:, ::1], float64)", cache=True, error_model="numpy")
+@_compiled("int64[::1](float64[:, ::1], float64)")
 def below(values: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:  # pragma: no cover - compiled
     """Flat indices of the values under ``threshold``, ascending (``np.flatnonzero(values < t)``)."""
     flat = values.reshape(-1)
