@@ -39,7 +39,16 @@ BUCKETS = (
     ("physics", ("mj_step",)),
     (
         "depth capture",
-        ("mj_multiRay", "mjr_", "kinect_noise", "depth_render", "kinect.py", "renderer.py", "gl_context"),
+        (
+            "mj_multiRay",
+            "mjr_",
+            "kinect_noise",
+            "depth_render",
+            "depth_kernels",
+            "kinect.py",
+            "renderer.py",
+            "gl_context",
+        ),
     ),
     (
         "point processing",
