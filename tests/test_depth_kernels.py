@@ -176,3 +176,15 @@ def test_below_is_flatnonzero_of_the_comparison() -> None:
         got = depth_kernels.below(values, threshold)
         np.testing.assert_array_equal(got, np.flatnonzero(values < threshold))
         assert got.dtype == np.int64
+
+
+def test_ray_points_are_the_rays_times_the_depth() -> None:
+    rng = np.random.default_rng(4)
+    rays = np.column_stack([rng.uniform(-0.6, 0.6, (200, 2)), np.ones(200)])
+    rays.flags.writeable = False  # a camera's rays are shared read-only by its frames
+    depth = rng.uniform(0.5, 4.0, 200)
+    depth[rng.random(200) < 0.3] = 0.0
+    flat = np.flatnonzero(depth > 0)
+    got = depth_kernels.ray_points(depth, rays, flat)
+    np.testing.assert_array_equal(got, rays[flat] * depth[flat, None])
+    assert got.shape == (len(flat), 3)

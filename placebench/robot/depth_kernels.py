@@ -27,7 +27,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 from numpy.typing import NDArray
 
 _HALF = np.float32(0.5)
@@ -37,7 +37,11 @@ _ONE32 = np.float32(1.0)
 _ZERO32 = np.float32(0.0)
 
 
-def _compiled(signature: str) -> Any:
+#: A camera's rays, shared read-only by its frames, shape (H * W, 3).
+_READ_ONLY_RAYS = types.Array(types.float64, 2, "C", readonly=True)
+
+
+def _compiled(signature: Any) -> Any:
     """Compiles a kernel for its one signature at import, cached on disk, NumPy's error model."""
     return njit(signature, cache=True, error_model="numpy")
 
@@ -236,4 +240,28 @@ def below(values: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:  
         if flat[k] < threshold:
             out[n] = k
             n += 1
+    return out
+
+
+@_compiled(types.float64[:, ::1](types.float64[::1], _READ_ONLY_RAYS, types.int64[::1]))
+def ray_points(
+    depth: NDArray[np.float64], rays: NDArray[np.float64], pixels: NDArray[np.int64]
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """Each listed pixel's point in the camera's frame: its ray times its depth.
+
+    Args:
+        depth: The frame's depth, flat, shape (H * W,), metres.
+        rays: Each pixel's ray scaled to z = 1, shape (H * W, 3).
+        pixels: The flat pixel indices, shape (N,).
+
+    Returns:
+        Shape (N, 3), metres (``rays[pixels] * depth[pixels, None]``).
+    """
+    out = np.empty((pixels.size, 3), dtype=np.float64)
+    for n in range(pixels.size):
+        p = pixels[n]
+        d = depth[p]
+        out[n, 0] = rays[p, 0] * d
+        out[n, 1] = rays[p, 1] * d
+        out[n, 2] = rays[p, 2] * d
     return out

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.pose import Pose
+from placebench.robot import depth_kernels
 from placebench.robot.depth_render import DepthBackend, DepthRenderer, RenderSession, cos_incidence_from_depth
 from placebench.robot.kinect_noise import KinectNoise
 from placebench.robot.names import HEAD_CAMERA
@@ -82,8 +83,10 @@ class DepthFrame:
 
     def world_points(self) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
         """The valid points in the world frame, shape (N, 3), and their flat pixel indices."""
-        flat = np.flatnonzero(self.valid.reshape(-1))
-        pts = self.rays[flat] * self.depth.reshape(-1)[flat, None]
+        depth = np.ascontiguousarray(self.depth, dtype=np.float64).reshape(-1)
+        flat = np.flatnonzero(depth > 0)
+        rays = np.ascontiguousarray(self.rays, dtype=np.float64)
+        pts = depth_kernels.ray_points(depth, rays, flat)  # rays[flat] * depth[flat, None]
         return self.camera_pose.transform_points(pts), flat
 
 
