@@ -163,6 +163,29 @@ def test_voxel_downsample_picks_what_sorting_picks(seed: int, n: int, voxel: flo
     )
 
 
+def test_voxel_downsample_over_more_cells_than_an_int64_key_takes_the_numpy_form() -> None:
+    rng = np.random.default_rng(6)
+    pts = np.vstack([rng.uniform(-0.01, 0.01, (300, 3)), rng.uniform(-0.01, 0.01, (300, 3)) + 1e6])
+    assert float(np.prod(np.ptp(pts, axis=0) / 0.001)) > 2**62  # the compiled form's keys overflow
+    np.testing.assert_array_equal(
+        voxel_downsample_indices(pts, 0.001), _nearest_per_voxel_by_sorting(pts, 0.001)
+    )
+
+
+def test_the_compiled_voxel_pass_is_the_numpy_form_on_a_view() -> None:
+    """A head view's cloud: neighbouring points share voxels (the pass's shortcut)."""
+    from placebench.geometry.point_cloud import _nearest_by_arrays
+    from placebench.geometry.voxel_kernel import nearest_to_voxel_means
+
+    u, v = np.meshgrid(np.linspace(-0.5, 0.5, 320), np.linspace(-0.4, 0.4, 240))
+    depth = 2.0 + 0.3 * np.sin(3 * u) * np.cos(2 * v) + np.random.default_rng(1).normal(0, 0.002, u.shape)
+    pts = np.column_stack([(u * depth).ravel(), (v * depth).ravel(), depth.ravel()])
+    for voxel in (0.005, 0.01, 0.03):
+        got = nearest_to_voxel_means(pts, voxel)
+        np.testing.assert_array_equal(got, _nearest_by_arrays(pts, voxel))
+        assert 100 < len(got) < len(pts)
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.integers(2, 5), st.floats(0.05, 0.3))
 def test_clusters_separate_distant_blobs(k: int, spread: float) -> None:

@@ -1,7 +1,8 @@
 """Point-cloud filters: voxel-grid downsampling, radius and statistical outlier removal, neighbours.
 
 Vectorized NumPy with SciPy's ``cKDTree`` for neighbour queries (a well-kept, compiled KD-tree;
-Open3D would add a heavy dependency for the same operations).
+Open3D would add a heavy dependency for the same operations); the voxel grid's representative
+points in one compiled pass (:mod:`~placebench.geometry.voxel_kernel`).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from placebench.geometry.errors import DegenerateGeometryError, as_points
+from placebench.geometry.voxel_kernel import nearest_to_voxel_means
 
 
 def voxel_groups(
@@ -60,6 +62,14 @@ def voxel_downsample_indices(points: ArrayLike, voxel: float) -> NDArray[np.int_
         raise DegenerateGeometryError(f"voxel size must be > 0, got {voxel}")
     if len(pts) == 0:
         return np.zeros(0, dtype=int)
+    cells = np.floor(pts.min(axis=0) / voxel), np.floor(pts.max(axis=0) / voxel)
+    if float(np.prod(cells[1] - cells[0] + 1.0)) < 2**62:  # one int64 key per voxel
+        return nearest_to_voxel_means(np.ascontiguousarray(pts), float(voxel))
+    return _nearest_by_arrays(pts, voxel)
+
+
+def _nearest_by_arrays(pts: NDArray[np.float64], voxel: float) -> NDArray[np.int_]:
+    """:func:`voxel_downsample_indices` in NumPy (any extent; the compiled form's specification)."""
     inverse, counts, means = voxel_groups(pts, voxel)
     dist = np.linalg.norm(pts - means[inverse], axis=1)
     # Per voxel, the nearest point; of equally near ones, the first. Minima are exact, so this is

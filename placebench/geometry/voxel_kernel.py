@@ -1,0 +1,93 @@
+"""The voxel grid's representative points, compiled (Numba): one hash-table pass, no sort.
+
+:func:`~placebench.geometry.point_cloud.voxel_downsample_indices` keeps, per occupied voxel, the
+point nearest the voxel's mean. Grouping the points with ``np.unique`` sorts all of them (13-18 ms
+for a 640 x 480 view's 120,000 points on this project's machines, and the pipeline downsamples
+about 40 clouds a trial); :func:`nearest_to_voxel_means` groups them in a hash table keyed by the
+voxel's cell, in the points' order, in 3-5 ms. The answer is the same bit for bit: each voxel's
+sum accumulates its points in input order (as ``np.bincount`` does), the mean is that sum over
+the count, the distance is ``sqrt((dx^2 + dy^2) + dz^2)`` (the order ``np.linalg.norm`` adds a
+row of three in), and of equally near points the first wins. ``tests/test_geometry_tools.py``
+compares it with the NumPy form.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+#: Fibonacci hashing's multiplier (2**64 over the golden ratio).
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+
+
+@njit("int64[::1](float64[:, ::1], float64)", cache=True, error_model="numpy")
+def nearest_to_voxel_means(
+    points: NDArray[np.float64], voxel: float
+) -> NDArray[np.int64]:  # pragma: no cover
+    """Sorted indices of the point nearest its voxel's mean, one per occupied voxel.
+
+    Args:
+        points: Finite points, shape (N, 3), N >= 1, metres, whose cells (relative to the
+            lowest) number fewer than 2**62 (the caller checks).
+        voxel: Voxel edge, metres (> 0).
+
+    Returns:
+        Shape (M,), ascending.
+    """
+    n = points.shape[0]
+    cells = np.empty((n, 3), dtype=np.int64)
+    for i in range(n):
+        for k in range(3):
+            cells[i, k] = np.int64(np.floor(points[i, k] / voxel))
+    lo0, lo1, lo2 = cells[:, 0].min(), cells[:, 1].min(), cells[:, 2].min()
+    d1 = cells[:, 1].max() - lo1 + 1
+    d2 = cells[:, 2].max() - lo2 + 1
+    bits = 1
+    while (1 << bits) < 2 * n:
+        bits += 1
+    mask = (1 << bits) - 1
+    shift = np.uint64(64 - bits)
+    table = np.full(1 << bits, -1, dtype=np.int64)  # the cell's key, -1: empty
+    slot_voxel = np.empty(1 << bits, dtype=np.int64)
+    voxel_of = np.empty(n, dtype=np.int64)
+    count = 0
+    last_key, last_voxel = np.int64(-1), np.int64(-1)
+    for i in range(n):
+        key = ((cells[i, 0] - lo0) * d1 + (cells[i, 1] - lo1)) * d2 + (cells[i, 2] - lo2)
+        if key != last_key:  # neighbouring pixels share a voxel: skip the probe
+            h = np.int64((np.uint64(key) * _GOLDEN) >> shift) & mask
+            while table[h] != -1 and table[h] != key:
+                h = (h + 1) & mask
+            if table[h] == -1:
+                table[h] = key
+                slot_voxel[h] = count
+                count += 1
+            last_key, last_voxel = key, slot_voxel[h]
+        voxel_of[i] = last_voxel
+    means = np.zeros((count, 3))
+    counts = np.zeros(count, dtype=np.int64)
+    for i in range(n):
+        v = voxel_of[i]
+        counts[v] += 1
+        for k in range(3):
+            means[v, k] += points[i, k]
+    for v in range(count):
+        c = np.float64(counts[v])
+        for k in range(3):
+            means[v, k] = means[v, k] / c
+    nearest = np.full(count, np.inf)
+    chosen = np.empty(count, dtype=np.int64)
+    for i in range(n):
+        v = voxel_of[i]
+        dx = points[i, 0] - means[v, 0]
+        dy = points[i, 1] - means[v, 1]
+        dz = points[i, 2] - means[v, 2]
+        d = np.sqrt((dx * dx + dy * dy) + dz * dz)
+        if d < nearest[v]:
+            nearest[v] = d
+            chosen[v] = i
+    keep = np.zeros(n, dtype=np.bool_)
+    for v in range(count):
+        keep[chosen[v]] = True
+    return np.flatnonzero(keep)
