@@ -26,6 +26,7 @@ LAYERS: dict[str, float] = {
     "outcomes": 0,
     "atomic_io": 0,
     "versions": 0,
+    "compiled": 0,
     "geometry": 0,
     "sim": 1,
     "robot": 2,

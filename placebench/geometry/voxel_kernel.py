@@ -7,21 +7,22 @@ about 40 clouds a trial); :func:`nearest_to_voxel_means` groups them in a hash t
 voxel's cell, in the points' order, in 3-5 ms. The answer is the same bit for bit: each voxel's
 sum accumulates its points in input order (as ``np.bincount`` does), the mean is that sum over
 the count, the distance is ``sqrt((dx^2 + dy^2) + dz^2)`` (the order ``np.linalg.norm`` adds a
-row of three in), and of equally near points the first wins. ``tests/test_geometry_tools.py``
-compares it with the NumPy form.
+row of three in), and of equally near points the first wins (:mod:`placebench.compiled`).
+``tests/test_geometry_tools.py`` compares it with the NumPy form.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
+
+from placebench.compiled import kernel
 
 #: Fibonacci hashing's multiplier (2**64 over the golden ratio).
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 
 
-@njit("int64[::1](float64[:, ::1], float64)", cache=True, error_model="numpy")
+@kernel("int64[::1](float64[:, ::1], float64)")
 def nearest_to_voxel_means(
     points: NDArray[np.float64], voxel: float
 ) -> NDArray[np.int64]:  # pragma: no cover

@@ -1,34 +1,26 @@
 """The depth image's per-pixel arithmetic, compiled (Numba): read-back to metres, incidence, noise.
 
 A 640 x 480 capture is 307,200 pixels, and each of these steps written as NumPy array
-expressions makes 10-40 passes over the image: 8.4 ms of a rendered capture's 11.5 ms on this
-project's 2-core machines went to them, against 1 ms for drawing the view. Each kernel here does
-one pass (two for the incidence's neighbours), in the same IEEE operations, in the same order and
-at the same precision as the array expressions they replace (no ``fastmath``: no reassociation,
-no fused multiply-add), so every pixel comes out the same bit for bit;
+expressions made 10-40 passes over the image: about 6 ms of a rendered noisy capture's 11.5 ms on
+this project's 2-core machines, against 2.5 ms for drawing the view and reading it back. Each
+kernel here does one pass (three for the incidence's slopes), in the same IEEE operations, in the
+same order and at the same precision as the array expressions it replaces
+(:mod:`placebench.compiled`), so every pixel comes out the same bit for bit;
 ``tests/test_depth_kernels.py`` holds the array expressions as the specification and compares
-them on rendered and ray-cast views.
+them on synthetic images and a rendered view.
 
 What the kernels do not do: draw random numbers (the noise model's draws come from the trial's
 generator, in NumPy, as before) and the grazing angle's ``arccos`` (NumPy's vectorized ``arccos``
 may differ from the C library's in the last bits; it runs on the few grazing pixels alone).
-
-Each kernel is compiled for its one signature when this module is imported (C-contiguous
-arrays: the wrappers in ``depth_render`` and ``kinect_noise`` pass nothing else), and cached on
-disk beside this module (``__pycache__``, or where ``NUMBA_CACHE_DIR`` says): the first import on
-a machine compiles them (about 2 s), later ones load them (about 0.3 s). The runner's fork server
-imports this module before it forks a trial, so trials start with them loaded. ``error_model``
-is NumPy's (a division by zero gives inf or NaN, as in NumPy, not an exception): it is what lets
-the loops vectorize.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
-from numba import njit, types
+from numba import types
 from numpy.typing import NDArray
+
+from placebench.compiled import inlined, kernel
 
 _HALF = np.float32(0.5)
 _TWO = np.float32(2.0)
@@ -41,12 +33,7 @@ _ZERO32 = np.float32(0.0)
 _READ_ONLY_RAYS = types.Array(types.float64, 2, "C", readonly=True)
 
 
-def _compiled(signature: Any) -> Any:
-    """Compiles a kernel for its one signature at import, cached on disk, NumPy's error model."""
-    return njit(signature, cache=True, error_model="numpy")
-
-
-@_compiled("float64[:, ::1](float32[:, ::1], float64, float64, float64)")
+@kernel("float64[:, ::1](float32[:, ::1], float64, float64, float64)")
 def read_back_metres(
     raw: NDArray[np.float32], c: float, d: float, far: float
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled
@@ -72,7 +59,7 @@ def read_back_metres(
     return out
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _same_surface(
     fwd: np.float32, bwd: np.float32, z: np.float32
 ) -> np.float32:  # pragma: no cover - compiled
@@ -91,7 +78,7 @@ def _same_surface(
     return _HALF * (fwd + bwd) if smooth else one_sided
 
 
-@_compiled("float64[:, ::1](float64[:, ::1], float64[::1], float64[::1])")
+@kernel("float64[:, ::1](float64[:, ::1], float64[::1], float64[::1])")
 def cos_incidence(
     depth: NDArray[np.float64], ray_x: NDArray[np.float64], ray_y: NDArray[np.float64]
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled
@@ -135,7 +122,7 @@ def cos_incidence(
     return out
 
 
-@_compiled("float64[:, ::1](float64[:, ::1], float64[:, ::1], float64, float64, float64, float64, float64)")
+@kernel("float64[:, ::1](float64[:, ::1], float64[:, ::1], float64, float64, float64, float64, float64)")
 def noisy_depth(
     depth: NDArray[np.float64],
     normal: NDArray[np.float64],
@@ -180,7 +167,7 @@ def noisy_depth(
     return out
 
 
-@_compiled("void(float64[:, ::1], float64[:, ::1], boolean[:, ::1], float64, float64, float64)")
+@kernel("void(float64[:, ::1], float64[:, ::1], boolean[:, ::1], float64, float64, float64)")
 def drop_missing(
     noisy: NDArray[np.float64],
     depth: NDArray[np.float64],
@@ -227,7 +214,7 @@ def drop_missing(
         flat[k] = x if (kept[k] & (lo <= x) & (x <= hi) & ~hidden[k]) else 0.0
 
 
-@_compiled("int64[::1](float64[:, ::1], float64)")
+@kernel("int64[::1](float64[:, ::1], float64)")
 def below(values: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:  # pragma: no cover - compiled
     """Flat indices of the values under ``threshold``, ascending (``np.flatnonzero(values < t)``)."""
     flat = values.reshape(-1)
@@ -243,7 +230,7 @@ def below(values: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:  
     return out
 
 
-@_compiled(types.float64[:, ::1](types.float64[::1], _READ_ONLY_RAYS, types.int64[::1]))
+@kernel(types.float64[:, ::1](types.float64[::1], _READ_ONLY_RAYS, types.int64[::1]))
 def ray_points(
     depth: NDArray[np.float64], rays: NDArray[np.float64], pixels: NDArray[np.int64]
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled
