@@ -169,15 +169,6 @@ def test_a_noisy_rendered_capture_is_the_array_expressions_end_to_end(
     assert 0.2 < float(np.mean(frame.depth > 0)) < float(np.mean(true > 0))  # some dropped
 
 
-def test_below_is_flatnonzero_of_the_comparison() -> None:
-    values = np.random.default_rng(2).uniform(0.0, 1.0, (30, 40))
-    values[0, :3] = [np.nan, 0.342, np.nextafter(0.342, 0.0)]
-    for threshold in (0.0, 0.342, 0.5, 2.0):
-        got = depth_kernels.below(values, threshold)
-        np.testing.assert_array_equal(got, np.flatnonzero(values < threshold))
-        assert got.dtype == np.int64
-
-
 def test_ray_points_are_the_rays_times_the_depth() -> None:
     rng = np.random.default_rng(4)
     rays = np.column_stack([rng.uniform(-0.6, 0.6, (200, 2)), np.ones(200)])

@@ -214,22 +214,6 @@ def drop_missing(
         flat[k] = x if (kept[k] & (lo <= x) & (x <= hi) & ~hidden[k]) else 0.0
 
 
-@kernel("int64[::1](float64[:, ::1], float64)")
-def below(values: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:  # pragma: no cover - compiled
-    """Flat indices of the values under ``threshold``, ascending (``np.flatnonzero(values < t)``)."""
-    flat = values.reshape(-1)
-    count = 0
-    for k in range(flat.size):
-        count += flat[k] < threshold
-    out = np.empty(count, dtype=np.int64)
-    n = 0
-    for k in range(flat.size):
-        if flat[k] < threshold:
-            out[n] = k
-            n += 1
-    return out
-
-
 @kernel(types.float64[:, ::1](types.float64[::1], _READ_ONLY_RAYS, types.int64[::1]))
 def ray_points(
     depth: NDArray[np.float64], rays: NDArray[np.float64], pixels: NDArray[np.int64]

@@ -107,7 +107,7 @@ class KinectNoise:
         valid = depth > 0
         flat = valid.reshape(-1)  # a view: writing either writes both
         cos_incidence = np.ascontiguousarray(cos_incidence, dtype=np.float64)
-        grazing = depth_kernels.below(cos_incidence, math.cos(self.grazing_start))
+        grazing = np.flatnonzero(cos_incidence < math.cos(self.grazing_start))
         angle = np.arccos(np.clip(cos_incidence.reshape(-1)[grazing], 0.0, 1.0))
         keep_p = np.clip((self.grazing_end - angle) / span, 0.0, 1.0)
         flat[grazing] &= uniform.reshape(-1)[grazing] < keep_p
