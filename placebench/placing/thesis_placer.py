@@ -142,8 +142,10 @@ class ThesisPlacer(Placer):
             obstacles = np.vstack([obstacles, far])
         # What the robot sees from here updates the surface's free-space map before sites are chosen.
         surface = replace(surface, free_space=surface.free_space.seen_again(surface.plane, view))
-        carried = tool.transform_points(np.asarray(model.hull.vertices, dtype=float))
-        board = roof(obstacles, surface, carried) if cfg.roof else None
+        board = None
+        if cfg.roof:  # the held object as it is now, which no board can cross
+            carried = tool.transform_points(np.asarray(model.hull.vertices, dtype=float))
+            board = roof(obstacles, surface, carried)
         world = self._world(robot, side, surface, obstacles, board, model)
         room = cfg.transfer_clearance  # the transfer and the way back keep room where they can
         clear = (
