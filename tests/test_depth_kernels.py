@@ -115,6 +115,39 @@ def test_the_noise_window_is_the_range_cut_applied_after_the_noise() -> None:
         np.testing.assert_array_equal(got, np.where((whole >= 0.8) & (whole <= 4.0), whole, 0.0))
 
 
+def _noisy_by_arrays(noise: KinectNoise, depth: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    z = np.where(depth > 0, depth, 1.0)
+    noisy = z + normal * noise.axial_sigma(z)
+    fb = noise.focal_px * noise.baseline
+    disparity = np.round(fb / np.maximum(noisy, 1e-3) / noise.subpixel) * noise.subpixel
+    return fb / np.maximum(disparity, noise.subpixel)
+
+
+@pytest.mark.parametrize("bits", [np.random.PCG64, np.random.MT19937, np.random.Philox, np.random.SFC64])
+def test_the_noise_kernel_draws_numpys_normals_and_leaves_the_generator_as_numpy_would(
+    bits: type[np.random.BitGenerator],
+) -> None:
+    """The kernel draws inside its loop: the same numbers, in C order, as ``standard_normal``."""
+    noise = KinectNoise()
+    depth = np.random.default_rng(3).uniform(0.5, 4.0, (480, 640))
+    depth[:10] = 0.0  # no return: drawn at 1 m, as the array expressions do
+    ours, numpys = np.random.Generator(bits(7)), np.random.Generator(bits(7))
+    got = depth_kernels.noisy_depth(
+        depth,
+        ours,
+        noise.axial_a,
+        noise.axial_b,
+        noise.axial_c,
+        noise.focal_px * noise.baseline,
+        noise.subpixel,
+    )
+    normal = numpys.standard_normal(size=depth.shape)
+    # The ziggurat's tail (|x| > 3.654, drawn with log1p) is exercised, not only its boxes.
+    assert np.count_nonzero(np.abs(normal) > 3.6541528853610088) > 10
+    np.testing.assert_array_equal(got, _noisy_by_arrays(noise, depth, normal))
+    np.testing.assert_array_equal(ours.random(1000), numpys.random(1000))  # left where NumPy's is
+
+
 @pytest.fixture(scope="module")
 def room() -> tuple[mujoco.MjModel, mujoco.MjData]:
     scene = generate_scene(load_suite("full"), 3)

@@ -9,9 +9,14 @@ same order and at the same precision as the array expressions it replaces
 ``tests/test_depth_kernels.py`` holds the array expressions as the specification and compares
 them on synthetic images and a rendered view.
 
-What the kernels do not do: draw random numbers (the noise model's draws come from the trial's
-generator, in NumPy, as before) and the grazing angle's ``arccos`` (NumPy's vectorized ``arccos``
-may differ from the C library's in the last bits; it runs on the few grazing pixels alone).
+The noise kernel draws its standard normals itself, from the capture's generator, inside the
+loop: Numba's ``Generator`` methods are NumPy's algorithms (the same ziggurat and tables) on the
+same bit generator, through its C interface, so it draws the numbers ``standard_normal`` would
+and leaves the generator where NumPy would (tested for NumPy's four bit generators) without
+writing and reading back a 2.4 MB array (3 ms of NumPy draws became 1.2 ms). The uniform draws
+stay in NumPy, whose bulk fill is faster than Numba's draw by draw. What the kernels do not do:
+the grazing angle's ``arccos`` (NumPy's vectorized ``arccos`` may differ from the C library's in
+the last bits; it runs on the few grazing pixels alone).
 """
 
 from __future__ import annotations
@@ -31,6 +36,9 @@ _ZERO32 = np.float32(0.0)
 
 #: A camera's rays, shared read-only by its frames, shape (H * W, 3).
 _READ_ONLY_RAYS = types.Array(types.float64, 2, "C", readonly=True)
+
+#: ``numpy.random.Generator``, whatever its bit generator (Numba draws through its C interface).
+_GENERATOR = types.NumPyRandomGeneratorType("NumPyRandomGeneratorType")
 
 
 @kernel("float64[:, ::1](float32[:, ::1], float64, float64, float64)")
@@ -122,10 +130,20 @@ def cos_incidence(
     return out
 
 
-@kernel("float64[:, ::1](float64[:, ::1], float64[:, ::1], float64, float64, float64, float64, float64)")
+@kernel(
+    types.float64[:, ::1](
+        types.float64[:, ::1],
+        _GENERATOR,
+        types.float64,
+        types.float64,
+        types.float64,
+        types.float64,
+        types.float64,
+    )
+)
 def noisy_depth(
     depth: NDArray[np.float64],
-    normal: NDArray[np.float64],
+    rng: np.random.Generator,
     axial_a: float,
     axial_b: float,
     axial_c: float,
@@ -136,7 +154,9 @@ def noisy_depth(
 
     Args:
         depth: True depth, shape (H, W), metres; 0 where no return (drawn at 1 m, then dropped).
-        normal: The pixels' standard normal draws, shape (H, W).
+        rng: The capture's generator: each pixel draws one standard normal from it, in C order
+            (the numbers ``rng.standard_normal(size=depth.shape)`` gives: Numba's Generator
+            methods are NumPy's algorithms on the same bit generator, and advance its state).
         axial_a: Constant term of the axial standard deviation, metres.
         axial_b: Its quadratic term, metres per square metre.
         axial_c: Depth of its minimum, metres.
@@ -156,7 +176,7 @@ def noisy_depth(
             sigma = sigma * sigma
             sigma = sigma * axial_b
             sigma = sigma + axial_a
-            noisy = normal[i, j] * sigma + z
+            noisy = rng.standard_normal() * sigma + z
             disparity = max(noisy, 1e-3)
             disparity = fb / disparity
             disparity = disparity / subpixel

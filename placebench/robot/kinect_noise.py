@@ -88,12 +88,12 @@ class KinectNoise:
             return np.where((depth >= lo) & (depth <= hi), depth, 0.0)
         # The formulas of the docstrings, per pixel, compiled (depth_kernels: the same numbers bit
         # for bit as the array expressions, tests/test_depth_camera.py). Every pixel draws one
-        # standard normal, then one uniform, from the trial's generator, as it always has.
+        # standard normal (inside the kernel), then one uniform, from the trial's generator, as
+        # it always has.
         depth = np.ascontiguousarray(depth, dtype=np.float64)
-        normal = rng.standard_normal(size=depth.shape)
         noisy = depth_kernels.noisy_depth(
             depth,
-            normal,
+            rng,
             self.axial_a,
             self.axial_b,
             self.axial_c,
