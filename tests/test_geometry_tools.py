@@ -167,6 +167,10 @@ def test_voxel_downsample_over_more_cells_than_an_int64_key_takes_the_numpy_form
     rng = np.random.default_rng(6)
     pts = np.vstack([rng.uniform(-0.01, 0.01, (300, 3)), rng.uniform(-0.01, 0.01, (300, 3)) + 1e6])
     assert float(np.prod(np.ptp(pts, axis=0) / 0.001)) > 2**62  # the compiled form's keys overflow
+    from placebench.geometry.voxel_kernel import nearest_to_voxel_means
+
+    assert nearest_to_voxel_means(pts, 0.001).size == 0  # so it declines, and NumPy's form answers
+    assert nearest_to_voxel_means(pts[:300], 0.001).size > 0
     np.testing.assert_array_equal(
         voxel_downsample_indices(pts, 0.001), _nearest_per_voxel_by_sorting(pts, 0.001)
     )

@@ -62,10 +62,10 @@ def voxel_downsample_indices(points: ArrayLike, voxel: float) -> NDArray[np.int_
         raise DegenerateGeometryError(f"voxel size must be > 0, got {voxel}")
     if len(pts) == 0:
         return np.zeros(0, dtype=int)
-    cells = np.floor(pts.min(axis=0) / voxel), np.floor(pts.max(axis=0) / voxel)
-    if float(np.prod(cells[1] - cells[0] + 1.0)) < 2**62:  # one int64 key per voxel
-        return nearest_to_voxel_means(np.ascontiguousarray(pts), float(voxel))
-    return _nearest_by_arrays(pts, voxel)
+    chosen = nearest_to_voxel_means(np.ascontiguousarray(pts), float(voxel))
+    if chosen.size:
+        return chosen
+    return _nearest_by_arrays(pts, voxel)  # 2**62 cells or more: no int64 key per cell
 
 
 def _nearest_by_arrays(pts: NDArray[np.float64], voxel: float) -> NDArray[np.int_]:

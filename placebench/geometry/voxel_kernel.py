@@ -8,6 +8,9 @@ voxel's cell, in the points' order, in 3-5 ms. The answer is the same bit for bi
 sum accumulates its points in input order (as ``np.bincount`` does), the mean is that sum over
 the count, the distance is ``sqrt((dx^2 + dy^2) + dz^2)`` (the order ``np.linalg.norm`` adds a
 row of three in), and of equally near points the first wins (:mod:`placebench.compiled`).
+The cloud's extent (which decides whether one int64 key per cell fits) is found in the kernel
+too: NumPy's ``min(axis=0)`` and ``max(axis=0)`` over an (N, 3) cloud are strided reductions
+that took 4 ms each on a 150,000-point view, more than the hash table itself.
 ``tests/test_geometry_tools.py`` compares it with the NumPy form.
 """
 
@@ -29,21 +32,37 @@ def nearest_to_voxel_means(
     """Sorted indices of the point nearest its voxel's mean, one per occupied voxel.
 
     Args:
-        points: Finite points, shape (N, 3), N >= 1, metres, whose cells (relative to the
-            lowest) number fewer than 2**62 (the caller checks).
+        points: Finite points, shape (N, 3), N >= 1, metres.
         voxel: Voxel edge, metres (> 0).
 
     Returns:
-        Shape (M,), ascending.
+        Shape (M,), ascending; empty (M = 0) where the box of occupied cells holds 2**62 cells or
+        more, too many for one int64 key per cell (the caller then takes the NumPy form).
     """
     n = points.shape[0]
+    lo0 = hi0 = points[0, 0]
+    lo1 = hi1 = points[0, 1]
+    lo2 = hi2 = points[0, 2]
+    for i in range(1, n):  # the extent in one pass (NumPy's min(axis=0) took as long as all this)
+        x, y, z = points[i, 0], points[i, 1], points[i, 2]
+        lo0, hi0 = x if x < lo0 else lo0, x if x > hi0 else hi0
+        lo1, hi1 = y if y < lo1 else lo1, y if y > hi1 else hi1
+        lo2, hi2 = z if z < lo2 else lo2, z if z > hi2 else hi2
+    # The lowest and highest cells (floor and a division by voxel > 0 keep the order), and the
+    # extent test as NumPy's np.prod of three multiplies them: left to right.
+    c0, c1, c2 = np.floor(lo0 / voxel), np.floor(lo1 / voxel), np.floor(lo2 / voxel)
+    e0 = np.floor(hi0 / voxel) - c0 + 1.0
+    e1 = np.floor(hi1 / voxel) - c1 + 1.0
+    e2 = np.floor(hi2 / voxel) - c2 + 1.0
+    if (e0 * e1) * e2 >= 2.0**62:
+        return np.empty(0, dtype=np.int64)
     cells = np.empty((n, 3), dtype=np.int64)
     for i in range(n):
         for k in range(3):
             cells[i, k] = np.int64(np.floor(points[i, k] / voxel))
-    lo0, lo1, lo2 = cells[:, 0].min(), cells[:, 1].min(), cells[:, 2].min()
-    d1 = cells[:, 1].max() - lo1 + 1
-    d2 = cells[:, 2].max() - lo2 + 1
+    k0, k1, k2 = np.int64(c0), np.int64(c1), np.int64(c2)
+    d1 = np.int64(np.floor(hi1 / voxel)) - k1 + 1
+    d2 = np.int64(np.floor(hi2 / voxel)) - k2 + 1
     bits = 1
     while (1 << bits) < 2 * n:
         bits += 1
@@ -55,7 +74,7 @@ def nearest_to_voxel_means(
     count = 0
     last_key, last_voxel = np.int64(-1), np.int64(-1)
     for i in range(n):
-        key = ((cells[i, 0] - lo0) * d1 + (cells[i, 1] - lo1)) * d2 + (cells[i, 2] - lo2)
+        key = ((cells[i, 0] - k0) * d1 + (cells[i, 1] - k1)) * d2 + (cells[i, 2] - k2)
         if key != last_key:  # neighbouring pixels share a voxel: skip the probe
             h = np.int64((np.uint64(key) * _GOLDEN) >> shift) & mask
             while table[h] != -1 and table[h] != key:
