@@ -211,3 +211,24 @@ def test_outlier_removal_and_neighbours(rng: np.random.Generator) -> None:
     dist, idx = nearest_neighbors(pts, [[1.0, 1.0, 1.1]])
     assert idx[0] == 500
     assert dist[0] == pytest.approx(0.1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(0, 2000), st.sampled_from([0.0, 0.01, 0.15]))
+def test_the_box_selections_are_the_array_expressions(seed: int, n: int, half: float) -> None:
+    from placebench.geometry.point_select import inside_box, within_ball, within_cube
+
+    rng = np.random.default_rng(seed)
+    pts = np.round(rng.uniform(-0.3, 0.3, (n, 3)), 2)  # on a grid: points on the boxes' faces
+    centre = np.round(rng.uniform(-0.1, 0.1, 3), 2)
+    np.testing.assert_array_equal(
+        within_cube(pts, centre, half), np.all(np.abs(pts - centre) <= half, axis=1)
+    )
+    lo, hi = centre - half, centre + 2 * half
+    want = np.flatnonzero(np.all((pts >= lo) & (pts <= hi), axis=1))
+    np.testing.assert_array_equal(inside_box(pts, lo, hi), want)
+    radius = 0.1 + half
+    ball = np.flatnonzero(np.sum((pts - centre) ** 2, axis=1) < radius**2)
+    np.testing.assert_array_equal(within_ball(pts, centre, radius), ball)
+    if n:  # a column-major cloud is taken as well
+        np.testing.assert_array_equal(inside_box(np.asfortranarray(pts), lo, hi), want)

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.point_cloud import statistical_outlier_mask, voxel_downsample_indices
+from placebench.geometry.point_select import within_cube
 from placebench.perception.object_model import ObjectDroppedError, ObjectModel, ObjectModelError
 from placebench.perception.scan_clearance import move_clearance
 from placebench.perception.self_filter import DEFAULT_PADDING, RobotSelfModel, self_filter_mask
@@ -143,7 +144,7 @@ class MultiviewModeller(ObjectModeller):
             frame = robot.capture(DepthMode.NEAR)
             pts, _ = frame.world_points()
             tool = arm.tool_pose()
-            pts = pts[np.all(np.abs(pts - tool.position) <= cfg.crop / 2.0, axis=1)]
+            pts = pts[within_cube(pts, tool.position, cfg.crop / 2.0)]
             self._robot.update(robot.joint_states())
             pts = pts[self_filter_mask(self._robot, pts, cfg.padding)]
             if len(pts) == 0:

@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from placebench.geometry.point_select import inside_box, within_ball
 from placebench.robot.model import pr2_xml
 from placebench.robot.sensors import JointStates
 from placebench.sim.mjcf import compile_spec
@@ -72,13 +73,11 @@ class RobotSelfModel:
         grown = m.geom_rbound[used][:, None] + reach
         lo = (d.geom_xpos[used] - grown).min(axis=0)
         hi = (d.geom_xpos[used] + grown).max(axis=0)
-        return np.flatnonzero(np.all((points >= lo) & (points <= hi), axis=1))
+        return inside_box(points, lo, hi)
 
     def _near(self, points: NDArray[np.float64], g: int, reach: float) -> NDArray[np.int_]:
         """Indices of the points within geom ``g``'s bounding sphere grown by ``reach``."""
-        center = self.data.geom_xpos[g]
-        bound = float(self.model.geom_rbound[g]) + reach
-        return np.flatnonzero(np.sum((points - center) ** 2, axis=1) < bound**2)
+        return within_ball(points, self.data.geom_xpos[g], float(self.model.geom_rbound[g]) + reach)
 
     def _distance(self, points: NDArray[np.float64], g: int) -> NDArray[np.float64]:
         """Signed distance of each point to geom ``g``, shape (N,), metres (negative inside)."""
