@@ -9,14 +9,15 @@ same order and at the same precision as the array expressions it replaces
 ``tests/test_depth_kernels.py`` holds the array expressions as the specification and compares
 them on synthetic images and a rendered view.
 
-The noise kernel draws its standard normals itself, from the capture's generator, inside the
-loop: Numba's ``Generator`` methods are NumPy's algorithms (the same ziggurat and tables) on the
-same bit generator, through its C interface, so it draws the numbers ``standard_normal`` would
-and leaves the generator where NumPy would (tested for NumPy's four bit generators) without
-writing and reading back a 2.4 MB array (3 ms of NumPy draws became 1.2 ms). The uniform draws
-stay in NumPy, whose bulk fill is faster than Numba's draw by draw. What the kernels do not do:
-the grazing angle's ``arccos`` (NumPy's vectorized ``arccos`` may differ from the C library's in
-the last bits; it runs on the few grazing pixels alone).
+The noise kernel draws its standard normals itself, from the capture's generator: Numba's
+``Generator`` methods are NumPy's algorithms (the same ziggurat and tables) on the same bit
+generator, through its C interface, so it draws the numbers ``standard_normal`` would and leaves
+the generator where NumPy would (tested for NumPy's four bit generators), with no call back to
+Python and no array handed between them. The draws fill the output in a loop of their own and
+the arithmetic follows in a loop that vectorizes: 1.1 ms for both, where NumPy's draws alone
+took 3 ms. The uniform draws stay in NumPy, whose bulk fill is faster than Numba's draw by draw.
+What the kernels do not do: the grazing angle's ``arccos`` (NumPy's vectorized ``arccos`` may
+differ from the C library's in the last bits; it runs on the few grazing pixels alone).
 """
 
 from __future__ import annotations
@@ -168,6 +169,9 @@ def noisy_depth(
     """
     h, w = depth.shape
     out = np.empty((h, w), dtype=np.float64)
+    for i in range(h):  # the draws first, in their own loop: the arithmetic's loop vectorizes
+        for j in range(w):
+            out[i, j] = rng.standard_normal()
     for i in range(h):
         for j in range(w):
             v = depth[i, j]
@@ -176,7 +180,7 @@ def noisy_depth(
             sigma = sigma * sigma
             sigma = sigma * axial_b
             sigma = sigma + axial_a
-            noisy = rng.standard_normal() * sigma + z
+            noisy = out[i, j] * sigma + z
             disparity = max(noisy, 1e-3)
             disparity = fb / disparity
             disparity = disparity / subpixel
