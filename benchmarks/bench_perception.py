@@ -2,8 +2,9 @@
 
 1. Time per 640 x 480 noisy depth capture with the ``render`` backend (MuJoCo's OpenGL renderer,
    needs ``MUJOCO_GL``, e.g. egl) against the ``raycast`` backend (the peer) in the same process,
-   noise on and off, and the two backends' agreement (median depth difference away from depth
-   edges; goal < 0.5 mm; capture goal: render >= 10x faster).
+   noise on and off, the two backends' captures taking turns (best of ``--repeats`` each), and
+   the two backends' agreement (median depth difference away from depth edges; goal < 0.5 mm;
+   capture goal: render >= 10x faster).
 2. Time per full 9-view scan of the held object (simulated arm and head motion included).
 3. Model quality over the named library (one trial per object in the ``basic`` table scene), per
    backend: coverage, Chamfer distance and contamination per object, and the mean per class,
@@ -21,6 +22,8 @@ import argparse
 import json
 import os
 import time
+from collections.abc import Callable
+from typing import TypeVar
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -43,14 +46,18 @@ from placebench.scene.object_definition import named_objects
 from placebench.scene.scene_builder import generate_scene
 from placebench.scene.trial_scene import START_KEYFRAME
 
+K = TypeVar("K")
 
-def best_time(fn, repeats: int) -> float:
-    times = []
+
+def interleaved_best_times(work: dict[K, Callable[[], object]], repeats: int) -> dict[K, float]:
+    """Each callable's best wall time over ``repeats`` rounds, the callables taking turns."""
+    times: dict[K, list[float]] = {key: [] for key in work}
     for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+        for key, fn in work.items():
+            t = time.perf_counter()
+            fn()
+            times[key].append(time.perf_counter() - t)
+    return {key: min(v) for key, v in times.items()}
 
 
 def scan_object(
@@ -149,13 +156,21 @@ def main() -> None:
     mujoco.mj_forward(model, data)
     captures: dict[str, float] = {}
     frames = {}
-    for backend in (DepthBackend.RAYCAST, DepthBackend.RENDER):
-        for noise in (True, False):
-            cam = DepthCamera(model, noise=KinectNoise(enabled=noise), backend=backend)
+    for noise in (True, False):
+        cams = {
+            backend: DepthCamera(model, noise=KinectNoise(enabled=noise), backend=backend)
+            for backend in (DepthBackend.RAYCAST, DepthBackend.RENDER)
+        }
+        for cam in cams.values():
             cam.capture(data, np.random.default_rng(0))  # the renderer's context is made once
-            captures[f"{backend.value}_{'noisy' if noise else 'perfect'}"] = best_time(
-                lambda cam=cam: cam.capture(data, np.random.default_rng(0)), args.repeats
-            )
+        # The two backends alternate, capture by capture, so that a machine whose speed drifts
+        # (a shared host) slows both alike; each backend's best time is kept.
+        best = interleaved_best_times(
+            {b: (lambda cam=cam: cam.capture(data, np.random.default_rng(0))) for b, cam in cams.items()},
+            args.repeats,
+        )
+        for backend, cam in cams.items():
+            captures[f"{backend.value}_{'noisy' if noise else 'perfect'}"] = best[backend]
             frames[(backend, noise)] = cam.capture(data, np.random.default_rng(0))
     agreement = {}
     for noise in (False, True):
