@@ -216,7 +216,7 @@ def test_outlier_removal_and_neighbours(rng: np.random.Generator) -> None:
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 10_000), st.integers(0, 2000), st.sampled_from([0.0, 0.01, 0.15]))
 def test_the_box_selections_are_the_array_expressions(seed: int, n: int, half: float) -> None:
-    from placebench.geometry.point_select import inside_box, within_ball, within_cube
+    from placebench.geometry.point_select import beyond, inside_box, within_ball, within_cube
 
     rng = np.random.default_rng(seed)
     pts = np.round(rng.uniform(-0.3, 0.3, (n, 3)), 2)  # on a grid: points on the boxes' faces
@@ -230,5 +230,7 @@ def test_the_box_selections_are_the_array_expressions(seed: int, n: int, half: f
     radius = 0.1 + half
     ball = np.flatnonzero(np.sum((pts - centre) ** 2, axis=1) < radius**2)
     np.testing.assert_array_equal(within_ball(pts, centre, radius), ball)
+    far = np.linalg.norm(pts - centre, axis=1) > radius
+    np.testing.assert_array_equal(beyond(pts, centre, radius), far)
     if n:  # a column-major cloud is taken as well
         np.testing.assert_array_equal(inside_box(np.asfortranarray(pts), lo, hi), want)

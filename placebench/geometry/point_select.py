@@ -2,12 +2,13 @@
 
 A head view is 100,000-150,000 points, and these tests written as NumPy array expressions
 (``np.all(np.abs(points - centre) <= half, axis=1)``, ``np.all((points >= lo) & (points <= hi),
-axis=1)``, ``np.sum((points - centre) ** 2, axis=1) < r2``) make two to four (N, 3) temporaries
-and a reduction along the short axis: 2-8 ms a view on this project's machines, for comparisons
-that cost a tenth of that. The kernels do the same IEEE operations in the same order (the squared
-distance adds as ``(dx^2 + dy^2) + dz^2``, the order NumPy sums a row of three in), so they
-select the same points (:mod:`placebench.compiled`; ``tests/test_geometry_tools.py`` holds the
-array expressions as the specification).
+axis=1)``, ``np.sum((points - centre) ** 2, axis=1) < r2``, ``np.linalg.norm(points - centre,
+axis=1) > r``) make two to four (N, 3) temporaries and a reduction along the short axis: 2-8 ms
+a view on this project's machines, for comparisons that cost a tenth of that. The kernels do the
+same IEEE operations in the same order (a row of three adds as ``(dx^2 + dy^2) + dz^2``, the
+order NumPy's sum and norm add it in), so they select the same points
+(:mod:`placebench.compiled`; ``tests/test_geometry_tools.py`` holds the array expressions as the
+specification).
 """
 
 from __future__ import annotations
@@ -60,6 +61,17 @@ def _within_ball(
     return np.flatnonzero(keep)
 
 
+@kernel("boolean[::1](float64[:, ::1], float64, float64, float64, float64)")
+def _beyond(
+    points: NDArray[np.float64], x: float, y: float, z: float, radius: float
+) -> NDArray[np.bool_]:  # pragma: no cover - compiled
+    out = np.empty(points.shape[0], dtype=np.bool_)
+    for i in range(points.shape[0]):
+        dx, dy, dz = points[i, 0] - x, points[i, 1] - y, points[i, 2] - z
+        out[i] = np.sqrt((dx * dx + dy * dy) + dz * dz) > radius
+    return out
+
+
 def _cloud(points: ArrayLike) -> NDArray[np.float64]:
     return np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
 
@@ -109,3 +121,18 @@ def within_ball(points: ArrayLike, centre: ArrayLike, radius: float) -> NDArray[
     """
     x, y, z = (float(v) for v in np.asarray(centre, dtype=np.float64).reshape(3))
     return _within_ball(_cloud(points), x, y, z, float(radius) ** 2)
+
+
+def beyond(points: ArrayLike, centre: ArrayLike, radius: float) -> NDArray[np.bool_]:
+    """Which points lie farther than ``radius`` from ``centre``.
+
+    Args:
+        points: Points, shape (N, 3), metres.
+        centre: The centre, shape (3,), metres.
+        radius: The distance, metres.
+
+    Returns:
+        Shape (N,): ``np.linalg.norm(points - centre, axis=1) > radius``.
+    """
+    x, y, z = (float(v) for v in np.asarray(centre, dtype=np.float64).reshape(3))
+    return _beyond(_cloud(points), x, y, z, float(radius))

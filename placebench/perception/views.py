@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from placebench.geometry.point_cloud import voxel_downsample
+from placebench.geometry.point_select import beyond
 from placebench.geometry.pose import Pose
 from placebench.geometry.ransac import Plane
 from placebench.perception.free_space import STANDING_BAND
@@ -46,7 +47,7 @@ def without_hands(robot: RobotInterface, pts: NDArray[np.float64]) -> NDArray[np
     """``pts`` without what lies within :data:`HAND_RADIUS` of either gripper's tool frame."""
     for side in Side:
         tool = robot.arm(side).tool_pose().position
-        pts = pts[np.linalg.norm(pts - tool, axis=1) > HAND_RADIUS]
+        pts = pts[beyond(pts, tool, HAND_RADIUS)]
     return pts
 
 
