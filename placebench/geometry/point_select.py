@@ -50,30 +50,24 @@ def _inside_box(
     return np.flatnonzero(keep)
 
 
-@kernel("int64[::1](float64[:, ::1], float64, float64, float64, float64)")
-def _within_ball(
-    points: NDArray[np.float64], x: float, y: float, z: float, r2: float
-) -> NDArray[np.int64]:  # pragma: no cover - compiled
-    keep = np.empty(points.shape[0], dtype=np.bool_)
+@kernel("float64[::1](float64[:, ::1], float64, float64, float64)")
+def _squared_distances(
+    points: NDArray[np.float64], x: float, y: float, z: float
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    out = np.empty(points.shape[0], dtype=np.float64)
     for i in range(points.shape[0]):
         dx, dy, dz = points[i, 0] - x, points[i, 1] - y, points[i, 2] - z
-        keep[i] = (dx * dx + dy * dy) + dz * dz < r2
-    return np.flatnonzero(keep)
-
-
-@kernel("boolean[::1](float64[:, ::1], float64, float64, float64, float64)")
-def _beyond(
-    points: NDArray[np.float64], x: float, y: float, z: float, radius: float
-) -> NDArray[np.bool_]:  # pragma: no cover - compiled
-    out = np.empty(points.shape[0], dtype=np.bool_)
-    for i in range(points.shape[0]):
-        dx, dy, dz = points[i, 0] - x, points[i, 1] - y, points[i, 2] - z
-        out[i] = np.sqrt((dx * dx + dy * dy) + dz * dz) > radius
+        out[i] = (dx * dx + dy * dy) + dz * dz
     return out
 
 
 def _cloud(points: ArrayLike) -> NDArray[np.float64]:
     return np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
+
+
+def _squared(points: ArrayLike, centre: ArrayLike) -> NDArray[np.float64]:
+    x, y, z = (float(v) for v in np.asarray(centre, dtype=np.float64).reshape(3))
+    return _squared_distances(_cloud(points), x, y, z)
 
 
 def within_cube(points: ArrayLike, centre: ArrayLike, half: float) -> NDArray[np.bool_]:
@@ -119,8 +113,7 @@ def within_ball(points: ArrayLike, centre: ArrayLike, radius: float) -> NDArray[
         Ascending, shape (M,): ``np.flatnonzero(np.sum((points - centre) ** 2, axis=1) <
         radius**2)``, ``radius**2`` taken as Python takes it.
     """
-    x, y, z = (float(v) for v in np.asarray(centre, dtype=np.float64).reshape(3))
-    return _within_ball(_cloud(points), x, y, z, float(radius) ** 2)
+    return np.flatnonzero(_squared(points, centre) < float(radius) ** 2)
 
 
 def beyond(points: ArrayLike, centre: ArrayLike, radius: float) -> NDArray[np.bool_]:
@@ -134,5 +127,4 @@ def beyond(points: ArrayLike, centre: ArrayLike, radius: float) -> NDArray[np.bo
     Returns:
         Shape (N,): ``np.linalg.norm(points - centre, axis=1) > radius``.
     """
-    x, y, z = (float(v) for v in np.asarray(centre, dtype=np.float64).reshape(3))
-    return _beyond(_cloud(points), x, y, z, float(radius))
+    return np.sqrt(_squared(points, centre)) > float(radius)  # IEEE sqrt: rounded as in the norm
