@@ -55,6 +55,8 @@ BUCKETS = (
         (
             "self_filter",
             "point_cloud",
+            "voxel_kernel",
+            "point_select",
             "pose.py:122",
             "views.py",
             "ransac",
