@@ -115,6 +115,12 @@ def test_the_noise_window_is_the_range_cut_applied_after_the_noise() -> None:
         np.testing.assert_array_equal(got, np.where((whole >= 0.8) & (whole <= 4.0), whole, 0.0))
 
 
+def test_the_noise_model_names_what_it_draws_from() -> None:
+    depth, cos = np.ones((4, 5)), np.ones((4, 5))
+    with pytest.raises(TypeError, match=r"numpy\.random\.Generator, got RandomState"):
+        KinectNoise().apply(depth, cos, np.random.RandomState(0))  # type: ignore[arg-type]
+
+
 def _noisy_by_arrays(noise: KinectNoise, depth: np.ndarray, normal: np.ndarray) -> np.ndarray:
     z = np.where(depth > 0, depth, 1.0)
     noisy = z + normal * noise.axial_sigma(z)

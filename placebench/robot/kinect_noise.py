@@ -82,6 +82,10 @@ class KinectNoise:
 
         Returns:
             The noisy depth, shape (H, W), 0 where the return is missing.
+
+        Raises:
+            TypeError: If ``rng`` is not a ``numpy.random.Generator`` (a legacy ``RandomState``
+                draws other numbers, and the compiled noise takes a Generator only).
         """
         lo, hi = window
         if not self.enabled:
@@ -90,6 +94,8 @@ class KinectNoise:
         # for bit as the array expressions, tests/test_depth_camera.py). Every pixel draws one
         # standard normal (inside the kernel), then one uniform, from the trial's generator, as
         # it always has.
+        if not isinstance(rng, np.random.Generator):  # the kernel draws from a Generator only
+            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         depth = np.ascontiguousarray(depth, dtype=np.float64)
         noisy = depth_kernels.noisy_depth(
             depth,
