@@ -65,9 +65,13 @@ def _cloud(points: ArrayLike) -> NDArray[np.float64]:
     return np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
 
 
-def _squared(points: ArrayLike, centre: ArrayLike) -> NDArray[np.float64]:
+def _coordinates(centre: ArrayLike) -> tuple[float, float, float]:
     x, y, z = (float(v) for v in np.asarray(centre, dtype=np.float64).reshape(3))
-    return _squared_distances(_cloud(points), x, y, z)
+    return x, y, z
+
+
+def _squared(points: ArrayLike, centre: ArrayLike) -> NDArray[np.float64]:
+    return _squared_distances(_cloud(points), *_coordinates(centre))
 
 
 def within_cube(points: ArrayLike, centre: ArrayLike, half: float) -> NDArray[np.bool_]:
@@ -81,8 +85,7 @@ def within_cube(points: ArrayLike, centre: ArrayLike, half: float) -> NDArray[np
     Returns:
         Shape (N,): ``np.all(np.abs(points - centre) <= half, axis=1)``.
     """
-    x, y, z = (float(v) for v in np.asarray(centre, dtype=np.float64).reshape(3))
-    return _within_cube(_cloud(points), x, y, z, float(half))
+    return _within_cube(_cloud(points), *_coordinates(centre), float(half))
 
 
 def inside_box(points: ArrayLike, lo: ArrayLike, hi: ArrayLike) -> NDArray[np.int64]:
