@@ -53,7 +53,10 @@ class OracleStablePose(StablePoseAlgorithm):
         if self._truth is None:
             raise StablePoseError("the oracle has no ground truth bound (call bind() first)")
         t = self._truth
-        verts = t.object_in_tool.transform_points(np.asarray(t.mesh.vertices))
+        # The true orientations, each plane pushed against the robot's own model (its hull), as
+        # Module 5 will set it down: against the true mesh, 4-6 mm smaller than a scan, the
+        # placer's descent check saw the model cut the surface (README, the oracle in the robot).
+        verts = np.asarray(model.hull.vertices)
         com = t.object_in_tool.transform_points(t.com)
         rot = t.object_in_tool.rotation
         out = []
