@@ -1,8 +1,14 @@
 """``oracle``: the object's ground-truth stable poses (the upper bound; reads ground truth).
 
-It needs the truth bound before use (:meth:`OracleStablePose.bind`): the object's true mesh, its
-true pose in the tool frame and its physics ground-truth stable poses. Only the judge's side of a
+It needs the truth bound before use (:meth:`OracleStablePose.bind`): the object's true pose in the
+tool frame, its true centre of mass and its physics ground-truth stable poses. Only the judge's side of a
 benchmark binds it; it is labelled ``oracle`` wherever results are reported.
+
+What it knows is which way the object rests (the true support normals, most probable first);
+each plane is pushed against the robot's own model of the object (its hull), the geometry Module
+5 sets down and checks the descent with. A scan is a few millimetres larger than the object, so
+planes against the true mesh cut the model, and the placer refused every candidate (README, the
+oracle in the robot).
 """
 
 from __future__ import annotations
@@ -10,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
 
 from placebench.geometry.pose import Pose
 from placebench.perception.object_model import ObjectModel
@@ -24,13 +29,11 @@ class OracleTruth:
     """What the oracle knows.
 
     Attributes:
-        mesh: The true mesh, object frame.
         object_in_tool: The object's true pose in the tool frame.
         com: The true centre of mass, object frame.
         poses: Ground-truth stable poses.
     """
 
-    mesh: trimesh.Trimesh
     object_in_tool: Pose
     com: np.ndarray
     poses: tuple[StablePoseTruth, ...]
