@@ -166,7 +166,7 @@ def test_oracle_needs_truth_and_uses_it() -> None:
         StablePoseTruth(np.array([0.0, 0.0, -1.0]), np.array([1.0, 0, 0, 0]), 0.01, 0.6),
         StablePoseTruth(np.array([0.0, 0.0, 1.0]), np.array([0.0, 1, 0, 0]), 0.01, 0.4),
     )
-    oracle.bind(OracleTruth(Pose.from_arrays(np.zeros(3)), np.zeros(3), truth))
+    oracle.bind(OracleTruth(box, Pose.from_arrays(np.zeros(3)), np.zeros(3), truth))
     poses = oracle.compute(model, GripperModel.none())
     np.testing.assert_allclose(poses[0].normal, [0, 0, 1], atol=1e-9)  # pushing into the object
 
@@ -175,16 +175,17 @@ def test_the_oracles_plane_is_pushed_against_the_robots_model_not_the_true_mesh(
     """A scan is larger than the object: the plane must not cut the model Module 5 sets down."""
     from placebench.scene.ground_truth import StablePoseTruth
 
-    scanned = trimesh.creation.box(extents=[0.06, 0.09, 0.03])  # a 5 x 8 x 2 cm box, scanned 5 mm large
+    box = trimesh.creation.box(extents=[0.05, 0.08, 0.02])
+    scanned = trimesh.creation.box(extents=[0.06, 0.09, 0.03])  # the box scanned 5 mm large
     model = _model(scanned)
     truth = (StablePoseTruth(np.array([0.0, 0.0, -1.0]), np.array([1.0, 0, 0, 0]), 0.01, 1.0),)
     oracle = OracleStablePose()
-    oracle.bind(OracleTruth(Pose.from_arrays(np.zeros(3)), np.zeros(3), truth))
+    oracle.bind(OracleTruth(box, Pose.from_arrays(np.zeros(3)), np.zeros(3), truth))
     pose = oracle.compute(model, GripperModel.none())[0]
     np.testing.assert_allclose(pose.normal, [0, 0, 1], atol=1e-9)  # the true face
     heights = np.asarray(model.hull.vertices) @ pose.normal + pose.offset
     assert float(heights.min()) == pytest.approx(0.0, abs=1e-9)  # touches the model, cuts none
-    assert pose.offset == pytest.approx(0.015, abs=1e-6)  # the scan's face (the true one: 0.01)
+    assert pose.offset == pytest.approx(0.015, abs=1e-6)  # the scan's face, not the mesh's 0.01
 
 
 def test_registry_knows_the_built_ins() -> None:

@@ -90,7 +90,7 @@ def check_prediction(
         rng: The judge's generator (the set-down yaw).
     """
     if isinstance(algorithm, OracleStablePose):
-        algorithm.bind(OracleTruth(given.object_in_tool, obj.com, truth))
+        algorithm.bind(OracleTruth(obj.mesh, given.object_in_tool, obj.com, truth))
     t = time.perf_counter()
     try:
         poses = algorithm.compute(given.model, given.gripper)

@@ -121,7 +121,7 @@ class StageJudge:
         self.row["scan_views_skipped"] = len(scan.skipped_views)
         held = self.world.scene.held
         if isinstance(self._stable_pose, OracleStablePose) and held is not None:
-            self._stable_pose.bind(OracleTruth(self.object_in_tool, held.com, stable_poses(held)))
+            self._stable_pose.bind(OracleTruth(held.mesh, self.object_in_tool, held.com, stable_poses(held)))
 
     def _predicted(self, pose: StablePose) -> None:
         held = self.world.scene.held

@@ -1,14 +1,15 @@
 """``oracle``: the object's ground-truth stable poses (the upper bound; reads ground truth).
 
-It needs the truth bound before use (:meth:`OracleStablePose.bind`): the object's true pose in the
-tool frame, its true centre of mass and its physics ground-truth stable poses. Only the judge's side of a
-benchmark binds it; it is labelled ``oracle`` wherever results are reported.
+It needs the truth bound before use (:meth:`OracleStablePose.bind`): the object's true mesh, its
+true pose in the tool frame, its true centre of mass and its physics ground-truth stable poses.
+Only the judge's side of a benchmark binds it; it is labelled ``oracle`` wherever results are
+reported.
 
-What it knows is which way the object rests (the true support normals, most probable first);
-each plane is pushed against the robot's own model of the object (its hull), the geometry Module
-5 sets down and checks the descent with. A scan is a few millimetres larger than the object, so
-planes against the true mesh cut the model, and the placer refused every candidate (README, the
-oracle in the robot).
+What it knows is which way the object rests: the true support normals, most probable first, of
+the faces whose true plane spares the gripper. Each plane it returns is pushed against the
+robot's own model of the object (its hull), the geometry Module 5 sets down and checks the
+descent with. A scan is a few millimetres larger than the object, so planes against the true
+mesh cut the model, and the placer refused every candidate (README, the oracle in the robot).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import trimesh
 
 from placebench.geometry.pose import Pose
 from placebench.perception.object_model import ObjectModel
@@ -29,11 +31,13 @@ class OracleTruth:
     """What the oracle knows.
 
     Attributes:
+        mesh: The true mesh, object frame.
         object_in_tool: The object's true pose in the tool frame.
         com: The true centre of mass, object frame.
         poses: Ground-truth stable poses.
     """
 
+    mesh: trimesh.Trimesh
     object_in_tool: Pose
     com: np.ndarray
     poses: tuple[StablePoseTruth, ...]
@@ -56,15 +60,20 @@ class OracleStablePose(StablePoseAlgorithm):
         if self._truth is None:
             raise StablePoseError("the oracle has no ground truth bound (call bind() first)")
         t = self._truth
-        # The true orientations, each plane pushed against the robot's own model (its hull), as
-        # Module 5 will set it down: against the true mesh, 4-6 mm smaller than a scan, the
-        # placer's descent check saw the model cut the surface (README, the oracle in the robot).
-        verts = np.asarray(model.hull.vertices)
+        # Which faces: the true ones whose plane, against the true mesh, spares the gripper (the
+        # table meets the real object). How to set each down: its plane pushed against the
+        # robot's own model (its hull), which Module 5 places and checks the descent with; a scan
+        # is 4-6 mm larger than the object, and planes on the true mesh cut it, so the placer
+        # refused every candidate (README, the oracle in the robot).
+        true_verts = t.object_in_tool.transform_points(np.asarray(t.mesh.vertices))
+        seen = np.asarray(model.hull.vertices)
         com = t.object_in_tool.transform_points(t.com)
         rot = t.object_in_tool.rotation
         out = []
         for p in sorted(t.poses, key=lambda p: -p.probability):
-            pose = make_pose(verts, rot @ (-p.support_normal), com, p.probability)
-            if pose is not None and gripper.spared_by(pose.normal, pose.offset):
-                out.append(pose)
+            normal = rot @ (-p.support_normal)
+            true_pose = make_pose(true_verts, normal, com, p.probability)
+            if true_pose is None or not gripper.spared_by(true_pose.normal, true_pose.offset):
+                continue
+            out.append(make_pose(seen, normal, com, p.probability) or true_pose)
         return out
