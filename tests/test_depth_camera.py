@@ -131,16 +131,22 @@ def test_bad_image_size_is_refused(scene_model: mujoco.MjModel) -> None:
         DepthCamera(scene_model, 1, 100)
 
 
+def _quantized_by_the_formulas(noise: KinectNoise, depth: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """Axial noise from the standard normals ``normal``, then disparity quantization (the reference)."""
+    z = np.where(depth > 0, depth, 1.0)
+    noisy = z + normal * noise.axial_sigma(z)
+    fb = noise.focal_px * noise.baseline
+    disparity = np.round(fb / np.maximum(noisy, 1e-3) / noise.subpixel) * noise.subpixel
+    return fb / np.maximum(disparity, noise.subpixel)
+
+
 def _noise_by_the_formulas(
     noise: KinectNoise, depth: np.ndarray, cos_incidence: np.ndarray, rng: np.random.Generator
 ) -> np.ndarray:
     """The noise model written as its docstrings say, one array per step (the reference)."""
     valid = depth > 0
     z = np.where(valid, depth, 1.0)
-    noisy = z + rng.normal(size=z.shape) * noise.axial_sigma(z)
-    fb = noise.focal_px * noise.baseline
-    disparity = np.round(fb / np.maximum(noisy, 1e-3) / noise.subpixel) * noise.subpixel
-    noisy = fb / np.maximum(disparity, noise.subpixel)
+    noisy = _quantized_by_the_formulas(noise, depth, rng.normal(size=z.shape))
     keep_p = np.ones(z.shape)
     grazing = cos_incidence < math.cos(noise.grazing_start)
     angle = np.arccos(np.clip(cos_incidence[grazing], 0.0, 1.0))

@@ -121,14 +121,6 @@ def test_the_noise_model_names_what_it_draws_from() -> None:
         KinectNoise().apply(depth, cos, np.random.RandomState(0))  # type: ignore[arg-type]
 
 
-def _noisy_by_arrays(noise: KinectNoise, depth: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    z = np.where(depth > 0, depth, 1.0)
-    noisy = z + normal * noise.axial_sigma(z)
-    fb = noise.focal_px * noise.baseline
-    disparity = np.round(fb / np.maximum(noisy, 1e-3) / noise.subpixel) * noise.subpixel
-    return fb / np.maximum(disparity, noise.subpixel)
-
-
 @pytest.mark.parametrize("bits", [np.random.PCG64, np.random.MT19937, np.random.Philox, np.random.SFC64])
 def test_the_noise_kernel_draws_numpys_normals_and_leaves_the_generator_as_numpy_would(
     bits: type[np.random.BitGenerator],
@@ -150,7 +142,9 @@ def test_the_noise_kernel_draws_numpys_normals_and_leaves_the_generator_as_numpy
     normal = numpys.standard_normal(size=depth.shape)
     # The ziggurat's tail (|x| > 3.654, drawn with log1p) is exercised, not only its boxes.
     assert np.count_nonzero(np.abs(normal) > 3.6541528853610088) > 10
-    np.testing.assert_array_equal(got, _noisy_by_arrays(noise, depth, normal))
+    from tests.test_depth_camera import _quantized_by_the_formulas
+
+    np.testing.assert_array_equal(got, _quantized_by_the_formulas(noise, depth, normal))
     np.testing.assert_array_equal(ours.random(1000), numpys.random(1000))  # left where NumPy's is
 
 

@@ -60,11 +60,8 @@ class OracleStablePose(StablePoseAlgorithm):
         if self._truth is None:
             raise StablePoseError("the oracle has no ground truth bound (call bind() first)")
         t = self._truth
-        # Which faces: the true ones whose plane, against the true mesh, spares the gripper (the
-        # table meets the real object). How to set each down: its plane pushed against the
-        # robot's own model (its hull), which Module 5 places and checks the descent with; a scan
-        # is 4-6 mm larger than the object, and planes on the true mesh cut it, so the placer
-        # refused every candidate (README, the oracle in the robot).
+        # Faces chosen on the true mesh (the table meets the real object), set down on the
+        # robot's model (the module's docstring says why).
         true_verts = t.object_in_tool.transform_points(np.asarray(t.mesh.vertices))
         seen = np.asarray(model.hull.vertices)
         com = t.object_in_tool.transform_points(t.com)
