@@ -25,7 +25,7 @@ def test_no_writable_cache_compiles_without_one(
     monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
 ) -> None:
     # As on a read-only install run by a user without a writable home: no locator finds a place.
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # renamed in Numba 0.61
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # _CacheImpl in older Numbas
     monkeypatch.setattr(impl, "_locator_classes", [])
     with caplog.at_level(logging.WARNING, logger="placebench.compiled"):
         compiled = kernel("float64(float64)")(_twice)
