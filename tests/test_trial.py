@@ -85,6 +85,23 @@ def test_an_object_the_gripper_drops() -> None:
     assert (row["failure_stage"], row["failure_reason"]) == ("model_object", "dropped_in_transit")
 
 
+def test_an_object_lost_during_the_search_is_the_search_s_failure() -> None:
+    row = trial(0, choices=(f"find_surface={SCENARIOS}:ClumsyFinder",)).row
+    assert (row["failure_stage"], row["failure_reason"]) == ("find_surface", "dropped_in_transit")
+    assert "surface search" in row["message"]
+    assert row["surface_detection"] is True  # the search found the table; the hand is what failed
+    assert row["placing"] is False
+    assert "base_approach" not in row  # the drive never started
+
+
+def test_an_object_lost_during_the_drive_is_the_drive_s_failure() -> None:
+    row = trial(0, choices=(f"approach={SCENARIOS}:ClumsyApproach",)).row
+    assert (row["failure_stage"], row["failure_reason"]) == ("approach", "dropped_in_transit")
+    assert "drive" in row["message"]
+    assert row["base_approach"] is True  # the base reached its goal
+    assert row["placing"] is False
+
+
 def test_a_pose_that_topples() -> None:
     row = trial(0, choices=(f"stable_pose={SCENARIOS}:ToppledPose",)).row
     assert row["stable_pose"] is False  # the robot-free check sees it too

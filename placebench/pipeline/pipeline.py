@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import logging
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -184,6 +185,7 @@ class Pipeline:
             Stage.FIND_SURFACE,
             a.find_surface,
             lambda: self._find_surface(robot, context, rngs[Stage.FIND_SURFACE]),
+            self._holding(robot, side, "surface search"),
         )
         if search is None:
             return result()
@@ -193,7 +195,10 @@ class Pipeline:
         products["context"] = context
         # Stage 4.
         approach = stage(
-            Stage.APPROACH, a.approach, lambda: self._approach(robot, surface, context, rngs[Stage.APPROACH])
+            Stage.APPROACH,
+            a.approach,
+            lambda: self._approach(robot, surface, context, rngs[Stage.APPROACH]),
+            self._holding(robot, side, "drive"),
         )
         if approach is None:
             return result()
@@ -238,6 +243,7 @@ class Pipeline:
                 Stage.APPROACH,
                 a.approach,
                 lambda: self._approach(robot, surface, context, rngs[Stage.APPROACH]),
+                self._holding(robot, side, "drive"),
             )
             if approach is None:
                 return result()
@@ -247,6 +253,23 @@ class Pipeline:
         return result()
 
     # -- the stages -------------------------------------------------------------------------------
+
+    @staticmethod
+    def _holding(robot: RobotInterface, side: Side, what: str) -> Callable[[], None]:
+        """The check after a stage that carries the object: both pads still feel it.
+
+        A grip that creeps open during the search or the drive is that stage's failure
+        (``dropped_in_transit``), not the place stage's, which would find the hand empty.
+        """
+
+        def check() -> None:
+            if not robot.gripper(side).state().in_contact:
+                raise StageError(
+                    FailureReason.DROPPED_IN_TRANSIT,
+                    f"the {side.value} gripper lost the object during the {what}",
+                )
+
+        return check
 
     @staticmethod
     def _prepare(robot: RobotInterface, side: Side) -> NDArray[np.float64]:

@@ -45,6 +45,9 @@ class StageRecord:
         success: Whether it produced its output.
         failure: Why not (None on success).
         message: What happened.
+        judged: Whether a failed stage had first handed its product to the observer: a check
+            after it failed (the hand found empty at the end of a search or a drive), so the
+            stage's metric is its product's verdict and the failure is the trial's.
     """
 
     stage: Stage
@@ -54,6 +57,7 @@ class StageRecord:
     success: bool
     failure: FailureReason | None = None
     message: str = ""
+    judged: bool = False
 
 
 @dataclass(frozen=True)

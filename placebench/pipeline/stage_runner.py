@@ -45,8 +45,18 @@ class StageRunner:
         self.stop_before = stop_before
         self.records: list[StageRecord] = []
 
-    def run(self, which: Stage, name: str, body: Callable[[], Any]) -> Any:
+    def run(
+        self, which: Stage, name: str, body: Callable[[], Any], after: Callable[[], None] | None = None
+    ) -> Any:
         """Runs ``body`` as stage ``which`` (plug-in ``name``, "" for a fixed stage).
+
+        Args:
+            which: The stage.
+            name: Its plug-in's name ("" for a fixed stage).
+            body: The stage itself; returns its product or raises.
+            after: A check run once the product has been judged (the grip at the end of a
+                search or a drive). A :class:`StageError` from it fails the
+                stage; its record then says ``judged``, and the product keeps its verdict.
 
         Returns:
             Its product, or None where it failed or is ``stop_before`` (each caller then ends
@@ -74,11 +84,26 @@ class StageRunner:
                 + "".join(traceback.format_exception(exc, limit=-3)).replace("\n", " ")[-600:]
             )
             logger.error("%s raised", which.value, exc_info=True)
+        wall, sim = time.perf_counter() - wall0, robot.time - sim0  # the judge's time is not the stage's
+        judged = False
+        if failure is None and self.observer is not None:
+            self.observer(which, value)
+            judged = True
+        if failure is None and after is not None:
+            try:
+                after()
+            except StageError as exc:
+                failure, message = exc.reason, exc.message
         record = StageRecord(
-            which, name, time.perf_counter() - wall0, robot.time - sim0, failure is None, failure, message
+            which,
+            name,
+            wall,
+            sim,
+            failure is None,
+            failure,
+            message,
+            judged=judged and failure is not None,
         )
         self.records.append(record)
         log_end(record, value)
-        if failure is None and self.observer is not None:
-            self.observer(which, value)
         return value if failure is None else None

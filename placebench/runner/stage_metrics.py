@@ -101,11 +101,18 @@ class StageJudge:
             self.row["recovery"] = product.message
 
     def failed(self, record: StageRecord) -> None:
-        """A stage ended with a failure: its metric is False (a surface search's "none" is judged)."""
+        """A stage ended with a failure: its metric is False (a surface search's "none" is judged).
+
+        A stage that ended with its product and then found the hand empty (``record.judged``)
+        keeps its product's verdict: the search found the surface, or the base reached its goal,
+        and the trial fails there with ``dropped_in_transit``.
+        """
         if record.stage is Stage.RECOVER:
             self.row["recovery"] = f"{record.failure.value if record.failure else ''}: {record.message}"[:300]
         metric = STAGE_METRIC.get(record.stage)
         if metric is None or (self.picked_up and record.stage in _FIRST_RUN_ONLY):
+            return
+        if record.judged:  # its product was judged; the hand was found empty after it
             return
         if record.stage is Stage.FIND_SURFACE and record.failure in _ANSWERS:
             self._found(None)

@@ -50,6 +50,28 @@ class ClumsyModeller(MultiviewModeller):
         return result
 
 
+class ClumsyFinder(RansacSurfaceFinder):
+    """``ransac``, then lets go of the object: the hand is empty when the search ends."""
+
+    def run(self, robot: RobotInterface, context: StageContext, rng: np.random.Generator) -> SurfaceSearch:
+        result = super().run(robot, context, rng)
+        robot.gripper(context.side).open()
+        robot.wait(0.5)
+        return result
+
+
+class ClumsyApproach(ClosestPointApproach):
+    """``closest-point``, then lets go of the object: the hand is empty when the base stops."""
+
+    def run(
+        self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
+    ) -> ApproachResult:
+        result = super().run(robot, surface, context, rng)
+        robot.gripper(context.side).open()
+        robot.wait(0.5)
+        return result
+
+
 class ToppledPose(StablePoseAlgorithm):
     """The thesis's best face tilted by 35 deg: the object is set down on an edge and topples."""
 
