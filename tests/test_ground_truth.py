@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from placebench.geometry.pose import Pose
-from placebench.scene.ground_truth import compute_stable_poses, quaternion_for_normal
+from placebench.scene import physics_world
+from placebench.scene.ground_truth import compute_stable_poses, file_name, quaternion_for_normal
 from placebench.scene.object_definition import ObjectClass, ObjectDefinition
 from placebench.scene.physical_object import build_physical
 
@@ -40,3 +42,17 @@ def test_a_lying_cylinder_rolls_and_is_not_stable() -> None:
     )
     poses = compute_stable_poses(can, np.random.default_rng(0), drops=8)
     assert {round(float(p.support_normal[2])) for p in poses} == {-1, 1}
+
+
+def test_the_cache_file_changes_with_the_scene_s_physics_options(monkeypatch: pytest.MonkeyPatch) -> None:
+    box = build_physical(ObjectDefinition("b", ObjectClass.SIMPLE, "box", {"x": 0.04, "y": 0.06, "z": 0.08}))
+    now = file_name(box)
+    written = physics_world._option_xml()
+    other = written.replace("<option ", '<option noslip_iterations="3" ')
+    assert other != written
+    monkeypatch.setattr(physics_world, "_option_xml", lambda: other)
+    assert file_name(box) != now  # drops under other physics are another ground truth
+    relaid = written.replace("<option ", "<option\n      ").replace("\n    <flag", "<flag")
+    assert relaid != written
+    monkeypatch.setattr(physics_world, "_option_xml", lambda: relaid)
+    assert file_name(box) == now  # the layout of scene.xml is not physics

@@ -24,7 +24,7 @@ from placebench.atomic_io import atomic_write
 from placebench.constants import SETTLE
 from placebench.scene.decomposition import user_cache_dir
 from placebench.scene.physical_object import PhysicalObject
-from placebench.scene.physics_world import physics_only_spec
+from placebench.scene.physics_world import options_digest, physics_only_spec
 from placebench.sim.settle import SettleMonitor
 
 #: Version of the ground-truth procedure; part of the cache key.
@@ -311,8 +311,13 @@ def _from_json(text: str) -> tuple[StablePoseTruth, ...] | None:
 
 
 def file_name(obj: PhysicalObject, seed: int = 0) -> str:
-    """The cache file of an object's ground truth (its physics fingerprint, version and seed)."""
-    return f"{obj.fingerprint()}-v{GROUND_TRUTH_VERSION}-s{seed}.json"
+    """The cache file of an object's ground truth.
+
+    Keyed by the object's physics fingerprint, the scene's physics options
+    (:func:`~placebench.scene.physics_world.options_digest`: a change of ``impratio`` drops
+    the objects differently), the procedure's version and the seed.
+    """
+    return f"{obj.fingerprint()}-p{options_digest()}-v{GROUND_TRUTH_VERSION}-s{seed}.json"
 
 
 def cached_stable_poses(

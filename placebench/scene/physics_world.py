@@ -10,6 +10,7 @@ judge's robot-free world behaves as the trial's table does.
 from __future__ import annotations
 
 import functools
+import hashlib
 import xml.etree.ElementTree as ET
 
 import mujoco
@@ -21,6 +22,15 @@ from placebench.robot.model import scene_xml
 def _option_xml() -> str:
     option = ET.parse(scene_xml()).getroot().find("option")
     return "" if option is None else ET.tostring(option, encoding="unicode")
+
+
+def options_digest() -> str:
+    """A short hash of ``scene.xml``'s ``<option>`` element: the key of a cache of physics results.
+
+    The element is hashed in canonical form, so attribute order and layout do not count.
+    """
+    canonical = ET.canonicalize(_option_xml(), strip_text=True)
+    return hashlib.sha256(canonical.encode()).hexdigest()[:12]
 
 
 #: The options benchmark version 1's physics-only worlds took from ``scene.xml``.
