@@ -162,3 +162,16 @@ def test_a_goal_whose_every_way_sweeps_what_was_seen_is_passed_over_for_one_that
     robot = _Robot()
     assert RoomApproach._drive(robot, [ahead], np.zeros((0, 2)), _Carried()) == ahead  # type: ignore[arg-type]
     assert robot.base.goals[-1] == ahead
+
+
+def test_after_the_look_a_room_goal_whose_every_way_sweeps_is_not_driven_to_the_base_stays() -> None:
+    """From a stand-off goal already reached, a better goal is driven to only by a clear way."""
+    ahead = PlanarPose(2.0, 0.0, 0.0)  # every way there passes the thing at (1, 0)
+    robot = _Robot()
+    here = robot.base.pose()
+    assert RoomApproach()._move_for_room(robot, [ahead], np.zeros((0, 2)), _Carried(), here) == here  # type: ignore[arg-type]
+    assert robot.base.at == here  # backed out to its turning point and drove straight back in
+    assert ahead not in robot.base.goals
+    aside = PlanarPose(0.0, 2.0, math.pi / 2)
+    robot = _Robot()
+    assert RoomApproach()._move_for_room(robot, [ahead, aside], np.zeros((0, 2)), _Carried(), here) == aside  # type: ignore[arg-type]

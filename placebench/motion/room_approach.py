@@ -247,8 +247,7 @@ class RoomApproach(Approacher):
         updated = self.look_again(robot, surface, rng)
         goals = room_plan(updated, footprints, first, robot.base.pose(), side)
         if goals:
-            robot.base.go_to(turning_point(robot.base.pose()))
-            goal = self._drive(robot, goals, obstacles, carried)
+            goal = self._move_for_room(robot, goals, obstacles, carried, first)
         return arrival(robot, goal, robot.base.pose().distance_to(here) < SKIP_DISTANCE, surface, updated)
 
     def look_again(self, robot: RobotInterface, surface: Surface, rng: np.random.Generator) -> Surface:
@@ -259,6 +258,37 @@ class RoomApproach(Approacher):
             fs = fs.seen_again(surface.plane, capture_cloud(robot, self._self_model, fs.resolution / 2))
         return replace(surface, free_space=fs)
 
+    def _move_for_room(
+        self,
+        robot: RobotInterface,
+        goals: list[PlanarPose],
+        obstacles: NDArray[np.float64],
+        carried: CarriedCheck | None,
+        here: PlanarPose,
+    ) -> PlanarPose:
+        """Drives from ``here`` (a stand-off goal reached) to the first room goal with a clear way.
+
+        Where none has one (no path, or every way sweeps what was seen), the base drives back in
+        to where it stood and stays: the placer tries from a goal already reached rather than
+        the base being driven through what it saw (``full`` 154: a flashlight's base, driven
+        all the same to a goal between a drum and a cabinet, struck them and stopped 0.4 m short).
+
+        Returns:
+            The goal driven to, or ``here``.
+        """
+        stood = robot.base.pose()
+        back = turning_point(stood)
+        robot.base.go_to(back)
+        try:
+            return self._drive(robot, goals, obstacles, carried, force=False)
+        except BasePathError as exc:
+            logger.info("no room goal has a clear way (%s): back to where the base stood", exc)
+        if already_at(robot.base.pose(), back):
+            robot.base.go_to(stood)  # straight back in, the way it came out
+        else:
+            drive_in(robot, here, obstacles, direct=True, carried=carried)
+        return here
+
     @staticmethod
     def _drive(
         robot: RobotInterface,
@@ -266,6 +296,7 @@ class RoomApproach(Approacher):
         obstacles: NDArray[np.float64],
         carried: CarriedCheck | None = None,
         refused: list[PlanarPose] | None = None,
+        force: bool = True,
     ) -> PlanarPose:
         """Drives in (:func:`~placebench.motion.approach.drive_in`) to the first of ``goals`` with a path.
 
@@ -274,7 +305,7 @@ class RoomApproach(Approacher):
         through what was seen however it is driven (``full`` 78, 166 and 177 drove such legs into
         a shelf); where every other goal fails too, the first goal passed over (``refused``
         first: goals passed over before) is driven to all the same (the checks' margins are
-        cautious, and the approach does not fail for them).
+        cautious, and the approach does not fail for them), unless ``force`` is False.
 
         Returns:
             The goal driven to.
@@ -304,6 +335,8 @@ class RoomApproach(Approacher):
                 error = exc
                 continue
             return goal
+        if not force:
+            raise error if not refused else SweepsSeenError("every way to a goal sweeps what was seen")
         for goal in refused:
             try:
                 drive_in(robot, goal, obstacles, direct=goal is refused[0], carried=carried)
