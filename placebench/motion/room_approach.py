@@ -23,7 +23,9 @@ stands within the stand-off clearance of other furniture), it drives to a goal b
 so far, else before the middle of another edge of the outline (:func:`edge_goals`), and goes on
 from there as from the ``closest-point`` goal. A goal where the carried object would stand in
 what was seen (:class:`~placebench.motion.carried_sweep.CarriedCheck`) is passed over for the
-next; where every other fails, the first passed over is driven to all the same.
+next; where every other fails, the first passed over is driven to all the same on the way to a
+first stand-off, but not after the look: a base that stands at a goal it reached stays there
+rather than drive a way that sweeps what it saw (:meth:`RoomApproach._move_for_room`).
 """
 
 from __future__ import annotations
