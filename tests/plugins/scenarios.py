@@ -38,6 +38,12 @@ class StayPut(Approacher):
         return ApproachResult(robot.base.pose(), True, 0.0, 0.0, True)
 
 
+def _let_go(robot: RobotInterface, side: Side) -> None:
+    """Opens ``side``'s gripper and waits for the object to fall out."""
+    robot.gripper(side).open()
+    robot.wait(0.5)
+
+
 class ClumsyModeller(MultiviewModeller):
     """Scans, then lets go of the object."""
 
@@ -45,8 +51,7 @@ class ClumsyModeller(MultiviewModeller):
 
     def run(self, robot: RobotInterface, side: Side, rng: np.random.Generator) -> ScanResult:
         result = super().run(robot, side, rng)
-        robot.gripper(side).open()
-        robot.wait(0.5)
+        _let_go(robot, side)
         return result
 
 
@@ -55,8 +60,7 @@ class ClumsyFinder(RansacSurfaceFinder):
 
     def run(self, robot: RobotInterface, context: StageContext, rng: np.random.Generator) -> SurfaceSearch:
         result = super().run(robot, context, rng)
-        robot.gripper(context.side).open()
-        robot.wait(0.5)
+        _let_go(robot, context.side)
         return result
 
 
@@ -67,8 +71,7 @@ class ClumsyApproach(ClosestPointApproach):
         self, robot: RobotInterface, surface: Surface, context: StageContext, rng: np.random.Generator
     ) -> ApproachResult:
         result = super().run(robot, surface, context, rng)
-        robot.gripper(context.side).open()
-        robot.wait(0.5)
+        _let_go(robot, context.side)
         return result
 
 
