@@ -83,6 +83,7 @@ def test_a_table_out_of_reach() -> None:
 def test_an_object_the_gripper_drops() -> None:
     row = trial(0, choices=(f"model_object={SCENARIOS}:ClumsyModeller",)).row
     assert (row["failure_stage"], row["failure_reason"]) == ("model_object", "dropped_in_transit")
+    assert "way back from the scan" in row["message"]
 
 
 def test_an_object_lost_during_the_search_is_the_search_s_failure() -> None:

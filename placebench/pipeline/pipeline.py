@@ -258,8 +258,9 @@ class Pipeline:
     def _holding(robot: RobotInterface, side: Side, what: str) -> Callable[[], None]:
         """The check after a stage that carries the object: both pads still feel it.
 
-        A grip that creeps open during the search or the drive is that stage's failure
-        (``dropped_in_transit``), not the place stage's, which would find the hand empty.
+        A grip that creeps open on the way back from the scan, during the search or during the
+        drive is that stage's failure (``dropped_in_transit``), not the next stage's, which would
+        find the hand empty.
         """
 
         def check() -> None:
@@ -290,8 +291,7 @@ class Pipeline:
             raise StageError(FailureReason.MODEL_FAILED, str(exc)) from None
         check_scan(scan)
         robot.arm(side).move_to(q_carry)  # back to carrying, close to the body
-        if not robot.gripper(side).state().in_contact:
-            raise StageError(FailureReason.DROPPED_IN_TRANSIT, "the object slipped out after the scan")
+        self._holding(robot, side, "way back from the scan")()
         return scan
 
     def _stable_pose(self, robot: RobotInterface, side: Side, model: ObjectModel) -> list[StablePose]:

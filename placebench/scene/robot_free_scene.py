@@ -50,4 +50,4 @@ def robot_free_scene(
     model = compile_spec(spec)
     no_robot = {"side": None, "grasp": None, "surfaces": (), "non_surfaces": (), "furniture": ()}
     truth = scene_truth(cfg, trial, seed0, definition, scale, **no_robot)
-    return TrialScene(spec.to_xml(), model, truth, held)
+    return TrialScene(spec, model, truth, held)

@@ -303,4 +303,4 @@ def _draw_scene(
         clutter_level=level,
         clutter_coverage=coverage,
     )
-    return TrialScene(spec.to_xml(), model, truth, held)
+    return TrialScene(spec, model, truth, held)

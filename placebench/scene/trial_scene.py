@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import mujoco
 import numpy as np
@@ -92,16 +93,26 @@ class TrialScene:
     """A generated trial scene.
 
     Attributes:
-        xml: The scene's MJCF, with the ``start`` keyframe (deterministic text).
+        spec: The spec the model was compiled from (with the ``start`` keyframe); not changed
+            after generation.
         model: The compiled model.
         truth: Ground truth for the judge.
         held: The held object's physical model (None in robot-free suites without one).
     """
 
-    xml: str
+    spec: mujoco.MjSpec = field(repr=False)
     model: mujoco.MjModel
     truth: SceneTruth
     held: PhysicalObject | None
+
+    @cached_property
+    def xml(self) -> str:
+        """The scene's MJCF, with the ``start`` keyframe (deterministic text).
+
+        Written on first use only: a trial never needs it (``placebench scene`` and the tests
+        do), and writing it costs about 60 ms of a robot trial's 2-3 s.
+        """
+        return str(self.spec.to_xml())
 
 
 def scene_truth(
