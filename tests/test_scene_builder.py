@@ -92,7 +92,8 @@ def test_same_seed_same_xml_different_trials_differ() -> None:
 def test_the_mjcf_text_is_written_only_when_asked() -> None:
     scene = generate_scene(load_suite("basic"), 0)
     assert "xml" not in vars(scene)  # a trial never needs the text (about 60 ms a scene)
-    assert scene.xml.startswith("<mujoco") and "xml" in vars(scene)
+    assert scene.xml.startswith("<mujoco")
+    assert "xml" in vars(scene)
     assert scene.xml is scene.xml  # written once
 
 

@@ -8,6 +8,7 @@ tomato soup can in the left.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -16,7 +17,8 @@ from placebench.constants import BENCHMARK_VERSION
 from placebench.pipeline.algorithms import Algorithms
 from placebench.robot.depth_render import gl_available
 from placebench.runner.trial import run_trial
-from placebench.runner.trial_spec import ERROR, FAILURE, SUCCESS, TrialResult, TrialSpec
+from placebench.runner.trial_spec import ERROR, FAILURE, SUCCESS, ArtifactPolicy, TrialResult, TrialSpec
+from placebench.sim.recording import Recording
 
 SCENARIOS = "tests.plugins.scenarios"
 
@@ -93,6 +95,20 @@ def test_an_object_lost_during_the_search_is_the_search_s_failure() -> None:
     assert row["surface_detection"] is True  # the search found the table; the hand is what failed
     assert row["placing"] is False
     assert "base_approach" not in row  # the drive never started
+
+
+def test_a_stage_failed_after_its_product_was_judged_has_one_end_in_the_recording(tmp_path: Path) -> None:
+    cfg = load_suite("basic")
+    algorithms = Algorithms().with_choices((f"find_surface={SCENARIOS}:ClumsyFinder",))
+    spec = TrialSpec(cfg, 0, 0, algorithms, record=ArtifactPolicy.ALL, run_dir=str(tmp_path))
+    row = run_trial(spec).row
+    events = Recording.load(tmp_path / row["recording"]).events
+    ends = [e for e in events if e.label == "find_surface end"]
+    assert len(ends) == 1  # not an ok end from the judge and a failed one after the grip check
+    assert ends[0].facts["ok"] is False
+    assert ends[0].facts["failure"] == "dropped_in_transit"
+    assert "surface_height_m" in ends[0].facts  # what the search found stays with it
+    assert [e.label for e in events if e.label.endswith(" end")][-1] == "find_surface end"
 
 
 def test_an_object_lost_during_the_drive_is_the_drive_s_failure() -> None:

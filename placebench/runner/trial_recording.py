@@ -59,6 +59,9 @@ class TrialRecorder:
         self._started = started
         self._succeeded = succeeded
         self._starts: dict[Stage, float] = {}
+        #: The last judged stage's end, written when the next stage starts or the trial ends: a
+        #: check after the judge (``StageRecord.judged``) may still fail that stage.
+        self._pending: tuple[Stage, float, dict[str, Any]] | None = None
         self.recorder = StateRecorder(world.sim.model, rate)
         #: Whether states are sampled (``--record none``, or no run directory: not at all).
         self.active = spec.run_dir is not None and spec.record is not ArtifactPolicy.NONE
@@ -67,17 +70,26 @@ class TrialRecorder:
 
     def started(self, stage: Stage) -> None:
         """A stage starts (the pipeline's ``on_start``)."""
+        self._write_pending()
         self._starts[stage] = self._world.sim.time
         self.recorder.mark(self._world.sim.time, stage_label(stage, START))
         self._started(stage)
 
     def succeeded(self, stage: Stage, product: Any) -> None:
-        """A stage ended with its product (the pipeline's observer)."""
+        """A stage ended with its product (the pipeline's observer).
+
+        Its end event is written when the next stage starts, or at :meth:`finish` with the
+        failure where the check after the judge failed the stage (``StageRecord.judged``).
+        """
         if stage is not Stage.PLACE:  # the place stage's facts come with the result, below
-            self.recorder.mark(
-                self._world.sim.time, stage_label(stage, END), ok=True, **product_facts(stage, product)
-            )
+            self._pending = (stage, self._world.sim.time, {"ok": True, **product_facts(stage, product)})
         self._succeeded(stage, product)
+
+    def _write_pending(self, **override: Any) -> None:
+        if self._pending is not None:
+            stage, time, facts = self._pending
+            self.recorder.mark(time, stage_label(stage, END), **{**facts, **override})
+            self._pending = None
 
     def finish(self, result: PipelineResult, row: dict[str, Any]) -> dict[str, Any]:
         """Closes the recording after the judge; returns the row's recording columns.
@@ -87,6 +99,9 @@ class TrialRecorder:
             row: The trial's finished row (without its files' columns).
         """
         place = result.place
+        # A stage whose product was judged and which the check after it then failed is the
+        # last one run: its one end event holds the product's facts and the failure.
+        judged = result.records[-1] if result.records and result.records[-1].judged else None
         for record in result.records:
             if record.stage is Stage.PLACE or not record.success:
                 start = self._starts.get(record.stage, 0.0)
@@ -95,7 +110,11 @@ class TrialRecorder:
                     facts.update(failure=record.failure.value, message=record.message[:300])
                 if record.stage is Stage.PLACE and place is not None:
                     facts.update(product_facts(Stage.PLACE, place))
+                if record is judged and self._pending is not None:
+                    self._write_pending(**facts)
+                    continue
                 self.recorder.mark(start + record.sim_time, stage_label(record.stage, END), **facts)
+        self._write_pending()
         if place is not None and place.release_time is not None:
             self.recorder.mark(place.release_time, RELEASE)
         self._world.sim.remove_controller(self.recorder)
