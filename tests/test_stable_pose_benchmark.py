@@ -6,6 +6,7 @@ import json
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from placebench.cli import main
@@ -112,6 +113,22 @@ def test_cli_writes_table_and_summary(tmp_path, capsys: pytest.CaptureFixture[st
     out = capsys.readouterr().out
     assert "thesis" in out
     assert "95% CI" in out
+
+
+def test_the_rows_are_the_same_for_any_number_of_workers(tmp_path) -> None:
+    tables = []
+    for workers in ("1", "2"):
+        out = tmp_path / workers
+        args = ["stable-pose", "--out", str(out), "--objects", "sugar_box,tuna_can,mug"]
+        assert (
+            main([*args, "--algo", "thesis,tipping", "--conditions", "perfect", "--workers", workers, "-q"])
+            == 0
+        )
+        tables.append(pd.read_parquet(out / "stable_pose.parquet").drop(columns="time_ms"))
+        assert json.loads((out / "summary.json").read_text())["workers"] == int(workers)
+    assert len(tables[0]) == 6
+    assert list(tables[0]["object"]) == ["sugar_box"] * 2 + ["tuna_can"] * 2 + ["mug"] * 2  # in order
+    pd.testing.assert_frame_equal(tables[0], tables[1])
 
 
 def test_cli_rejects_unknown_algorithms_and_objects(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:

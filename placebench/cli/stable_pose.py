@@ -3,11 +3,28 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
+from collections.abc import Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 
 from placebench.cli.arguments import bounded_int
 from placebench.exceptions import InvalidChoiceError
+from placebench.runner.executor import default_workers
+
+
+@contextlib.contextmanager
+def object_pool(workers: int) -> Iterator[Executor]:
+    """``workers`` processes for the benchmark's objects (one thread here for 1: no process)."""
+    if workers == 1:
+        with ThreadPoolExecutor(max_workers=1) as serial:
+            yield serial
+        return
+    from placebench.runner.isolation import process_context
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=process_context()) as pool:
+        yield pool
 
 
 def _stable_pose(args: argparse.Namespace) -> int:
@@ -50,8 +67,13 @@ def _stable_pose(args: argparse.Namespace) -> int:
     if args.set not in sets:
         raise InvalidChoiceError("object set", args.set, list(sets))
     object_set = sets[args.set]
-    table = run_benchmark(objects, algorithms, conditions, args.seed, progress, object_set, args.count)
+    workers = args.workers if args.workers is not None else default_workers()
+    with object_pool(workers) as pool:
+        table = run_benchmark(
+            objects, algorithms, conditions, args.seed, progress, object_set, args.count, pool.map
+        )
     summary = summarize(table)
+    summary["workers"] = workers  # the rows' time_ms were taken with this many objects at a time
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     table.to_parquet(out / "stable_pose.parquet", index=False)
@@ -69,7 +91,8 @@ def _stable_pose(args: argparse.Namespace) -> int:
             f"{g['face_in_truth_rate']:12.1%}  {g['median_time_ms']:9.2f}"
         )
     print(
-        f"wrote {out / 'stable_pose.parquet'} and {out / 'summary.json'} ({time.perf_counter() - t0:.0f} s)"
+        f"wrote {out / 'stable_pose.parquet'} and {out / 'summary.json'} "
+        f"({time.perf_counter() - t0:.0f} s, {workers} worker{'s' if workers > 1 else ''})"
     )
     return 0
 
@@ -100,5 +123,12 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     sp.add_argument("--conditions", default="perfect,scan,partial", help="perfect, scan, partial")
     sp.add_argument("--seed", type=bounded_int(0, 2**63 - 1), default=0, help="master seed")
+    sp.add_argument(
+        "--workers",
+        type=bounded_int(1, 1024),
+        default=None,
+        help="objects benchmarked in parallel processes (default: the cores); the rows are the "
+        "same for any count, the times per call are taken under that load",
+    )
     sp.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     sp.set_defaults(func=_stable_pose)

@@ -16,8 +16,9 @@ are the same in whatever list or set it is benchmarked.
 
 from __future__ import annotations
 
+import functools
 import logging
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from enum import Enum
 from typing import Any
 
@@ -42,6 +43,7 @@ from placebench.scene.procedural_set import draw_procedural
 from placebench.scene.trial_scene import SceneGenerationError
 from placebench.seeding import Stream, child_rng, stable_key, stream_seed, trial_rng
 from placebench.stable_pose.gripper_model import GripperModel
+from placebench.stable_pose.stable_pose import StablePoseAlgorithm
 
 logger = logging.getLogger(__name__)
 
@@ -52,6 +54,8 @@ SUITE = "stable-pose"
 PROCEDURAL_SUITE = "stable-pose-procedural"
 #: Procedural objects drawn by default.
 PROCEDURAL_COUNT = 60
+#: One object's rows and progress lines (:func:`object_rows`).
+ObjectRows = tuple[list[dict[str, Any]], list[str]]
 
 
 class InputCondition(Enum):
@@ -110,6 +114,7 @@ def run_benchmark(
     progress: Callable[[str], None] | None = None,
     object_set: ObjectSetKind = ObjectSetKind.ALL,
     count: int = PROCEDURAL_COUNT,
+    map_objects: Callable[[Callable[[str], ObjectRows], Iterable[str]], Iterator[ObjectRows]] = map,
 ) -> pd.DataFrame:
     """Runs the benchmark; returns the tidy table (one row per object x condition x algorithm).
 
@@ -123,6 +128,8 @@ def run_benchmark(
             (the scans), ``every`` or ``procedural``.
         count: How many procedural objects (``object_set`` procedural): object ``i`` is drawn
             from the seed (master seed, ``stable-pose-procedural``, ``i``).
+        map_objects: Runs :func:`object_rows` over the names and yields the results in their
+            order: ``map`` (here, one object after another), or a process pool's ``map``.
     """
     if objects:
         names = list(objects)
@@ -130,75 +137,99 @@ def run_benchmark(
         names = [draw_procedural(trial_rng(master_seed, PROCEDURAL_SUITE, i)).name for i in range(count)]
     else:
         names = [d.name for d in object_pool(object_set)]
-    algos = {
-        a: STABLE_POSE.create(a) for a in (STABLE_POSE.builtin_names() if algorithms is None else algorithms)
-    }
+    chosen = tuple(STABLE_POSE.builtin_names() if algorithms is None else algorithms)
+    task = functools.partial(
+        object_rows, algorithms=chosen, conditions=tuple(conditions), master_seed=master_seed
+    )
     rows: list[dict[str, Any]] = []
-    for name in names:
-        obj = named_physical(name)
-        truth = stable_poses(obj)
-        for condition in conditions:
-            base = {"object": name, "class": obj.object_class.value, "condition": condition.value}
-            try:
-                if condition is InputCondition.PERFECT:
-                    inp = perfect_input(obj, input_rng(master_seed, name, condition))
-                else:
-                    cfg = (
-                        MultiviewConfig()
-                        if condition is InputCondition.SCAN
-                        else MultiviewConfig(lateral=2, top=0, below=1)
-                    )
-                    inp = scanned_input(name, master_seed, cfg, condition)
-            except (ObjectModelError, SceneGenerationError, GraspSamplingError) as exc:
-                stage = "object_model" if isinstance(exc, ObjectModelError) else "scene"
-                for algo_key in algos:
-                    rows.append(
-                        {
-                            **base,
-                            "algorithm": algo_key,
-                            "predicted": False,
-                            "success": False,
-                            "face_in_truth": False,
-                            "failure_reason": f"{stage}: {exc}",
-                        }
-                    )
-                continue
-            for algo_name, algo in algos.items():
-                # Every algorithm is judged with the same draws (set-down yaw, release kick), from
-                # a stream of its own: a row never depends on which other algorithms ran.
-                check = check_prediction(algo, inp, obj, truth, judge_rng(master_seed, name, condition))
-                row = {**base, "algorithm": algo_name, "time_ms": check.time_s * 1000.0}
-                if check.outward is None:
-                    reason = check.failure.value if check.failure else ""
-                    failure = reason if not check.message or reason != "error" else f"error: {check.message}"
-                    rows.append(
-                        {
-                            **row,
-                            "predicted": False,
-                            "success": False,
-                            "face_in_truth": False,
-                            "failure_reason": failure,
-                        }
-                    )
-                    continue
+    for found, lines in map_objects(task, names):  # in the names' order, however they ran
+        rows.extend(found)
+        if progress:
+            for line in lines:
+                progress(line)
+    return pd.DataFrame(rows)
+
+
+@functools.cache
+def _created(algorithms: tuple[str, ...]) -> dict[str, StablePoseAlgorithm]:
+    """The plug-ins, made once per process."""
+    return {a: STABLE_POSE.create(a) for a in algorithms}
+
+
+def object_rows(
+    name: str, algorithms: tuple[str, ...], conditions: Sequence[InputCondition], master_seed: int
+) -> ObjectRows:
+    """One object's rows (every condition x algorithm) and its progress lines.
+
+    Depends on nothing but its arguments (the seeds come from the object's name), so objects can
+    be benchmarked in any order or in parallel processes and give the same rows.
+    """
+    algos = _created(algorithms)
+    rows: list[dict[str, Any]] = []
+    done: list[str] = []
+    obj = named_physical(name)
+    truth = stable_poses(obj)
+    for condition in conditions:
+        base = {"object": name, "class": obj.object_class.value, "condition": condition.value}
+        try:
+            if condition is InputCondition.PERFECT:
+                inp = perfect_input(obj, input_rng(master_seed, name, condition))
+            else:
+                cfg = (
+                    MultiviewConfig()
+                    if condition is InputCondition.SCAN
+                    else MultiviewConfig(lateral=2, top=0, below=1)
+                )
+                inp = scanned_input(name, master_seed, cfg, condition)
+        except (ObjectModelError, SceneGenerationError, GraspSamplingError) as exc:
+            stage = "object_model" if isinstance(exc, ObjectModelError) else "scene"
+            for algo_key in algos:
+                rows.append(
+                    {
+                        **base,
+                        "algorithm": algo_key,
+                        "predicted": False,
+                        "success": False,
+                        "face_in_truth": False,
+                        "failure_reason": f"{stage}: {exc}",
+                    }
+                )
+            continue
+        for algo_name, algo in algos.items():
+            # Every algorithm is judged with the same draws (set-down yaw, release kick), from
+            # a stream of its own: a row never depends on which other algorithms ran.
+            check = check_prediction(algo, inp, obj, truth, judge_rng(master_seed, name, condition))
+            row = {**base, "algorithm": algo_name, "time_ms": check.time_s * 1000.0}
+            if check.outward is None:
+                reason = check.failure.value if check.failure else ""
+                failure = reason if not check.message or reason != "error" else f"error: {check.message}"
                 rows.append(
                     {
                         **row,
-                        "predicted": True,
-                        "success": check.success,
-                        "face_in_truth": check.face_in_truth,
-                        "settled": check.settled,
-                        "drift_deg": float(np.degrees(check.drift)),
-                        "support_normal_x": float(check.outward[0]),
-                        "support_normal_y": float(check.outward[1]),
-                        "support_normal_z": float(check.outward[2]),
-                        "failure_reason": check.failure.value if check.failure else "",
-                        "success_v1": check.success_v1,
+                        "predicted": False,
+                        "success": False,
+                        "face_in_truth": False,
+                        "failure_reason": failure,
                     }
                 )
-            if progress:
-                progress(f"{name} [{condition.value}] done")
-    return pd.DataFrame(rows)
+                continue
+            rows.append(
+                {
+                    **row,
+                    "predicted": True,
+                    "success": check.success,
+                    "face_in_truth": check.face_in_truth,
+                    "settled": check.settled,
+                    "drift_deg": float(np.degrees(check.drift)),
+                    "support_normal_x": float(check.outward[0]),
+                    "support_normal_y": float(check.outward[1]),
+                    "support_normal_z": float(check.outward[2]),
+                    "failure_reason": check.failure.value if check.failure else "",
+                    "success_v1": check.success_v1,
+                }
+            )
+        done.append(f"{name} [{condition.value}] done")
+    return rows, done
 
 
 def summarize(table: pd.DataFrame) -> dict[str, Any]:

@@ -104,6 +104,15 @@ def start_fork_server() -> None:
         warm.join()
 
 
+def process_context() -> Any:
+    """The multiprocessing context trials' processes start from.
+
+    A fork server where there is one (it preloads a trial's modules), else spawn; the numeric
+    libraries of its processes run one thread each.
+    """
+    return _context()
+
+
 def _context() -> Any:
     global _CONTEXT
     if _CONTEXT is None:
