@@ -8,7 +8,11 @@ speed-up (goal >= 1.8 with 2 workers). From the 1-worker rows: each stage's shar
 wall time; wall seconds per simulated second; the ratio of a trial's wall time to raw physics
 stepping (goal <= 1.7), raw stepping being the trial's simulated duration stepped with one
 ``mujoco.mj_step(model, data, nstep=N)`` call on the trial's own model, timed in this process;
-and the trial processes' peak resident memory (goal < 1.5 GiB).
+and the trial processes' peak resident memory (goal < 1.5 GiB). The same two figures from CPU
+seconds (``cpu_total``, each trial process's user and system time, and this process's for the raw
+step) say what a trial costs whatever else the host runs: ``trials_per_hour_2_cores_from_cpu`` is
+two cores' 7,200 CPU seconds an hour over a trial's CPU seconds, so it leaves out the runner's own
+work and any loss to parallel running.
 With Ray installed (``pip install 'placebench[ray]'``), the same trials also run on a local Ray
 instance with 2 CPUs, and ``ray_vs_local_2w`` is its throughput over the local pool's (goal: within
 10 %). One untimed trial runs first (the fork server's start and imports are not a trial's).
@@ -42,15 +46,15 @@ from placebench.scene.trial_scene import START_KEYFRAME
 STAGES = STAGE_TIME_COLUMNS[:-1]  # without "total"
 
 
-def raw_physics_seconds(suite: str, trial: int, sim_seconds: float) -> float:
-    """Wall seconds of one ``mj_step`` call covering ``sim_seconds`` on the trial's model."""
+def raw_physics_seconds(suite: str, trial: int, sim_seconds: float) -> tuple[float, float]:
+    """Wall and CPU seconds of one ``mj_step`` call covering ``sim_seconds`` on the trial's model."""
     scene = generate_scene(load_suite(suite), trial)
     data = mujoco.MjData(scene.model)
     mujoco.mj_resetDataKeyframe(scene.model, data, scene.model.key(START_KEYFRAME).id)
     steps = int(sim_seconds / scene.model.opt.timestep)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     mujoco.mj_step(scene.model, data, nstep=max(steps, 1))
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.process_time() - c
 
 
 def _timed_run(options: RunOptions) -> tuple[float, Any]:
@@ -93,9 +97,16 @@ def bench_suite(suite: str, trials: int, ray: bool, depth: str) -> dict[str, Any
     out["stage_share"] = {
         s: round(float(table[f"time_{s}"].fillna(0).sum()) / total, 3) for s in STAGES if f"time_{s}" in table
     }
-    raw = sum(raw_physics_seconds(suite, int(r.trial), float(r.sim_total)) for r in table.itertuples())
+    raws = [raw_physics_seconds(suite, int(r.trial), float(r.sim_total)) for r in table.itertuples()]
+    raw, raw_cpu = sum(w for w, _ in raws), sum(c for _, c in raws)
     out["raw_physics_share"] = round(raw / total, 3)
     out["wall_vs_raw_mj_step"] = round(total / raw, 2)
+    # The same from CPU seconds (the trial processes' own, and this process's for the raw step):
+    # what a trial costs, whatever else the host runs; 2 cores doing nothing else give 7,200 s.
+    cpu = float(table["cpu_total"].sum())
+    out["trial_cpu_s_mean"] = round(cpu / len(table), 2)
+    out["trials_per_hour_2_cores_from_cpu"] = round(7200.0 * len(table) / cpu)
+    out["cpu_vs_raw_mj_step_cpu"] = round(cpu / raw_cpu, 2)
     out["sim_s_per_trial_mean"] = round(float(table["sim_total"].mean()), 1)
     out["wall_s_per_sim_s"] = round(total / float(table["sim_total"].sum()), 3)
     both = pd.concat([tables[1], tables[2]])

@@ -39,6 +39,9 @@ def test_the_same_seed_gives_the_same_trials_with_1_or_2_workers(tmp_path: Path)
             RunOptions("stable-pose", tmp_path / f"w{workers}", trials=8, workers=workers, master_seed=3)
         )
         tables.append(comparable(result.table))
+        # Each trial's own CPU seconds: a machine measurement, at most its wall time (one thread).
+        cpu, wall = result.table["cpu_total"], result.table["time_total"]
+        assert ((cpu > 0) & (cpu <= wall + 0.5)).all()
     pd.testing.assert_frame_equal(tables[0], tables[1])
     assert len(tables[0]) == 8
 

@@ -101,6 +101,10 @@ COLUMNS: Mapping[str, str] = MappingProxyType(
         "time_total": "wall seconds of the trial",
         "time_scene": "wall seconds of scene generation",
         "memory_peak_mb": "peak resident memory of the trial's process, MiB (Linux ru_maxrss)",
+        "cpu_total": (
+            "CPU seconds (user and system) of the trial's process: its cost, steadier than its wall "
+            "time on a loaded or shared machine"
+        ),
         "image_start": "start PNG",
         "image_end": "end PNG",
         "image_error": "why there are no images",
@@ -133,11 +137,11 @@ STAGE_TIME_COLUMNS: tuple[str, ...] = (
 
 
 def machine_measurements(columns: Iterable[str]) -> list[str]:
-    """The columns that measure the machine, not the trial (wall times, memory).
+    """The columns that measure the machine, not the trial (wall and CPU times, memory).
 
     They differ between two runs of the same trial; every other column is reproducible.
     """
-    return [c for c in columns if c.startswith("time_") or c == "memory_peak_mb"]
+    return [c for c in columns if c.startswith("time_") or c in ("memory_peak_mb", "cpu_total")]
 
 
 #: Columns naming a trial's files (images, recording, log): what was kept, not what happened.

@@ -149,7 +149,9 @@ def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: 
         row = error_row(
             spec, running[0], FailureReason.ERROR, f"{type(exc).__name__}: {exc} | {text}", running[1]
         )
-    row["memory_peak_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
+    usage = resource.getrusage(resource.RUSAGE_SELF)  # this process is the trial's alone
+    row["memory_peak_mb"] = round(usage.ru_maxrss / 1024.0, 1)
+    row["cpu_total"] = round(usage.ru_utime + usage.ru_stime, 3)
     conn.send(("row", row))
     conn.close()
 
