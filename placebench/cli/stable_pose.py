@@ -6,25 +6,13 @@ import argparse
 import contextlib
 import sys
 import time
-from collections.abc import Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
 
 from placebench.cli.arguments import bounded_int
 from placebench.exceptions import InvalidChoiceError
 from placebench.runner.executor import default_workers
-
-
-@contextlib.contextmanager
-def object_pool(workers: int) -> Iterator[Executor]:
-    """``workers`` processes for the benchmark's objects (one thread here for 1: no process)."""
-    if workers == 1:
-        with ThreadPoolExecutor(max_workers=1) as serial:
-            yield serial
-        return
-    from placebench.runner.isolation import process_context
-
-    with ProcessPoolExecutor(max_workers=workers, mp_context=process_context()) as pool:
-        yield pool
 
 
 def _stable_pose(args: argparse.Namespace) -> int:
@@ -68,9 +56,15 @@ def _stable_pose(args: argparse.Namespace) -> int:
         raise InvalidChoiceError("object set", args.set, list(sets))
     object_set = sets[args.set]
     workers = args.workers if args.workers is not None else default_workers()
-    with object_pool(workers) as pool:
+    with contextlib.ExitStack() as stack:
+        mapper: Callable[..., Iterator[Any]] = map  # one object after another, here
+        if workers > 1:
+            from placebench.runner.isolation import process_context
+
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=process_context())
+            mapper = stack.enter_context(pool).map
         table = run_benchmark(
-            objects, algorithms, conditions, args.seed, progress, object_set, args.count, pool.map
+            objects, algorithms, conditions, args.seed, progress, object_set, args.count, mapper
         )
     summary = summarize(table)
     summary["workers"] = workers  # the rows' time_ms were taken with this many objects at a time
