@@ -30,6 +30,26 @@ def test_tracking_error_is_small_on_a_slow_trajectory(driver: RobotDriver) -> No
     assert result.max_tracking_error < np.radians(3.0)
 
 
+def test_a_follow_stops_where_its_condition_comes_true(driver: RobotDriver) -> None:
+    arm = driver.arm("left")
+    q0 = arm.joint_positions()
+    trajectory = JointTrajectory.through(
+        np.array([q0, arm.joints.clip(q0 + 0.3)]), arm.joints.velocity_limits, 0.2
+    )
+    t0 = driver.sim.time
+    stopped = arm.follow(trajectory, until=lambda: driver.sim.time >= t0 + 0.2)
+    assert stopped.stopped
+    assert not stopped.reached
+    assert stopped.duration == pytest.approx(0.2, abs=0.02)  # the wait ended there
+    assert trajectory.duration > 0.5  # stopped well short of its end
+    finished = arm.follow(
+        JointTrajectory.through(np.array([arm.joint_positions(), q0]), arm.joints.velocity_limits, 0.2),
+        until=lambda: False,
+    )
+    assert finished.reached
+    assert not finished.stopped
+
+
 def test_tool_pose_is_the_site(driver: RobotDriver) -> None:
     arm = driver.arm("right")
     site = driver.sim.model.site("r_gripper_tool_frame").id

@@ -73,6 +73,16 @@ def test_a_bleach_bottle_that_sagged_014_rad_is_now_placed() -> None:
     assert now["outcome"] == SUCCESS, now["message"]
 
 
+def test_a_dumbbell_a_finger_caught_on_the_way_out_is_let_go_and_stays() -> None:
+    """Trial 176 of ``clutter`` level 12 (``best``): a finger caught the dumbbell's end as the hand
+    backed out; it was carried off on the fingers. The arm now stops, opens fully, and goes on."""
+    dragged = _best_trial("clutter", 176, "place=tests.plugins.scenarios:DraggingRetreat")
+    assert dragged["object"] == "dumbbell"
+    assert dragged["failure_reason"] == FailureReason.NOT_RELEASED.value
+    now = _best_trial("clutter", 176)
+    assert now["outcome"] == SUCCESS, now["message"]
+
+
 def test_a_stopped_descent_is_checked_again_only_above_the_block_height() -> None:
     cfg = PlaceConfig()
     assert cfg.descent_rechecks >= 1

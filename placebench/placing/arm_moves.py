@@ -1,4 +1,7 @@
-"""The placer's arm moves: straight tool paths, the guarded descent, transfers planned with room."""
+"""The placer's arm moves: straight tool paths, guarded descents, transfers planned with room.
+
+Also the moves away from an object just let go, which open the fingers fully where one catches it.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +17,7 @@ from placebench.motion.ik import ArmIK
 from placebench.motion.planning_world import PlanningWorld
 from placebench.motion.rrt import PlanFailure, Planner, PlanResult
 from placebench.outcomes import FailureReason, StageError
+from placebench.robot.limits import GRIPPER_GAP_RANGE
 from placebench.robot.names import Side
 
 if TYPE_CHECKING:
@@ -186,3 +190,42 @@ def guarded_descent(
             robot.hold_arm(side)
             return True
     return False
+
+
+def move_away(
+    robot: RobotInterface,
+    side: Side,
+    path: Sequence[NDArray[np.float64]] | NDArray[np.float64],
+    speed: float,
+    caught: float,
+    wait: float,
+) -> bool:
+    """Follows a move away from an object just let go; returns whether a finger caught it.
+
+    A pad pushed by more than ``caught`` newtons while the hand moves away means a finger has
+    caught the object (a drill's handle, a dumbbell's end) and would drag it along: the arm stops
+    there, the fingers open fully, ``wait`` seconds let the object go, and the move goes on along
+    the rest of the path. Where nothing catches, the move is ``follow_path``'s own.
+
+    Args:
+        robot: The robot.
+        side: The arm.
+        path: Joint waypoints, shape (N, 7).
+        speed: Fraction of the joint velocity limits.
+        caught: Pad force that means a finger caught the object, newtons.
+        wait: Seconds the opened fingers wait before the move goes on.
+    """
+    gripper = robot.gripper(side)
+    moved = robot.follow_path(side, path, speed, until=lambda: max(gripper.pad_forces()) > caught)
+    if not moved.stopped:
+        return False
+    logger.debug("a finger caught the object on the way away (pads %s N): open fully", gripper.pad_forces())
+    gripper.open(GRIPPER_GAP_RANGE[1], timeout=1.0)
+    robot.wait(wait)
+    arm = robot.arm(side)
+    here = arm.joints.clip(arm.joint_positions())
+    waypoints = np.asarray(path, dtype=float).reshape(-1, len(here))
+    nearest = int(np.argmin(np.linalg.norm(waypoints - here, axis=1)))
+    rest = waypoints[nearest + 1 :] if nearest + 1 < len(waypoints) else waypoints[-1:]
+    robot.follow_path(side, np.vstack([here, rest]), speed)
+    return True

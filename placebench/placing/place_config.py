@@ -68,6 +68,9 @@ class PlaceConfig:
             the surface the head sees nothing nearer than 0.8 m, and the arm struck the upper
             parts of shelves' side panels it had not seen from there.
         release_wait: Seconds to wait with the fingers open before retreating.
+        caught_force: Pad force during the retreat that means a finger caught the object just
+            let go, newtons: the arm stops, the fingers open fully, then it goes on
+            (:func:`~placebench.placing.arm_moves.move_away`).
         contact_imbalance: Change of the difference between the pads' normal forces that means
             the object touched, newtons.
         block_height: Height above the release at which a stopped descent is checked again,
@@ -106,6 +109,7 @@ class PlaceConfig:
     roof: bool = True
     remembered: bool = True
     release_wait: float = 0.3
+    caught_force: float = 2.0
     contact_imbalance: float = 6.0
     transfer_tolerance: float = 0.03
     block_height: float = 0.02

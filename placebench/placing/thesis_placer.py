@@ -37,7 +37,7 @@ from placebench.perception.object_model import ObjectModel
 from placebench.perception.self_filter import RobotSelfModel
 from placebench.perception.surface import Surface
 from placebench.perception.views import obstacle_points
-from placebench.placing.arm_moves import guarded_descent, plan_with_room, straight_path
+from placebench.placing.arm_moves import guarded_descent, move_away, plan_with_room, straight_path
 from placebench.placing.candidates import Candidate, CandidateSearch
 from placebench.placing.place_config import PlaceConfig
 from placebench.placing.placer import Placer, PlaceResult
@@ -356,7 +356,7 @@ class ThesisPlacer(Placer):
         if taken is not None:
             name, path, n_sparing, n_ways = taken
             logger.debug("the way out: %s (%d of %d spare the object)", name, n_sparing, n_ways)
-            robot.follow_path(side, path, cfg.descent_speed)
+            move_away(robot, side, path, cfg.descent_speed, cfg.caught_force, cfg.release_wait)
         else:
             logger.debug("every straight way out touches something seen: none is taken")
         world = self._world(robot, side, surface, obstacles, ex.board, ex.model, placed=candidate)
@@ -370,6 +370,6 @@ class ThesisPlacer(Placer):
             self.planner, world, clear, arm.joints.clip(arm.joint_positions()), ex.q_carry, rng
         )
         if plan.success:
-            robot.follow_path(side, plan.path, cfg.speed_scale)
+            move_away(robot, side, plan.path, cfg.speed_scale, cfg.caught_force, cfg.release_wait)
         else:
             logger.debug("no plan back to the carry pose: the arm stays above the surface")

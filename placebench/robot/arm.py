@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -29,12 +30,14 @@ class TrackingResult:
         max_tracking_error: Largest joint error against the reference during the motion, rad.
         final_error: Largest joint error against the last waypoint at the end, rad.
         duration: Simulated seconds the motion took.
+        stopped: Whether the motion was stopped early by its ``until`` condition.
     """
 
     reached: bool
     max_tracking_error: float
     final_error: float
     duration: float
+    stopped: bool = False
 
     def ended_within(self, tolerance: float) -> bool:
         """Whether the arm reached the last waypoint or came to rest within ``tolerance`` rad of it."""
@@ -117,7 +120,11 @@ class Arm:
         return Pose.from_matrix(d.site_xpos[self._tool_site], d.site_xmat[self._tool_site])
 
     def follow(
-        self, trajectory: JointTrajectory, timeout: float | None = None, wait: bool = True
+        self,
+        trajectory: JointTrajectory,
+        timeout: float | None = None,
+        wait: bool = True,
+        until: Callable[[], bool] | None = None,
     ) -> TrackingResult:
         """Follows a joint trajectory that starts at the arm's current position.
 
@@ -127,6 +134,8 @@ class Arm:
                 ends sooner once the arm is within tolerance of the last waypoint, or has come
                 to rest short of it (``reached`` is then False).
             wait: If False, starts the motion and returns at once.
+            until: Checked after every control tick of the wait (it must only read): once true,
+                the wait ends there (``stopped``), the arm still moving; stop it with a hold.
 
         Raises:
             InvalidTrajectoryError: If the trajectory has the wrong width or leaves joint limits.
@@ -173,10 +182,17 @@ class Arm:
             span = np.ptp(np.stack([w[1] for w in window]), axis=0)
             return bool(np.all(span < self._tol.rest_motion))
 
+        stopped = False
+
+        def done_or_stopped() -> bool:
+            nonlocal stopped
+            stopped = until is not None and until()
+            return stopped or done()
+
         if wait:
-            self._sim.run_until(done, limit)
+            self._sim.run_until(done if until is None else done_or_stopped, limit)
         final = float(np.max(np.abs(self.joint_positions() - goal)))
-        return TrackingResult(reached(), self.controller.max_error, final, self._sim.time - t0)
+        return TrackingResult(reached(), self.controller.max_error, final, self._sim.time - t0, stopped)
 
     def move_to(self, q: ArrayLike, speed_scale: float = 0.5, wait: bool = True) -> TrackingResult:
         """Moves in a straight joint-space line to ``q`` at a fraction of the velocity limits.

@@ -11,6 +11,8 @@ pose through it (``tests/test_pipeline.py`` walks the attribute graph to prove i
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
@@ -140,13 +142,23 @@ class RobotInterface:
         waypoints[0] = arm.joints.clip(arm.joint_positions())
         return JointTrajectory.through(waypoints, arm.joints.velocity_limits, speed_scale, ramp=SPEED_RAMP)
 
-    def follow_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> TrackingResult:
+    def follow_path(
+        self,
+        side: Side,
+        path: ArrayLike,
+        speed_scale: float = 0.5,
+        until: Callable[[], bool] | None = None,
+    ) -> TrackingResult:
         """Times a joint path (shape (N, 7)) within the velocity limits and follows it.
 
         The path starts from rest and ends at rest, coming up to speed and back down over
-        :data:`~placebench.robot.trajectory.SPEED_RAMP` seconds.
+        :data:`~placebench.robot.trajectory.SPEED_RAMP` seconds. Where ``until`` (read after every
+        control tick) becomes true first, the arm stops where it is (``stopped``).
         """
-        return self._driver.arm(side).follow(self._timed(side, path, speed_scale))
+        result = self._driver.arm(side).follow(self._timed(side, path, speed_scale), until=until)
+        if result.stopped:
+            self.hold_arm(side)
+        return result
 
     def start_path(self, side: Side, path: ArrayLike, speed_scale: float = 0.5) -> float:
         """Starts following a joint path and returns at once; returns its duration, seconds."""

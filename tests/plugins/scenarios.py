@@ -246,6 +246,15 @@ class StrictTransfer(ThesisPlacer):
         super().__init__(site, planner, PlaceConfig(transfer_tolerance=0.0))
 
 
+class DraggingRetreat(ThesisPlacer):
+    """The thesis's placer before ``caught_force``: a finger that catches the object drags it away."""
+
+    name = "dragging-retreat"
+
+    def __init__(self, site: SiteSelector | None = None, planner: Planner | None = None) -> None:
+        super().__init__(site, planner, PlaceConfig(caught_force=math.inf))
+
+
 class SingleDescent(ThesisPlacer):
     """The thesis's placer before ``descent_rechecks``: one guarded descent, released where it stops."""
 
