@@ -219,7 +219,7 @@ def move_away(
     moved = robot.follow_path(side, path, speed, until=lambda: max(gripper.pad_forces()) > caught)
     if not moved.stopped:
         return False
-    logger.debug("a finger caught the object on the way away (pads %s N): open fully", gripper.pad_forces())
+    logger.info("a finger caught the object on the way away (pads %s N): open fully", gripper.pad_forces())
     gripper.open(GRIPPER_GAP_RANGE[1], timeout=1.0)
     robot.wait(wait)
     arm = robot.arm(side)
