@@ -15,6 +15,7 @@ from placebench.geometry.pose import Pose
 from placebench.placing.arm_moves import straight_path
 from placebench.placing.candidates import release_lift
 from placebench.placing.place_config import PlaceConfig
+from placebench.robot.arm import TrackingResult
 from placebench.robot.names import Side
 from placebench.stable_pose.gripper_model import FINGER_THICKNESS, PALM_HALF_Y, PALM_HALF_Z, GripperModel
 from placebench.stable_pose.stable_pose import StablePose, support_frame
@@ -139,8 +140,11 @@ class _Robot:
     def gripper(self, side: object) -> _Gripper:
         return _Gripper()
 
-    def follow_path(self, side: object, path: list[np.ndarray], speed: float) -> None:
+    def follow_path(
+        self, side: object, path: list[np.ndarray], speed: float, until: object = None
+    ) -> TrackingResult:
         self.moves.append(path)
+        return TrackingResult(True, 0.0, 0.0, 0.0)  # nothing caught: no move is stopped
 
 
 class _World:
