@@ -220,3 +220,39 @@ def test_images_of_chosen_trials_show_the_start_and_the_end(tmp_path: Path) -> N
         pixels = np.asarray(Image.open(path).convert("L"), dtype=float)
         assert pixels.std() > 5.0  # a rendered scene, not a blank frame
     assert not np.array_equal(np.asarray(Image.open(start)), np.asarray(Image.open(end)))
+
+
+_REPORT_PACKAGE = """
+import os, sys
+import placebench
+from placebench.runner.isolation import process_context, start_fork_server
+
+def report(queue):
+    queue.put((sys.modules["placebench"].__file__, "placebench.runner.trial" in sys.modules))
+
+if __name__ == "__main__":
+    start_fork_server()
+    ctx = process_context()
+    queue = ctx.Queue()
+    child = ctx.Process(target=report, args=(queue,))
+    child.start()
+    print(placebench.__file__, *queue.get(), os.environ.get("PYTHONSAFEPATH"))
+    child.join()
+"""
+
+
+def test_trial_processes_run_the_runners_package_whatever_the_working_directory(tmp_path: Path) -> None:
+    # Python 3.11's fork server imports its preloads with the working directory first: run from a
+    # directory holding another `placebench` (another checkout), the trials ran that code.
+    (tmp_path / "placebench").mkdir()
+    (tmp_path / "placebench" / "__init__.py").write_text("")  # another checkout, here empty
+    script = tmp_path / "scripts" / "report.py"
+    script.parent.mkdir()
+    script.write_text(_REPORT_PACKAGE)
+    out = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=120, check=True
+    )
+    parent, child, preloaded, safe_path = out.stdout.split()
+    assert child == parent == str(ROOT / "placebench" / "__init__.py")
+    assert preloaded == "True"  # the fork server's preloads ran (from the same package)
+    assert safe_path == "None"  # the runner's own environment is as it was

@@ -22,13 +22,17 @@ import multiprocessing as mp
 import os
 import resource
 import signal
+import site
 import threading
 import time
 import traceback
+from collections.abc import Iterator
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
+from pathlib import Path
 from typing import Any
 
+import placebench
 from placebench.outcomes import FailureReason, Stage
 from placebench.runner.orphan_guard import die_with_parent
 from placebench.runner.threads import single_thread_environment
@@ -38,7 +42,12 @@ from placebench.runner.trial_spec import TrialSpec, error_row
 logger = logging.getLogger(__name__)
 
 #: Modules the fork server imports once, so each trial's process starts warm.
-PRELOAD = ["placebench.runner.orphan_guard", "placebench.runner.trial", "placebench.pipeline.pipeline"]
+PRELOAD = [
+    "placebench.runner.orphan_guard",
+    "placebench.runner.trial",
+    "placebench.pipeline.pipeline",
+    "placebench.runner.prewarm",
+]
 #: Seconds between checks for an abort while a trial runs.
 POLL = 0.1
 
@@ -86,6 +95,32 @@ def _ready() -> None:
     """A trial process that does nothing: forked once the fork server has imported PRELOAD."""
 
 
+@contextlib.contextmanager
+def _server_environment() -> Iterator[None]:
+    """The environment the fork server starts in: it imports this process's ``placebench``.
+
+    Python 3.11's fork server imports PRELOAD before it takes its parent's ``sys.path``, with the
+    working directory first: run from a directory holding another ``placebench`` (another
+    checkout), every trial ran that code while the rows named this one. The server starts with
+    no working directory on its path (``PYTHONSAFEPATH``) and, for a checkout rather than an
+    installed package, that checkout first. The parent's own environment is restored after.
+    """
+    root = str(Path(placebench.__file__).resolve().parents[1])
+    saved = {name: os.environ.get(name) for name in ("PYTHONPATH", "PYTHONSAFEPATH")}
+    os.environ["PYTHONSAFEPATH"] = "1"
+    installed = {str(Path(p).resolve()) for p in site.getsitepackages()}
+    if root not in installed:
+        os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (root, saved["PYTHONPATH"]) if p)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
 def start_fork_server() -> None:
     """Starts the fork server from the calling thread (the runner's main thread).
 
@@ -94,9 +129,6 @@ def start_fork_server() -> None:
     """
     ctx = _context()
     if ctx.get_start_method() == "forkserver":
-        from multiprocessing import forkserver
-
-        forkserver.ensure_running()
         # The server imports PRELOAD before it forks anything: wait for that here, so the first
         # trial's wall clock (its time limit) does not pay the imports the others are spared.
         warm = ctx.Process(target=_ready, daemon=True)
@@ -119,8 +151,12 @@ def _context() -> Any:
         methods = mp.get_all_start_methods()
         single_thread_environment()  # inherited by the fork server, read at its import
         if "forkserver" in methods:
+            from multiprocessing import forkserver
+
             server = mp.get_context("forkserver")
             server.set_forkserver_preload(PRELOAD)
+            with _server_environment():
+                forkserver.ensure_running()  # started here, so always in that environment
             _CONTEXT = server
         else:  # pragma: no cover - platforms without fork
             _CONTEXT = mp.get_context("spawn")
