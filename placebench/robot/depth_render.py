@@ -41,15 +41,31 @@ class DepthBackendUnavailableError(RuntimeError):
 
 
 _GL_AVAILABLE: bool | None = None
+#: The probe's model: a 4 x 4 offscreen buffer of one sample and no shadow map, so that making
+#: its render context costs what making any context costs (0.03-0.05 s on this machine, against
+#: 0.15 s for a default :class:`mujoco.Renderer`, whose 640 x 480 buffer, 4 samples and 4096
+#: shadow map each trial's process paid for once).
+_PROBE_XML = (
+    '<mujoco><visual><quality shadowsize="0" offsamples="0"/><global offwidth="4" offheight="4"/>'
+    "</visual><worldbody/></mujoco>"
+)
 
 
 def gl_available() -> bool:
-    """Whether this process can make an OpenGL context (tried once, then remembered)."""
+    """Whether this process can make an OpenGL context and a MuJoCo render context in it.
+
+    Tried once, then remembered.
+    """
     global _GL_AVAILABLE
     if _GL_AVAILABLE is None:
         try:
-            model = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
-            mujoco.Renderer(model, 4, 4).close()
+            model = mujoco.MjModel.from_xml_string(_PROBE_XML)
+            gl = mujoco.GLContext(4, 4)
+            try:
+                gl.make_current()
+                mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value).free()
+            finally:
+                gl.free()
             _GL_AVAILABLE = True
         except Exception as exc:  # GL back ends raise many types
             logger.info("no OpenGL context (%s: %s); depth is ray cast", type(exc).__name__, exc)
