@@ -97,6 +97,25 @@ def test_the_mjcf_text_is_written_only_when_asked() -> None:
     assert scene.xml is scene.xml  # written once
 
 
+def _model_bytes(model: mujoco.MjModel) -> bytes:
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return buffer.tobytes()
+
+
+@pytest.mark.parametrize(("suite", "trial"), [("clutter", 3), ("basic", 0)])
+def test_the_model_is_its_spec_compiled_with_the_start_keyframe(suite: str, trial: int) -> None:
+    # The model is compiled once, before the grasp, and the start keyframe written into it after:
+    # it must be what compiling the final spec gives, byte for byte.
+    scene = generate_scene(load_suite(suite), trial)
+    key = scene.spec.key(START_KEYFRAME)
+    assert np.asarray(key.qpos).shape == (scene.model.nq,)
+    assert _model_bytes(scene.model) == _model_bytes(scene.spec.compile())
+    sim = _start(scene)
+    np.testing.assert_array_equal(sim.data.qpos, np.asarray(key.qpos))
+    np.testing.assert_array_equal(sim.data.ctrl, np.asarray(key.ctrl))
+
+
 def _digest(args: tuple[str, int]) -> str:
     suite, trial = args
     return hashlib.sha256(generate_scene(load_suite(suite), trial).xml.encode()).hexdigest()
