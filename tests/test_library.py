@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from placebench.scene.generators import Primitive
 from placebench.scene.grasp_sampler import sample_grasp
 from placebench.scene.ground_truth import stable_poses
 from placebench.scene.object_definition import named_objects
-from placebench.scene.physical_object import named_physical
+from placebench.scene.physical_object import build_physical, named_physical, physical
 
 NAMES = sorted(named_objects())
 
@@ -42,3 +43,29 @@ def test_library_object(name: str) -> None:
         assert np.linalg.norm(p.support_normal) == pytest.approx(1.0)
         assert 0.0 < p.probability <= 1.0
     sample_grasp(obj.mesh, np.random.default_rng(0))
+
+
+def test_a_physical_model_is_built_once_per_process_and_cannot_be_changed() -> None:
+    definition = named_objects()["mug"]  # convex parts, not a primitive
+    kept = physical(definition)
+    assert physical(named_objects()["mug"]) is kept  # an equal definition, read again
+    assert kept.fingerprint() == build_physical(definition).fingerprint()
+    for array in (kept.com, kept.inertia, *kept.parts):
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 0.0
+    other = replace(definition, friction=definition.friction + 0.1)
+    assert physical(other) is not kept  # any field is part of the key
+
+
+def test_the_fork_server_prewarm_fills_the_caches_a_trial_uses() -> None:
+    from placebench.motion.planning_world import frozen_robot
+    from placebench.runner.prewarm import prewarm
+    from placebench.scene import physical_object
+
+    physical_object._kept.clear()
+    frozen_robot.cache_clear()
+    assert prewarm() >= 0.0
+    generated = [d for d in named_objects().values() if d.mesh_path is None]
+    assert len(generated) >= 20
+    assert set(physical_object._kept) == {repr(d) for d in generated}
+    assert frozen_robot.cache_info().currsize == 2  # both arms

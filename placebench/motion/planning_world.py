@@ -94,7 +94,7 @@ class PlanningWorld:
         values = dict(zip(states.names, states.positions, strict=True))
         #: The moving arm's finger gap (from its finger joints), metres.
         self.finger_gap = float(sum(values.get(j, 0.0) for j in self.names.finger_joints))
-        template, frozen = _frozen_robot(side)
+        template, frozen = frozen_robot(side)
         spec = template.copy()
         # Bake each frozen joint's value into its body's pose, in the model's joint order.
         for joint in frozen:
@@ -266,7 +266,7 @@ def joint_step_for(cartesian: float) -> float:
 
 
 @dataclass(frozen=True)
-class _FrozenJoint:
+class FrozenJoint:
     """A robot joint the planning model freezes: its value goes into its body's pose."""
 
     name: str
@@ -276,7 +276,7 @@ class _FrozenJoint:
 
 
 @functools.cache
-def _frozen_robot(side: Side) -> tuple[mujoco.MjSpec, tuple[_FrozenJoint, ...]]:
+def frozen_robot(side: Side) -> tuple[mujoco.MjSpec, tuple[FrozenJoint, ...]]:
     """The robot's MJCF with every joint but ``side``'s arm removed (made once per process).
 
     Also without equalities, actuators, tendons, sensors and keyframes, and with the parent-child
@@ -294,7 +294,7 @@ def _frozen_robot(side: Side) -> tuple[mujoco.MjSpec, tuple[_FrozenJoint, ...]]:
         if joint.type not in (mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE):
             raise ValueError(f"joint {joint.name!r} of the robot model is neither a hinge nor a slide")
         frozen.append(
-            _FrozenJoint(
+            FrozenJoint(
                 joint.name,
                 joint.parent.name,
                 joint.type == mujoco.mjtJoint.mjJNT_SLIDE,

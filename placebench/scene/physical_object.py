@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import hashlib
+from collections import OrderedDict
 from dataclasses import dataclass
-from functools import lru_cache
 
 import mujoco
 import numpy as np
@@ -211,9 +211,38 @@ def build_physical(definition: ObjectDefinition, mesh: trimesh.Trimesh | None = 
     )
 
 
-@lru_cache(maxsize=64)
+#: How many physical models a process keeps (:func:`physical`), the last used.
+KEPT = 128
+_kept: OrderedDict[str, PhysicalObject] = OrderedDict()
+
+
+def physical(definition: ObjectDefinition) -> PhysicalObject:
+    """The physical model of a definition, built once per process (:func:`build_physical`).
+
+    A definition builds the same object every time, and a ``clutter`` trial built one for every
+    clutter draw and its held object: 0.08 s of its scene's 0.38 s of CPU. The fork server
+    builds the named set's before it forks a trial (:mod:`placebench.runner.prewarm`). The object
+    is shared by every caller: it must not be changed (its arrays are read-only).
+
+    Raises:
+        PlacebenchError: If the shape cannot be generated or decomposed.
+    """
+    key = repr(definition)  # every field: the definitions are frozen, but hold a mapping
+    obj = _kept.get(key)
+    if obj is None:
+        obj = build_physical(definition)
+        for array in (obj.com, obj.inertia, *obj.parts):
+            array.flags.writeable = False
+        _kept[key] = obj
+        if len(_kept) > KEPT:
+            _kept.popitem(last=False)
+    else:
+        _kept.move_to_end(key)
+    return obj
+
+
 def named_physical(name: str) -> PhysicalObject:
-    """The physical model of a named object (memoized per process)."""
+    """The physical model of a named object (:func:`physical`, kept per process)."""
     from placebench.scene.object_definition import named_object
 
-    return build_physical(named_object(name))
+    return physical(named_object(name))
