@@ -211,8 +211,9 @@ def build_physical(definition: ObjectDefinition, mesh: trimesh.Trimesh | None = 
     )
 
 
-#: How many physical models a process keeps (:func:`physical`), the last used.
-KEPT = 128
+#: How many physical models a process keeps (:func:`physical`), the last used (as many as
+#: `named_physical` kept before: a procedural run builds a new object per trial).
+KEPT = 64
 _kept: OrderedDict[str, PhysicalObject] = OrderedDict()
 
 
