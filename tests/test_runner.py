@@ -14,13 +14,15 @@ import pandas as pd
 import pytest
 
 from placebench.cli import main
-from placebench.config import ConfigError
+from placebench.config import ConfigError, load_suite
 from placebench.constants import BENCHMARK_VERSION
 from placebench.evaluation.trial_row import machine_measurements
 from placebench.exceptions import InvalidChoiceError
+from placebench.runner import isolation
 from placebench.runner.isolation import TrialLimits
 from placebench.runner.progress import format_progress
 from placebench.runner.suite_runner import RunOptions, algorithm_groups, run_suite
+from placebench.runner.trial_spec import TrialSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 CRASHING = "tests.plugins.crashing"
@@ -256,3 +258,16 @@ def test_trial_processes_run_the_runners_package_whatever_the_working_directory(
     assert child == parent == str(ROOT / "placebench" / "__init__.py")
     assert preloaded == "True"  # the fork server's preloads ran (from the same package)
     assert safe_path == "None"  # the runner's own environment is as it was
+
+
+def test_a_trial_process_running_another_package_gives_an_error_row_naming_both(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The runner passes its package's file to the trial's process, which refuses to run a trial
+    # from another one (a fork server restarted with another path would otherwise go unnoticed).
+    monkeypatch.setattr(isolation, "_package", lambda: "/elsewhere/placebench/__init__.py")
+    row = isolation.run_isolated(TrialSpec(load_suite("stable-pose"), 0, 0), TrialLimits(time_limit=60.0))
+    assert row["outcome"] == "error"
+    assert row["failure_stage"] == "trial"
+    assert "the runner from /elsewhere/placebench/__init__.py" in row["message"]
+    assert str(ROOT / "placebench" / "__init__.py") in row["message"]  # the trial's own

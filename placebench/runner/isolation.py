@@ -71,6 +71,10 @@ _LIVE: set[Any] = set()
 _LIVE_LOCK = threading.Lock()
 
 
+class _OtherPackageError(Exception):
+    """A trial's process imported another ``placebench`` than the runner's."""
+
+
 class TrialAbortedError(Exception):
     """The trial was killed by :func:`abort_all`; it has no row and runs again on resume."""
 
@@ -163,7 +167,12 @@ def _context() -> Any:
     return _CONTEXT
 
 
-def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: int) -> None:
+def _package() -> str:
+    """The file this process imported ``placebench`` from."""
+    return str(Path(placebench.__file__).resolve())
+
+
+def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: int, package: str) -> None:
     die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the runner, which kills us
     if memory_limit is not None:
@@ -176,7 +185,13 @@ def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: 
         conn.send(("progress", stage.value, partial))
 
     try:
+        if _package() != package:  # a fork server started with another path: not this code's trial
+            raise _OtherPackageError(
+                f"the trial's process runs placebench from {_package()}, the runner from {package}"
+            )
         row = run_trial(spec, progress).row
+    except _OtherPackageError as exc:
+        row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, str(exc), {})
     except MemoryError:
         limit = f"{memory_limit / 1024**3:.1f} GiB" if memory_limit else "the machine's memory"
         row = error_row(spec, running[0], FailureReason.ERROR, f"out of memory (limit {limit})", running[1])
@@ -214,7 +229,8 @@ def run_isolated(spec: TrialSpec, limits: TrialLimits) -> dict[str, Any]:
     ctx = _context()
     wall0 = time.perf_counter()
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(spec, child, limits.memory_limit, os.getpid()), daemon=True)
+    args = (spec, child, limits.memory_limit, os.getpid(), _package())
+    proc = ctx.Process(target=_child, args=args, daemon=True)
     with _LIVE_LOCK:
         proc.start()
         _LIVE.add(proc)
