@@ -71,10 +71,6 @@ _LIVE: set[Any] = set()
 _LIVE_LOCK = threading.Lock()
 
 
-class _OtherPackageError(Exception):
-    """A trial's process imported another ``placebench`` than the runner's."""
-
-
 class TrialAbortedError(Exception):
     """The trial was killed by :func:`abort_all`; it has no row and runs again on resume."""
 
@@ -99,6 +95,11 @@ def _ready() -> None:
     """A trial process that does nothing: forked once the fork server has imported PRELOAD."""
 
 
+def _package() -> str:
+    """The file this process imported ``placebench`` from."""
+    return str(Path(placebench.__file__).resolve())
+
+
 @contextlib.contextmanager
 def _server_environment() -> Iterator[None]:
     """The environment the fork server starts in: it imports this process's ``placebench``.
@@ -109,7 +110,7 @@ def _server_environment() -> Iterator[None]:
     no working directory on its path (``PYTHONSAFEPATH``) and, for a checkout rather than an
     installed package, that checkout first. The parent's own environment is restored after.
     """
-    root = str(Path(placebench.__file__).resolve().parents[1])
+    root = str(Path(_package()).parents[1])
     saved = {name: os.environ.get(name) for name in ("PYTHONPATH", "PYTHONSAFEPATH")}
     os.environ["PYTHONSAFEPATH"] = "1"
     installed = {str(Path(p).resolve()) for p in site.getsitepackages()}
@@ -167,11 +168,6 @@ def _context() -> Any:
     return _CONTEXT
 
 
-def _package() -> str:
-    """The file this process imported ``placebench`` from."""
-    return str(Path(placebench.__file__).resolve())
-
-
 def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: int, package: str) -> None:
     die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the runner, which kills us
@@ -184,14 +180,13 @@ def _child(spec: TrialSpec, conn: Connection, memory_limit: int | None, parent: 
         running[:] = [stage, partial]
         conn.send(("progress", stage.value, partial))
 
+    here = _package()
     try:
-        if _package() != package:  # a fork server started with another path: not this code's trial
-            raise _OtherPackageError(
-                f"the trial's process runs placebench from {_package()}, the runner from {package}"
-            )
-        row = run_trial(spec, progress).row
-    except _OtherPackageError as exc:
-        row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, str(exc), {})
+        if here != package:  # a fork server started with another path: not this code's trial
+            message = f"the trial's process runs placebench from {here}, the runner from {package}"
+            row = error_row(spec, Stage.TRIAL, FailureReason.ERROR, message, {})
+        else:
+            row = run_trial(spec, progress).row
     except MemoryError:
         limit = f"{memory_limit / 1024**3:.1f} GiB" if memory_limit else "the machine's memory"
         row = error_row(spec, running[0], FailureReason.ERROR, f"out of memory (limit {limit})", running[1])
