@@ -36,6 +36,23 @@ def test_a_box_face_has_the_textbook_barrier(turn: float) -> None:
     )
 
 
+def test_an_uneven_scanned_face_keeps_its_barrier() -> None:
+    """A face whose points spread by 1 mm rocks onto its edge first: the barrier is the hump after.
+
+    Measured from the first step of the tilt, a scanned wood cube's faces read 0.0 mm (`full`
+    161): the centre of mass sank 0.1 mm as the hull rocked from an inner point onto the edge.
+    """
+    box = trimesh.creation.box(extents=[0.05, 0.05, 0.05])
+    pts, _ = trimesh.sample.sample_surface(box, 3000, seed=0)
+    rng = np.random.default_rng(1)
+    model = ObjectModel.from_points(pts + rng.normal(0.0, 0.001, pts.shape), Side.RIGHT)
+    textbook = math.hypot(0.025, 0.025) - 0.025
+    poses = ThesisStablePose().candidates(model, GripperModel.none(), limit=6)
+    assert len(poses) == 6
+    for pose in poses:
+        assert 0.6 * textbook < tipping_barrier(model.hull.vertices, pose) < 1.1 * textbook
+
+
 def test_a_round_side_has_no_barrier_and_an_end_has_one() -> None:
     rod = _model(trimesh.creation.cylinder(radius=0.015, height=0.2, sections=48))
     side = make_pose(rod.hull.vertices, np.array([1.0, 0.0, 0.0]), rod.com_area_weighted, 1.0)
