@@ -24,9 +24,12 @@ def _stages(result: TrialResult) -> list[Stage]:
 
 def test_a_door_handle_whose_grasp_spares_no_face_is_handed_over_and_placed() -> None:
     # `surfaces` trial 119: the right gripper holds a door handle across every face it could
-    # rest on (the thesis finds none; `best` would drop it onto one).
-    kept = _trial("surfaces", 119)
-    result = _trial("surfaces", 119, "regrasp=handover")
+    # rest on (the thesis finds none; `thesis-else-drop`, `best`'s choice when this test was
+    # written, would drop it onto one; with `tipping`, `best`'s choice now, the trial goes
+    # another way, so the test keeps the choice it was written for).
+    drop = "stable_pose=thesis-else-drop"
+    kept = _trial("surfaces", 119, drop)
+    result = _trial("surfaces", 119, drop, "regrasp=handover")
     row: dict[str, Any] = result.row
     assert (row["object"], row["side"]) == ("door_handle", "right")
     assert kept.row["handed_over"] is False
