@@ -13,7 +13,11 @@ point of its modelled hull (a rigid convex body rolling without slipping, quasi-
 direction the centre of mass's height over that point, ``U(theta)``, is followed in steps of
 :data:`STEP` up to its first maximum::
 
-    barrier = min over directions of ( max of U(theta) up to its first maximum - U(0) )
+    barrier = min over directions of ( max of U(theta) up to its first maximum - U(valley) )
+
+where the valley is ``U(0)``, or lower where a modelled face, uneven by a fraction of a
+millimetre, first rocks onto its edge within :data:`ROCK_ANGLE` (sinking further is rolling off
+the face: 0), and rises and falls under :data:`ROCK` do not count (:func:`_first_hump`).
 
 On a flat face with an edge at distance ``d`` from the centre of mass's projection, this is the
 textbook ``sqrt(h^2 + d^2) - h`` (``h`` the centre of mass's height); on a curved side the
