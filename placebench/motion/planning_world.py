@@ -22,7 +22,7 @@ import trimesh
 from numpy.typing import ArrayLike, NDArray
 
 from placebench.geometry.point_cloud import voxel_downsample_indices
-from placebench.geometry.pose import Pose
+from placebench.geometry.pose import Pose, quat_angle
 from placebench.robot.limits import ARM_REACH
 from placebench.robot.model import pr2_xml
 from placebench.robot.names import ArmNames, Side
@@ -162,6 +162,39 @@ class PlanningWorld:
         self.data.qpos[self.qadr] = q
         mujoco.mj_kinematics(self.model, self.data)
         return Pose.from_matrix(self.data.site_xpos[self.tool_site], self.data.site_xmat[self.tool_site])
+
+    def tool_sweep(self, a: ArrayLike, b: ArrayLike, resolution: float) -> tuple[float, float]:
+        """How far the tool strays from a straight move on the joint-space segment ``a`` -> ``b``.
+
+        The arm follows a joint-space segment, not the tool's straight line between its ends.
+        Between two solutions on one branch of the arm, a few centimetres apart, the two agree
+        within millimetres; between two branches the wrist swings the tool far off the line and
+        turns it (``full`` trial 58 at f56c278: a descent of 10 cm swung a held bottle 24 cm up
+        and turned it 100 deg).
+
+        Args:
+            a: Joints at the start, shape (7,), radians.
+            b: Joints at the end, shape (7,), radians.
+            resolution: The largest joint-space step between the configurations measured, radians.
+
+        Returns:
+            The largest distance of the tool frame's origin from the straight segment between
+            its ends (metres), and the largest angle of the tool frame from its orientation at
+            ``a`` (radians).
+        """
+        qa, qb = np.asarray(a, float), np.asarray(b, float)
+        n = max(1, int(np.ceil(np.max(np.abs(qb - qa)) / resolution)))
+        start, end = self.tool_pose(qa), self.tool_pose(qb)
+        line = end.position - start.position
+        length2 = float(line @ line)
+        off = turn = 0.0
+        for i in range(1, n):
+            here = self.tool_pose(qa + (qb - qa) * (i / n))
+            rel = here.position - start.position
+            s = min(1.0, max(0.0, float(rel @ line) / length2)) if length2 > 0.0 else 0.0
+            off = max(off, float(np.linalg.norm(rel - s * line)))
+            turn = max(turn, quat_angle(start.quaternion, here.quaternion))
+        return off, max(turn, quat_angle(start.quaternion, end.quaternion))
 
     def shoulder_position(self, q: ArrayLike) -> NDArray[np.float64]:
         """World position of the moving arm's shoulder (its first joint's link) at ``q``, shape (3,)."""

@@ -38,6 +38,10 @@ logger = logging.getLogger(__name__)
 
 #: The count, among a search's failures, of releases where the opened fingers would touch something.
 FINGERS_BLOCKED = "fingers_blocked"
+#: The count, among a search's failures, of pre-place joints on another branch of the arm than the
+#: release's: the descent between them would swing the tool off its straight line
+#: (:meth:`~placebench.motion.planning_world.PlanningWorld.tool_sweep`).
+DESCENT_SWINGS = "descent_swings"
 
 
 @dataclass(frozen=True)
@@ -112,7 +116,11 @@ class CandidateSearch:
     ) -> list[Candidate]:
         """Feasible candidates in order (IK for release and pre-place, straight descent free).
 
-        With ``opened`` (the planning world with the fingers opened to let go, nothing held), a
+        A pre-place solution whose descent to the release would swing the tool off the straight
+        line by more than ``descent_stray`` or turn it by more than ``descent_turn`` (an IK
+        restart landed on another branch of the arm: in ``full`` 58 at f56c278 the arm's three
+        rolls differed by 2-5 rad, and the tool turned 124-180 deg on the way) is left out,
+        counted as :data:`DESCENT_SWINGS`. With ``opened`` (the planning world with the fingers opened to let go, nothing held), a
         release where the opened fingers would touch something is left out too, counted as
         :data:`FINGERS_BLOCKED`. With ``crowded``, the sites are the selection's
         :meth:`~placebench.placing.site_selection.SiteSelector.crowded` ones.
@@ -146,6 +154,10 @@ class CandidateSearch:
                 sol_pre = ik.solve(pre, sol.q, rng)
                 if not sol_pre.success:
                     failures[FailureReason.IK_FAILED.value] += 1
+                    continue
+                off, turn = world.tool_sweep(sol_pre.q, sol.q, self.resolution)
+                if off > cfg.descent_stray or turn > cfg.descent_turn:
+                    failures[DESCENT_SWINGS] += 1
                     continue
                 if not world.segment_free(sol_pre.q, sol.q, self.resolution):
                     failures[FailureReason.PLAN_FAILED.value] += 1

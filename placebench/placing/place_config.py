@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from placebench.geometry.footprint import DEFAULT_ROLLS
@@ -80,6 +81,11 @@ class PlaceConfig:
             ``release_wait`` and, where the pads' imbalance died away (a load swinging from the
             transfer unbalances them as a touch does), goes on down; 0: the thesis's single
             descent.
+        descent_stray: Largest distance the tool may stray from the straight descent on the
+            joint-space segment from the pre-place joints to the release's, metres (on one branch
+            of the arm it strays at most 8 mm; a pre-place solution on another branch, 35-69 cm).
+        descent_turn: Largest angle the tool may turn on that segment, radians (at most 2.3 deg
+            on one branch; 120-180 deg on another).
     """
 
     rolls: int = DEFAULT_ROLLS
@@ -114,3 +120,5 @@ class PlaceConfig:
     transfer_tolerance: float = 0.03
     block_height: float = 0.02
     descent_rechecks: int = 2
+    descent_stray: float = 0.02
+    descent_turn: float = math.radians(10.0)
