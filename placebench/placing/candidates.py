@@ -120,10 +120,10 @@ class CandidateSearch:
         line by more than ``descent_stray`` or turn it by more than ``descent_turn`` (an IK
         restart landed on another branch of the arm: in ``full`` 58 at f56c278 the arm's three
         rolls differed by 2-5 rad, and the tool turned 124-180 deg on the way) is left out,
-        counted as :data:`DESCENT_SWINGS`. With ``opened`` (the planning world with the fingers opened to let go, nothing held), a
-        release where the opened fingers would touch something is left out too, counted as
-        :data:`FINGERS_BLOCKED`. With ``crowded``, the sites are the selection's
-        :meth:`~placebench.placing.site_selection.SiteSelector.crowded` ones.
+        counted as :data:`DESCENT_SWINGS`. With ``opened`` (the planning world with the fingers
+        opened to let go, nothing held), a release where the opened fingers would touch something
+        is left out too, counted as :data:`FINGERS_BLOCKED`. With ``crowded``, the sites are the
+        selection's :meth:`~placebench.placing.site_selection.SiteSelector.crowded` ones.
         """
         cfg = self.config
         shoulder = world.shoulder_position(q_now)
