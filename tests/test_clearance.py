@@ -137,6 +137,9 @@ class _World:
     def segment_free(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
         return True
 
+    def tool_sweep(self, a: np.ndarray, b: np.ndarray, resolution: float) -> tuple[float, float]:
+        return 0.0, 0.0  # a straight descent
+
 
 class _IK:
     def solve(self, pose: object, q: np.ndarray, rng: np.random.Generator) -> object:
