@@ -60,6 +60,18 @@ ROCK = 0.0005
 #: Tilt within which a face may rock onto its edge before it rises, radians (a scanned wood
 #: cube's face, `full` 161: its centre of mass sank 0.75 mm over 6 deg, then rose 7 mm).
 ROCK_ANGLE = math.radians(8.0)
+#: A support normal within this angle of the closing axis (tool y) is on a finger, radians.
+FINGER_AXIS_ANGLE = math.radians(30.0)
+
+
+def on_a_finger(pose: StablePose) -> bool:
+    """Whether ``pose``'s face is within :data:`FINGER_AXIS_ANGLE` of the gripper's closing axis.
+
+    Such a face is cut by the finger pressing on it: released as a drop, the object lands on the
+    lower finger as it opens, and the hand drags it as it backs out (`clutter` level 12, `best`
+    at stop 59: 6 of its 7 objects that fell off the table had been dropped onto such a face).
+    """
+    return abs(float(pose.normal[1])) > math.cos(FINGER_AXIS_ANGLE)  # tool y: the closing axis
 
 
 def tipping_barrier(vertices: NDArray[np.float64], pose: StablePose) -> float:
@@ -148,14 +160,23 @@ class TippingStablePose(ThesisStablePose):
         self.max_drop = max_drop
 
     def compute(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
-        """The faces the gripper spares, largest barrier first; drops only if they all would roll."""
-        spared = self._ranked(model, gripper)
+        """The faces the gripper spares, largest barrier first; drops only if they all would roll.
+
+        Where every face the gripper spares would roll, a drop is taken if one has a larger
+        barrier, but not onto a face along the closing axis (:func:`on_a_finger`) while the
+        gripper spares any face; else the spared faces in the thesis's order (below
+        :data:`MIN_BARRIER` the barrier does not tell them apart).
+        """
+        thesis_order = with_barriers(self, model, gripper)
+        spared = sorted(thesis_order, key=lambda p: -p.score)  # stable: the thesis's order among equals
         if spared and spared[0].score >= MIN_BARRIER:
             return spared
         if self.max_drop <= 0 or not len(gripper.corners()):
-            return spared
+            return thesis_order
         dropped = self._ranked(model, AllowedCut(gripper.boxes, self.max_drop))
-        return dropped if dropped and (not spared or dropped[0].score > spared[0].score) else spared
+        if spared:
+            dropped = [p for p in dropped if not on_a_finger(p)]
+        return dropped if dropped and (not spared or dropped[0].score > spared[0].score) else thesis_order
 
     def _ranked(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
         """Every feasible patch (at most :data:`MAX_PATCHES`), largest barrier first."""
