@@ -13,8 +13,8 @@ from placebench.pipeline.catalog import STABLE_POSE
 from placebench.robot.names import Side
 from placebench.stable_pose.gripper_model import GripperModel
 from placebench.stable_pose.stable_pose import make_pose
-from placebench.stable_pose.thesis import ThesisStablePose
-from placebench.stable_pose.tipping import MIN_BARRIER, TippingStablePose, tipping_barrier
+from placebench.stable_pose.thesis import MAX_PATCHES, ThesisStablePose
+from placebench.stable_pose.tipping import MIN_BARRIER, TippingStablePose, on_a_finger, tipping_barrier
 
 
 def _model(mesh: trimesh.Trimesh, turn: float = 0.0) -> ObjectModel:
@@ -82,19 +82,45 @@ def test_a_face_the_gripper_spares_comes_before_a_drop() -> None:
     assert gripper.spared_by(best.normal, best.offset)
 
 
-def test_a_disc_pinched_across_its_faces_is_dropped_flat_rather_than_rolled() -> None:
+def _disc(axis: str) -> ObjectModel:
+    """A short can (8 cm across, 4.5 cm high) with its axis along the tool's ``axis``."""
+    disc = trimesh.creation.cylinder(radius=0.04, height=0.045, sections=48)
+    about = {"x": [0.0, 1.0, 0.0], "y": [1.0, 0.0, 0.0]}[axis]
+    disc.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, about))
+    return _model(disc)
+
+
+def test_a_disc_pinched_across_its_faces_is_not_dropped_onto_a_finger() -> None:
     """A short can held across its height: the gripper spares only its round side, which rolls.
 
-    Its flat faces cut the fingers (2 cm) and the palm (2.75 cm), within the 3 cm of a drop.
+    Its flat faces cut the fingers (2 cm) and the palm (2.75 cm), within the 3 cm of a drop, but
+    each is the face a finger presses on: dropped so, the can would land on the lower finger. The
+    round side is kept, in the thesis's order.
     """
-    disc = trimesh.creation.cylinder(radius=0.04, height=0.045, sections=48)
-    disc.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, [1.0, 0.0, 0.0]))
-    model = _model(disc)  # its axis along the tool's y, the way the fingers close
+    model = _disc("y")  # its axis along the tool's y, the way the fingers close
     gripper = GripperModel.for_gap(0.045)
     strict = TippingStablePose(max_drop=0.0).compute(model, gripper)
     assert strict
     assert strict[0].score < MIN_BARRIER  # the thesis's rule leaves only the rolling side
+    drops = TippingStablePose().compute(model, GripperModel.none())  # what a drop would take
+    assert abs(drops[0].normal[1]) > 0.99
+    assert on_a_finger(drops[0])
+    best = TippingStablePose().compute(model, gripper)
+    assert gripper.spared_by(best[0].normal, best[0].offset)  # no drop
+    thesis = ThesisStablePose().candidates(model, gripper, limit=MAX_PATCHES)
+    assert [p.normal.tolist() for p in best] == [p.normal.tolist() for p in thesis]
+
+
+def test_a_disc_whose_faces_no_finger_presses_on_is_dropped_flat_rather_than_rolled() -> None:
+    """The same can held with its axis along the tool's x (the fingers on its rim, 4.5 cm apart)
+    with a gripper whose boxes cut its flat faces: only its rolling rim is spared, and a flat face,
+    not along the closing axis, is taken as a drop."""
+    model = _disc("x")
+    gripper = GripperModel.for_gap(0.045)
     best = TippingStablePose().compute(model, gripper)[0]
-    assert abs(best.normal[1]) > 0.99  # flat on a face
-    assert best.score > 0.005
+    strict = TippingStablePose(max_drop=0.0).compute(model, gripper)
+    assert strict[0].score < MIN_BARRIER  # the spared faces roll
     assert not gripper.spared_by(best.normal, best.offset)  # released as a drop
+    assert abs(best.normal[0]) > 0.99  # flat on a face
+    assert not on_a_finger(best)
+    assert best.score > 0.005

@@ -25,11 +25,16 @@ lowest point moves as the object rolls, ``U`` barely rises, and the barrier is n
 wide the 3 mm strip of that side is. Faces are ranked by barrier, largest first.
 
 Faces the gripper spares (the thesis's rule) come first. Only when none of them has a barrier of
-at least :data:`MIN_BARRIER` (every one would roll: a short can pinched across its height, a
-ball-like blob) are faces the fingers cut by at most ``max_drop`` taken too, released as a short
+at least :data:`MIN_BARRIER` (every one would roll: a ball-like blob, a bottle's rounded base
+seen in part) are faces the fingers cut by at most ``max_drop`` taken too, released as a short
 drop as in ``thesis-drop``. A drop can turn an object that would have stood anyway (measured on
 ``basic``, 200 trials: with drops allowed on every face the robot placed 55.0 %, with none
-73.0 %; README), so it is the last resort, not a choice among equals.
+73.0 %; README), so it is the last resort, not a choice among equals. Where the gripper spares
+any face, a drop onto a face along the closing axis (:func:`on_a_finger`) is not taken: the
+finger pressing on that face is under the object as it opens, the object lands on it, and the
+hand drags it backing out (``clutter`` level 12, ``best``, stop 59: of 15 objects dropped so, 2
+were placed, against 8 on the thesis's faces). Where no drop is taken, the spared faces come in
+the thesis's order: below :data:`MIN_BARRIER` the barrier does not tell them apart.
 """
 
 from __future__ import annotations
