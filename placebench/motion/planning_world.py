@@ -169,8 +169,8 @@ class PlanningWorld:
         The arm follows a joint-space segment, not the tool's straight line between its ends.
         Between two solutions on one branch of the arm, a few centimetres apart, the two agree
         within millimetres; between two branches the wrist swings the tool far off the line and
-        turns it (``full`` trial 58 at f56c278: a descent of 10 cm swung a held bottle 24 cm up
-        and turned it 100 deg).
+        turns it (``full`` trial 58 at f56c278: a descent of 10 cm swung a held bottle 18 cm up,
+        24 cm above its release, and turned it 100 deg).
 
         Args:
             a: Joints at the start, shape (7,), radians.
