@@ -173,7 +173,7 @@ class TippingStablePose(ThesisStablePose):
         :data:`MIN_BARRIER` the barrier does not tell them apart).
         """
         thesis_order = with_barriers(self, model, gripper)
-        spared = sorted(thesis_order, key=lambda p: -p.score)  # stable: the thesis's order among equals
+        spared = _by_barrier(thesis_order)
         if spared and spared[0].score >= MIN_BARRIER:
             return spared
         if self.max_drop <= 0 or not len(gripper.corners()):
@@ -185,8 +185,12 @@ class TippingStablePose(ThesisStablePose):
 
     def _ranked(self, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
         """Every feasible patch (at most :data:`MAX_PATCHES`), largest barrier first."""
-        scored = with_barriers(self, model, gripper)
-        return sorted(scored, key=lambda p: -p.score)  # stable: the thesis's order among equals
+        return _by_barrier(with_barriers(self, model, gripper))
+
+
+def _by_barrier(poses: list[StablePose]) -> list[StablePose]:
+    """``poses`` largest barrier first (stable: the thesis's order among equals)."""
+    return sorted(poses, key=lambda p: -p.score)
 
 
 def with_barriers(algorithm: ThesisStablePose, model: ObjectModel, gripper: GripperModel) -> list[StablePose]:
