@@ -61,7 +61,7 @@ from placebench.pipeline.pipeline_result import (
 from placebench.pipeline.product_facts import product_facts
 from placebench.pipeline.stage_runner import StageRunner
 from placebench.placing.placer import Placer, PlaceResult
-from placebench.placing.recover import Recoverer, Recovery
+from placebench.placing.recover import Recoverer, Recovery, rested_first
 from placebench.placing.regrasp import Regrasp, Regrasper
 from placebench.robot.interface import RobotInterface
 from placebench.robot.names import Side
@@ -236,6 +236,7 @@ class Pipeline:
         if found is None:
             return result()
         scan, poses = found
+        poses = rested_first(poses, recovery.rested_on)
         context = first_context(side, scan.model, poses, self.place.pose_fallbacks).with_seen(context.seen)
         products["context"] = context
         if recovery.moved_base:

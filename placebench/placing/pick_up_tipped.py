@@ -6,8 +6,9 @@ said is left. One that tipped over onto another face now rests on a face the sur
 chose, a true resting face, and a grasp from above spares it: the arm picks it up again
 (:func:`~placebench.placing.pick_up.pick_up`), backs the base off the surface so that the scan's
 box round the gripper holds no furniture (:func:`~placebench.placing.back_off.back_off`), and the
-pipeline models it in the new grip, approaches again and places it once more. An object not
-seen near the release (it fell off) is left.
+pipeline models it in the new grip, approaches again and places it once more, on the face it
+was seen resting on where Module 2 offers a pose there (:attr:`Recovery.rested_on`). An object
+not seen near the release (it fell off) is left.
 """
 
 from __future__ import annotations
@@ -81,6 +82,13 @@ class PickUpTipped(Recoverer):
         if not attempt.held:
             return Recovery(False, carry, False, f"it tipped: {attempt.message}")
         backed = back_off(robot, np.vstack([context.seen, view]))
+        assert attempt.grasp is not None  # held: a grasp was taken
+        up = surface.plane.oriented(np.array([0.0, 0.0, 1.0])).normal
         return Recovery(
-            True, carry, False, f"it tipped: {attempt.message}; backed off {backed:.1f} m", backed > 0
+            True,
+            carry,
+            False,
+            f"it tipped: {attempt.message}; backed off {backed:.1f} m",
+            backed > 0,
+            attempt.grasp.tool.rotation.T @ up,
         )

@@ -5,12 +5,15 @@ It runs after the place stage let the object go. The thesis leaves what it set d
 tipped over onto another face), picks it up again from above
 (:class:`~placebench.placing.pick_up_tipped.PickUpTipped`). Where it holds the object again, the
 pipeline models it in the new grip, computes its stable poses there and places it once more;
-the judge judges that last release.
+the judge judges that last release. The face the object was seen resting on when it was taken
+(:attr:`Recovery.rested_on`) is a face it stands on; the pose on that face is tried first
+(:func:`rested_first`).
 """
 
 from __future__ import annotations
 
 import abc
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
@@ -20,10 +23,16 @@ from numpy.typing import NDArray
 from placebench.perception.object_model import ObjectModel
 from placebench.perception.surface import Surface
 from placebench.placing.placer import PlaceResult
+from placebench.stable_pose.stable_pose import StablePose
 
 if TYPE_CHECKING:
     from placebench.perception.context import StageContext
     from placebench.robot.interface import RobotInterface
+
+
+#: A stable pose whose normal is within this of :attr:`Recovery.rested_on` is on the face the
+#: object rested on, radians.
+RESTED_MATCH = math.radians(15.0)
 
 
 @dataclass(frozen=True)
@@ -36,6 +45,9 @@ class Recovery:
         as_planned: Whether the object was seen standing as planned (None: not looked at).
         message: What happened.
         moved_base: Whether the base moved (the pipeline then approaches the surface again).
+        rested_on: Where the object is held again: the surface's normal (up) when it was taken,
+            in the tool frame of the grasp, shape (3,) (None: not held again). It points into
+            the face the object rested on, as a stable pose's normal does.
     """
 
     picked_up: bool
@@ -43,6 +55,7 @@ class Recovery:
     as_planned: bool | None = None
     message: str = ""
     moved_base: bool = False
+    rested_on: NDArray[np.float64] | None = None
 
 
 class Recoverer(abc.ABC):
@@ -91,3 +104,29 @@ class LeaveIt(Recoverer):
     ) -> Recovery:
         """Leaves the object; nothing moves and nothing is drawn."""
         return Recovery(False, robot.arm(context.side).joint_positions(), None, "left as it was")
+
+
+def rested_first(
+    poses: list[StablePose], rested_on: NDArray[np.float64] | None, match: float = RESTED_MATCH
+) -> list[StablePose]:
+    """``poses`` with those on the face the object was seen resting on first.
+
+    Such an object settled on that face after it tipped, so it stands on it; Module 2 run again
+    on the new grip's model may rank another face higher (``full`` 172, stop 60: a banana taken
+    from its side was set down 33 deg from it, and tipped again).
+
+    Args:
+        poses: Module 2's poses for the new grip, best first.
+        rested_on: The surface's normal in the new grip's tool frame, shape (3,) (None: the
+            poses as they are).
+        match: Largest angle between a pose's normal and ``rested_on``, radians.
+
+    Returns:
+        The poses within ``match`` of ``rested_on``, nearest first, then the others in order.
+    """
+    if rested_on is None or not poses:
+        return poses
+    up = np.asarray(rested_on, dtype=float) / float(np.linalg.norm(rested_on))
+    angles = [math.acos(float(np.clip(np.asarray(p.normal) @ up, -1.0, 1.0))) for p in poses]
+    on = sorted((i for i, a in enumerate(angles) if a <= match), key=lambda i: angles[i])
+    return [poses[i] for i in on] + [p for i, p in enumerate(poses) if i not in on]
