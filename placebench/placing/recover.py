@@ -13,6 +13,7 @@ the judge judges that last release. The face the object was seen resting on when
 from __future__ import annotations
 
 import abc
+import logging
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
@@ -30,9 +31,17 @@ if TYPE_CHECKING:
     from placebench.robot.interface import RobotInterface
 
 
+logger = logging.getLogger(__name__)
+
 #: A stable pose whose normal is within this of :attr:`Recovery.rested_on` is on the face the
 #: object rested on, radians.
 RESTED_MATCH = math.radians(15.0)
+#: Only Module 2's first this many poses are moved ahead for it: the face an object came to rest
+#: on holds it at rest, not against a release's kick, and one Module 2 ranks further down
+#: may not hold against it (stop 60, moving it ahead from any rank: of the 7 trials whose
+#: outcome that changed, the 3 where Module 2 had ranked it 3rd or 4th were gained; the 4 where
+#: it had ranked it 6th-11th, below a first face with a barrier of 6-9 mm, turned 11-24 deg).
+RESTED_RANK = 4
 
 
 @dataclass(frozen=True)
@@ -107,7 +116,10 @@ class LeaveIt(Recoverer):
 
 
 def rested_first(
-    poses: list[StablePose], rested_on: NDArray[np.float64] | None, match: float = RESTED_MATCH
+    poses: list[StablePose],
+    rested_on: NDArray[np.float64] | None,
+    match: float = RESTED_MATCH,
+    rank: int = RESTED_RANK,
 ) -> list[StablePose]:
     """``poses`` with those on the face the object was seen resting on first.
 
@@ -120,13 +132,31 @@ def rested_first(
         rested_on: The surface's normal in the new grip's tool frame, shape (3,) (None: the
             poses as they are).
         match: Largest angle between a pose's normal and ``rested_on``, radians.
+        rank: Only the first ``rank`` poses are moved ahead.
 
     Returns:
-        The poses within ``match`` of ``rested_on``, nearest first, then the others in order.
+        The poses among the first ``rank`` within ``match`` of ``rested_on``, nearest first, then
+        the others in order.
     """
     if rested_on is None or not poses:
         return poses
     up = np.asarray(rested_on, dtype=float) / float(np.linalg.norm(rested_on))
     angles = [math.acos(float(np.clip(np.asarray(p.normal) @ up, -1.0, 1.0))) for p in poses]
-    on = sorted((i for i, a in enumerate(angles) if a <= match), key=lambda i: angles[i])
+    on = sorted((i for i, a in enumerate(angles[:rank]) if a <= match), key=lambda i: angles[i])
+    if on:
+        logger.info(
+            "the face it rested on first: Module 2's pose %d of %d, %.1f deg from it (score %.4g; "
+            "the first's %.4g)",
+            on[0],
+            len(poses),
+            math.degrees(angles[on[0]]),
+            poses[on[0]].score,
+            poses[0].score,
+        )
+    else:
+        logger.info(
+            "no pose among Module 2's first %d within %.0f deg of the face it rested on",
+            rank,
+            math.degrees(match),
+        )
     return [poses[i] for i in on] + [p for i, p in enumerate(poses) if i not in on]
