@@ -141,8 +141,8 @@ def rested_first(
     if rested_on is None or not poses:
         return poses
     up = np.asarray(rested_on, dtype=float) / float(np.linalg.norm(rested_on))
-    angles = [math.acos(float(np.clip(np.asarray(p.normal) @ up, -1.0, 1.0))) for p in poses]
-    on = sorted((i for i, a in enumerate(angles[:rank]) if a <= match), key=lambda i: angles[i])
+    angles = [math.acos(float(np.clip(np.asarray(p.normal) @ up, -1.0, 1.0))) for p in poses[:rank]]
+    on = sorted((i for i, a in enumerate(angles) if a <= match), key=lambda i: angles[i])
     if on:
         logger.info(
             "the face it rested on first: Module 2's pose %d of %d, %.1f deg from it (score %.4g; "
