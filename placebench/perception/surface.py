@@ -38,7 +38,8 @@ class Surface:
     """A found placement surface (robot's perception, world frame).
 
     Attributes:
-        plane: The plane, normal pointing up.
+        plane: The plane, normal pointing up (Module 3's output check refuses one pointing down;
+            the stages after it read ``plane.normal`` as the surface's up).
         height: Height of the plane at its centroid, metres.
         points: Inlier points of the region, shape (N, 3).
         polygon: Outline (2-D hull of the region), shape (K, 2), counter-clockwise.

@@ -112,6 +112,12 @@ def check_surface_search(found: Any) -> None:
     surface = found.surface
     _instance("find_surface result.surface", surface, Surface)
     _unit("find_surface result.surface.plane.normal", surface.plane.normal)
+    if float(surface.plane.normal[2]) <= 0.0:
+        raise InvalidOutputError(
+            "find_surface result.surface.plane.normal",
+            f"{np.round(surface.plane.normal, 3).tolist()} points down: a surface's normal points up "
+            "(Plane.oriented([0, 0, 1]))",
+        )
     _finite("find_surface result.surface.plane.offset", surface.plane.offset, ())
     _finite("find_surface result.surface.height", surface.height, ())
     _finite("find_surface result.surface.centroid", surface.centroid, (3,))

@@ -132,7 +132,7 @@ def pick_up(
     Raises:
         StageError: ``wall_timeout`` where the planner's wall-clock safety net fired.
     """
-    plane = surface.plane.oriented(np.array([0.0, 0.0, 1.0]))
+    plane = surface.plane
     away = cluster.mean(axis=0) - robot.arm(side).tool_pose().position
     away[2] = 0.0
     grasps = top_grasps(cluster, plane, away / max(float(np.linalg.norm(away)), 1e-9))

@@ -83,7 +83,7 @@ class PickUpTipped(Recoverer):
             return Recovery(False, carry, False, f"it tipped: {attempt.message}")
         backed = back_off(robot, np.vstack([context.seen, view]))
         assert attempt.grasp is not None  # held: a grasp was taken
-        up = surface.plane.oriented(np.array([0.0, 0.0, 1.0])).normal
+        up = surface.plane.normal
         return Recovery(
             True,
             carry,

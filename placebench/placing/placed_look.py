@@ -198,7 +198,7 @@ def look_at_placed(
     seen_top = float(np.percentile(surface.plane.distances(cluster), TOP_PERCENTILE))
     off_plan = float(np.median(cKDTree(planned).query(cluster)[0]))
     rotation, off_model = align(planned, cluster)
-    up = surface.plane.oriented(np.array([0.0, 0.0, 1.0])).normal
+    up = surface.plane.normal
     turned = math.acos(float(np.clip((rotation @ up) @ up / float(up @ up), -1.0, 1.0)))
     logger.info(
         "placed: %d points seen, top %.3f m (model %.3f m), median distance %.4f m; the model "
