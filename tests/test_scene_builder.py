@@ -103,10 +103,12 @@ def _model_bytes(model: mujoco.MjModel) -> bytes:
     return buffer.tobytes()
 
 
-@pytest.mark.parametrize(("suite", "trial"), [("clutter", 3), ("basic", 0)])
+@pytest.mark.parametrize(
+    ("suite", "trial"), [("clutter", 3), ("basic", 0), ("stable-pose", 0), ("stable-pose", 5)]
+)
 def test_the_model_is_its_spec_compiled_with_the_start_keyframe(suite: str, trial: int) -> None:
-    # The model is compiled once, before the grasp, and the start keyframe written into it after:
-    # it must be what compiling the final spec gives, byte for byte.
+    # The model is compiled once, before the grasp (robot-free: before settling), and the start
+    # keyframe written into it after: it must be what compiling the final spec gives, byte for byte.
     scene = generate_scene(load_suite(suite), trial)
     key = scene.spec.key(START_KEYFRAME)
     assert np.asarray(key.qpos).shape == (scene.model.nq,)

@@ -42,12 +42,15 @@ def robot_free_scene(
         quat = np.array([1.0, 0.0, 0.0, 0.0])
     rest = Pose.from_arrays(np.zeros(3), quat).transform_points(np.asarray(held.mesh.vertices))
     held.add_to_spec(spec, HELD_BODY, (0.0, 0.0, -float(rest[:, 2].min()) + 0.001), quat)
+    start = spec.add_key(name=START_KEYFRAME, time=0.0)  # the settled state, once found
     model = compile_spec(spec)
     sim = Simulation(model)
     sim.reset()
     wait_until_settled(sim, [HELD_BODY], timeout=SETTLE_TIMEOUT)
-    spec.add_key(name=START_KEYFRAME, time=0.0, qpos=sim.data.qpos.tolist())
-    model = compile_spec(spec)
+    # Written into the spec and into the model compiled above, as the robot scenes' start is
+    # (scene_builder.generate_scene): the same model as compiling the spec again, one compile less.
+    start.qpos = sim.data.qpos.tolist()
+    model.key_qpos[model.key(START_KEYFRAME).id] = sim.data.qpos
     no_robot = {"side": None, "grasp": None, "surfaces": (), "non_surfaces": (), "furniture": ()}
     truth = scene_truth(cfg, trial, seed0, definition, scale, **no_robot)
     return TrialScene(spec, model, truth, held)
