@@ -92,10 +92,16 @@ def test_a_stopped_descent_is_checked_again_only_above_the_block_height() -> Non
 @pytest.mark.slow
 @pytest.mark.usefixtures("unramped")
 def test_a_sugar_box_whose_descent_stopped_in_the_air_is_now_set_down() -> None:
-    """Trial 125 of ``basic`` (``best``): the descent, a joint-space swing, stopped 36 cm up."""
-    single = _best_trial("basic", 125, "place=tests.plugins.scenarios:SingleDescent")
+    """Trial 125 of ``basic`` (``best``): the descent, a joint-space swing, stopped 36 cm up.
+
+    Since the straight-descent check (stop 59) such a swing is left out before it is made, so
+    the rechecks are tested with that check off, and today's placer on the same trial.
+    """
+    single = _best_trial("basic", 125, "place=tests.plugins.scenarios:SwingingSingleDescent")
     assert single["descent_blocked"] is True
     assert single["failure_reason"] == FailureReason.WRONG_POSE.value
+    rechecked = _best_trial("basic", 125, "place=tests.plugins.scenarios:SwingingDescent")
+    assert rechecked["outcome"] == SUCCESS, rechecked["message"]
     now = _best_trial("basic", 125)
     assert now["object"] == "sugar_box"
     assert now["outcome"] == SUCCESS, now["message"]

@@ -264,6 +264,28 @@ class SingleDescent(ThesisPlacer):
         super().__init__(site, planner, PlaceConfig(descent_rechecks=0))
 
 
+class SwingingDescent(ThesisPlacer):
+    """The placer before the straight-descent check (``descent_stray``, ``descent_turn``).
+
+    A pre-place pose on another branch of the arm than the release's is kept, and the descent
+    between them swings the tool (``basic`` 125: a sugar box stopped 36 cm up on the swing).
+    """
+
+    name = "swinging-descent"
+    rechecks = PlaceConfig().descent_rechecks
+
+    def __init__(self, site: SiteSelector | None = None, planner: Planner | None = None) -> None:
+        config = PlaceConfig(descent_rechecks=self.rechecks, descent_stray=math.inf, descent_turn=math.inf)
+        super().__init__(site, planner, config)
+
+
+class SwingingSingleDescent(SwingingDescent):
+    """:class:`SwingingDescent` before ``descent_rechecks`` too: released where the swing stopped it."""
+
+    name = "swinging-single-descent"
+    rechecks = 0
+
+
 class HandsToNobody(Regrasper):
     """Says the other gripper took the object, moving nothing (the other gripper holds nothing)."""
 
