@@ -13,7 +13,14 @@ from placebench.scene.ground_truth import quaternion_for_normal, stable_poses
 from placebench.scene.object_definition import ObjectDefinition
 from placebench.scene.physical_object import PhysicalObject
 from placebench.scene.physics_world import physics_only_spec
-from placebench.scene.trial_scene import HELD_BODY, SETTLE_TIMEOUT, START_KEYFRAME, TrialScene, scene_truth
+from placebench.scene.trial_scene import (
+    HELD_BODY,
+    SETTLE_TIMEOUT,
+    START_KEYFRAME,
+    TrialScene,
+    scene_truth,
+    write_start,
+)
 from placebench.sim.mjcf import compile_spec
 from placebench.sim.settle import wait_until_settled
 from placebench.sim.simulation import Simulation
@@ -47,10 +54,7 @@ def robot_free_scene(
     sim = Simulation(model)
     sim.reset()
     wait_until_settled(sim, [HELD_BODY], timeout=SETTLE_TIMEOUT)
-    # Written into the spec and into the model compiled above, as the robot scenes' start is
-    # (scene_builder.generate_scene): the same model as compiling the spec again, one compile less.
-    start.qpos = sim.data.qpos.tolist()
-    model.key_qpos[model.key(START_KEYFRAME).id] = sim.data.qpos
+    write_start(start, model, sim.data)
     no_robot = {"side": None, "grasp": None, "surfaces": (), "non_surfaces": (), "furniture": ()}
     truth = scene_truth(cfg, trial, seed0, definition, scale, **no_robot)
     return TrialScene(spec, model, truth, held)

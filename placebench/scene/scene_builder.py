@@ -43,6 +43,7 @@ from placebench.scene.trial_scene import (
     SceneGenerationError,
     TrialScene,
     scene_truth,
+    write_start,
 )
 from placebench.seeding import trial_rng
 from placebench.sim.contacts import contact_bodies
@@ -282,12 +283,7 @@ def _draw_scene(
         raise GraspSlippedError(
             f"trial {trial}: no grasp of {definition.name} held still in {GRASP_ATTEMPTS} attempts"
         )
-    # The state the grasp held in is the start keyframe, in the spec (its MJCF) and in the model
-    # compiled above: compiling the spec again for it cost 30-50 ms of a clutter trial, and gives
-    # the same model byte for byte (tested).
-    start.qpos, start.ctrl = sim.data.qpos.tolist(), sim.data.ctrl.tolist()
-    key = model.key(START_KEYFRAME).id
-    model.key_qpos[key], model.key_ctrl[key] = sim.data.qpos, sim.data.ctrl
+    write_start(start, model, sim.data)  # the state the grasp held in (tested: the same model)
     d = sim.data
     items = tuple(
         ClutterItem(b, name, surf, d.xpos[model.body(b).id].copy(), d.xquat[model.body(b).id].copy())

@@ -26,6 +26,18 @@ START_KEYFRAME = "start"
 SETTLE_TIMEOUT = 3.0
 
 
+def write_start(start: mujoco.MjsKey, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Writes ``data``'s state as the start keyframe, into the spec's ``start`` and into ``model``.
+
+    ``model`` is the spec compiled with ``start`` already in it: writing the state into both
+    gives the model that compiling the spec again would, byte for byte, one compile less
+    (30-50 ms of a clutter scene).
+    """
+    start.qpos, start.ctrl = data.qpos.tolist(), data.ctrl.tolist()
+    key = model.key(START_KEYFRAME).id
+    model.key_qpos[key], model.key_ctrl[key] = data.qpos, data.ctrl
+
+
 class SceneGenerationError(PlacebenchError):
     """A trial scene could not be generated (e.g. no grasp or no layout found)."""
 
