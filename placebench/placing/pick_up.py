@@ -132,10 +132,9 @@ def pick_up(
     Raises:
         StageError: ``wall_timeout`` where the planner's wall-clock safety net fired.
     """
-    plane = surface.plane
     away = cluster.mean(axis=0) - robot.arm(side).tool_pose().position
     away[2] = 0.0
-    grasps = top_grasps(cluster, plane, away / max(float(np.linalg.norm(away)), 1e-9))
+    grasps = top_grasps(cluster, surface.plane, away / max(float(np.linalg.norm(away)), 1e-9))
     if not grasps:
         return PickUpAttempt(False, None, "no grasp from above fits the seen object")
     obstacles = _obstacles(view, cluster, surface)
